@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(cdmp VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Cartesian DMPs with unit-quaternion orientation and LWR generalization")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(CDMP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(CDMP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(CDMP_BUILD_TESTS "Build the test suite" ON)
+option(CDMP_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+include(cmake/Warnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+
+# The core library: every .cpp under src/ (one file per concept, see include/cdmp/).
+file(GLOB_RECURSE CDMP_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(cdmp_core STATIC ${CDMP_CORE_SOURCES})
+add_library(cdmp::core ALIAS cdmp_core)
+target_include_directories(cdmp_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(cdmp_core PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(cdmp_core
+  PUBLIC Eigen3::Eigen fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE ${HDF5_LIBRARIES} cdmp_warnings)
+target_link_libraries(cdmp_core PUBLIC cdmp_sanitizers)
+
+# Version header: the project version and the library versions, for --version.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/cdmp/version.hpp @ONLY)
+
+# One thin executable per tool: tools/<name>/main.cpp.
+set(CDMP_TOOLS cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
+foreach(tool IN LISTS CDMP_TOOLS)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/tools/${tool}/main.cpp)
+    add_executable(${tool} tools/${tool}/main.cpp)
+    target_link_libraries(${tool} PRIVATE cdmp::core cdmp_warnings)
+    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+
+install(DIRECTORY man/ DESTINATION ${CMAKE_INSTALL_MANDIR}
+        FILES_MATCHING PATTERN "*.1" PATTERN "*.5")
+
+if(CDMP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CDMP_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

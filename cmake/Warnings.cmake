@@ -1,0 +1,16 @@
+# Warnings and sanitizers as INTERFACE targets, linked by every target of the project.
+add_library(cdmp_warnings INTERFACE)
+target_compile_options(cdmp_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(CDMP_WARNINGS_AS_ERRORS)
+  target_compile_options(cdmp_warnings INTERFACE -Werror)
+endif()
+
+add_library(cdmp_sanitizers INTERFACE)
+if(CDMP_SANITIZE)
+  target_compile_options(cdmp_sanitizers INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(cdmp_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()

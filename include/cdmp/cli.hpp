@@ -1,0 +1,86 @@
+// The code every tool shares: running a main with one error policy, `-` for stdin/stdout,
+// atomic output files, provenance, and the options that mean the same in every tool.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdmp/io/trajectory_io.hpp"
+
+namespace cdmp::cli {
+
+/// Exit statuses (conventions.md): 0 success, 1 the work failed, 2 usage error.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+/// What a tool's run() may want to know about its own invocation.
+struct Invocation {
+  std::string tool;          ///< "cdmp-fit"
+  std::string command_line;  ///< the whole command line, shell-quoted where needed
+  bool provenance = true;    ///< false after --no-provenance: outputs carry no tool/command line
+};
+
+/// Run a tool: build the CLI11 app with `configure`, parse, then call `run`, which returns the
+/// exit status. Adds --version and --no-provenance. Maps errors to one line on stderr and a
+/// status: CLI11 parse errors and cdmp::UsageError give 2, cdmp::Error gives `failure_status`
+/// (1; quat-diff uses 2 for trouble, like diff), anything else 1. --help goes to stdout, exit 0.
+/// Checks that stdout was written and closed without error. Restores SIGPIPE's default so that
+/// `tool | head` ends quietly.
+int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
+             const std::function<void(CLI::App&, Invocation&)>& configure,
+             const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
+
+/// The text of --version: the project version and the versions of the libraries it uses.
+std::string version_text(const std::string& tool);
+
+/// The whole content of a file, or of stdin when `path` is "-". Throws IoError naming the file.
+std::string read_all(const std::string& path);
+
+/// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path itself.
+std::string display_name(const std::string& path, bool output = false);
+
+/// An output file that appears only when everything was written: data goes to a temporary file
+/// in the target's folder, commit() checks the stream, closes and renames it over the target.
+/// Destroyed without commit() (an error was thrown), it removes the temporary and leaves any
+/// existing target untouched. With path "-" it writes to stdout and commit() flushes it.
+class AtomicOutput {
+ public:
+  explicit AtomicOutput(std::string path);
+  ~AtomicOutput();
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+
+  std::ostream& stream();
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::string temp_path_;
+  std::ofstream file_;
+  bool committed_ = false;
+};
+
+/// Write `data` to `path` ("-" = stdout) atomically.
+void write_file_atomically(const std::string& path, const std::string& data);
+
+// Options shared by several tools, spelled and meaning the same in each.
+
+/// -o/--output FILE, default "-" (stdout).
+CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what);
+
+/// --format auto|csv|hdf5 for output trajectories. `auto` picks HDF5 for an output name ending
+/// in .h5/.hdf5, else CSV (stdout included).
+CLI::Option* add_format_option(CLI::App& app, io::TrajectoryFormat& format);
+/// The format `format` resolves to for output path `path`.
+io::TrajectoryFormat resolve_format(io::TrajectoryFormat format, const std::string& path);
+
+/// --quat-order wxyz|xyzw: quaternion component order of CSV input (never guessed).
+CLI::Option* add_quat_order_option(CLI::App& app, io::QuatOrder& order);
+
+}  // namespace cdmp::cli

@@ -1,0 +1,67 @@
+// Cartesian-space DMPs: the phase system, the Gaussian basis, the position transformation system
+// (per axis, Ude et al. 2010) and the unit-quaternion orientation system (Kramberger et al. 2016,
+// Eqs. 1-5, after Ude et al. 2014), fitted to a demonstration and integrated on S^3 (Eq. 11).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "cdmp/quaternion.hpp"
+#include "cdmp/trajectory.hpp"
+
+namespace cdmp {
+
+/// Constants of the transformation and phase systems; defaults are the JSI group's.
+struct DmpConstants {
+  double alpha_z = 48.0;  ///< Eqs. 1 and position: damping
+  double beta_z = 12.0;   ///< alpha_z / 4: critical damping
+  double alpha_x = 2.0;   ///< Eq. 3: phase decay
+};
+
+/// The phase x(t) = exp(-alpha_x t / tau), the solution of Eq. 3 with x(0) = 1 (also Eq. 20).
+double phase(double t, double tau, double alpha_x);
+
+/// Gaussian kernels on the phase (Eq. 5): psi_i(x) = exp(-h_i (x - c_i)^2) with
+/// c_i = exp(-alpha_x (i-1)/(N-1)), h_i = 1/(c_{i+1} - c_i)^2, h_N = h_{N-1}.
+class Basis {
+ public:
+  Basis() = default;
+  /// The basis of Eq. 5 for N >= 2 kernels. Throws UsageError for N < 2.
+  Basis(int n, double alpha_x);
+  /// A basis read from a file; centers and widths must have the same size >= 2.
+  Basis(Eigen::VectorXd centers, Eigen::VectorXd widths);
+
+  int size() const { return static_cast<int>(centers_.size()); }
+  const Eigen::VectorXd& centers() const { return centers_; }  ///< (N)
+  const Eigen::VectorXd& widths() const { return widths_; }    ///< (N)
+
+  /// out(i) = psi_i(x) x / sum_j psi_j(x): one row of the regression matrix of Eq. 25, so that
+  /// f(x) = out . w (Eq. 4) and r(x) = out . v (Eq. 21). `out` must have size N; no allocation.
+  void regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const;
+
+ private:
+  Eigen::VectorXd centers_;
+  Eigen::VectorXd widths_;
+};
+
+/// A Cartesian DMP. Position per axis: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x),
+/// tau dy/dt = z. Orientation (Eqs. 1, 2): tau d(eta)/dt = alpha_z (beta_z 2 log(g_o * conj(q))
+/// - eta) + f_o(x), tau dq/dt = 1/2 eta * q, with eta = tau omega_world and the half-angle log.
+/// Forcing terms f(x) = sum_i w_i psi_i(x) x / sum_i psi_i(x) (Eq. 4, D_o = I).
+struct CartesianDmp {
+  std::string name;       ///< the demo it was fitted to, or the query it was generalized for
+  Eigen::VectorXd query;  ///< the task parameters of that demo or query (may be empty)
+  DmpConstants constants;
+  Basis basis;
+  double tau = 1.0;                 ///< Eq. 27: t_T - t_1, seconds
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();      ///< start position, m
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();      ///< start velocity, m/s (z(0) = tau v0)
+  Eigen::Vector3d goal_p = Eigen::Vector3d::Zero();  ///< Eq. 27: g^p, m
+  Quat q0 = quat_identity();                          ///< start orientation
+  Eigen::Vector3d omega0_world = Eigen::Vector3d::Zero();  ///< start angular velocity, rad/s
+  Quat goal_o = quat_identity();                      ///< Eq. 27: g^o, in q0's hemisphere
+  MatrixX3 weights_p;  ///< (N x 3) w^p
+  MatrixX3 weights_o;  ///< (N x 3) w^o
+};
+
+}  // namespace cdmp

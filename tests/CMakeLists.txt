@@ -1,0 +1,25 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# Unit tests: one file per public header, all in one Catch2 binary.
+file(GLOB CDMP_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(cdmp_unit_tests ${CDMP_UNIT_TEST_SOURCES})
+target_link_libraries(cdmp_unit_tests PRIVATE cdmp::core Catch2::Catch2 cdmp_warnings)
+target_compile_definitions(cdmp_unit_tests PRIVATE
+  CDMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(cdmp_unit_tests TEST_PREFIX "unit."
+  PROPERTIES ENVIRONMENT "CDMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# CLI tests: each tests/cli/<name>.sh runs the built tools by path and by pipe.
+# The scripts get the tool folder, the source tree and a scratch folder through the environment.
+file(GLOB CDMP_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script IN LISTS CDMP_CLI_TESTS)
+  get_filename_component(name ${script} NAME_WE)
+  if(name STREQUAL "lib")
+    continue()
+  endif()
+  add_test(NAME cli.${name} COMMAND bash ${script})
+  set_tests_properties(cli.${name} PROPERTIES
+    ENVIRONMENT "CDMP_BIN=${PROJECT_BINARY_DIR};CDMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CDMP_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli-tmp/${name}"
+    TIMEOUT 300)
+endforeach()

@@ -1,0 +1,28 @@
+# Shared helpers for the CLI tests (sourced, not run). Every CLI test runs the built tools by
+# path, checks exit codes and messages, and works in its own scratch folder.
+set -euo pipefail
+: "${CDMP_BIN:?CDMP_BIN must name the build folder with the tools}"
+: "${CDMP_SOURCE_DIR:?CDMP_SOURCE_DIR must name the source tree}"
+: "${CDMP_TMP:=$(mktemp -d)}"
+rm -rf "$CDMP_TMP" && mkdir -p "$CDMP_TMP"
+cd "$CDMP_TMP"
+export PATH="$CDMP_BIN:$PATH"
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# expect_status N cmd...: run cmd, fail unless its exit status is N. Keeps stdout/stderr in
+# $CDMP_TMP/last.out and last.err for later checks.
+expect_status() {
+  local want=$1; shift
+  local got=0
+  "$@" >last.out 2>last.err || got=$?
+  [ "$got" -eq "$want" ] || { cat last.err >&2; fail "'$*' exited $got, expected $want"; }
+}
+
+# expect_err_match REGEX: the last command's stderr is one line matching REGEX.
+expect_err_match() {
+  local lines
+  lines=$(wc -l <last.err)
+  [ "$lines" -eq 1 ] || { cat last.err >&2; fail "expected one line on stderr, got $lines"; }
+  grep -Eq -- "$1" last.err || { cat last.err >&2; fail "stderr does not match '$1'"; }
+}
