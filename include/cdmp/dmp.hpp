@@ -53,15 +53,15 @@ struct CartesianDmp {
   Eigen::VectorXd query;  ///< the task parameters of that demo or query (may be empty)
   DmpConstants constants;
   Basis basis;
-  double tau = 1.0;                 ///< Eq. 27: t_T - t_1, seconds
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();      ///< start position, m
-  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();      ///< start velocity, m/s (z(0) = tau v0)
-  Eigen::Vector3d goal_p = Eigen::Vector3d::Zero();  ///< Eq. 27: g^p, m
-  Quat q0 = quat_identity();                          ///< start orientation
+  double tau = 1.0;                                        ///< Eq. 27: t_T - t_1, seconds
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();            ///< start position, m
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();            ///< start velocity, m/s (z(0) = tau v0)
+  Eigen::Vector3d goal_p = Eigen::Vector3d::Zero();        ///< Eq. 27: g^p, m
+  Quat q0 = quat_identity();                               ///< start orientation
   Eigen::Vector3d omega0_world = Eigen::Vector3d::Zero();  ///< start angular velocity, rad/s
-  Quat goal_o = quat_identity();                      ///< Eq. 27: g^o, in q0's hemisphere
-  MatrixX3 weights_p;  ///< (N x 3) w^p
-  MatrixX3 weights_o;  ///< (N x 3) w^o
+  Quat goal_o = quat_identity();                           ///< Eq. 27: g^o, in q0's hemisphere
+  MatrixX3 weights_p;                                      ///< (N x 3) w^p
+  MatrixX3 weights_o;                                      ///< (N x 3) w^o
 };
 
 }  // namespace cdmp

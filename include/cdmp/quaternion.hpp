@@ -21,7 +21,8 @@ using Quat = Eigen::Quaterniond;
 
 /// Build from components given as (w, x, y, z). Does not normalize.
 inline Quat quat_wxyz(double w, double x, double y, double z) { return Quat(w, x, y, z); }
-/// Build from components given as (x, y, z, w), as robosuite/robomimic store them. Does not normalize.
+/// Build from components given as (x, y, z, w), as robosuite/robomimic store them. Does not
+/// normalize.
 inline Quat quat_xyzw(double x, double y, double z, double w) { return Quat(w, x, y, z); }
 /// Build from a 4-vector holding (w, x, y, z).
 inline Quat quat_from_wxyz(const Eigen::Vector4d& wxyz) {

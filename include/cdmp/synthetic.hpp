@@ -23,12 +23,12 @@ double min_jerk_d2(double u);
 /// arc q(t) = exp(m(t/T) log(g * conj(q0))) * q0 and position along the straight line, both with
 /// the minimum-jerk profile m.
 struct SlerpFamily {
-  Quat start = quat_identity();                 ///< common start orientation
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   ///< first rotation axis (normalized on use)
-  Eigen::Vector3d axis2 = Eigen::Vector3d::UnitX();  ///< second rotation axis, 2-D queries only
-  double duration = 2.0;                        ///< seconds
-  double rate_hz = 1000.0;                      ///< samples per second; T = duration*rate + 1
-  Eigen::Vector3d p_start = Eigen::Vector3d::Zero();      ///< m
+  Quat start = quat_identity();                       ///< common start orientation
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();    ///< first rotation axis (normalized on use)
+  Eigen::Vector3d axis2 = Eigen::Vector3d::UnitX();   ///< second rotation axis, 2-D queries only
+  double duration = 2.0;                              ///< seconds
+  double rate_hz = 1000.0;                            ///< samples per second; T = duration*rate + 1
+  Eigen::Vector3d p_start = Eigen::Vector3d::Zero();  ///< m
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< m, goal - start at query 0
   Eigen::Matrix<double, 3, Eigen::Dynamic> position_per_query =
       Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 2);  ///< m per unit of each query dim

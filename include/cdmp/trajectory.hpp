@@ -16,14 +16,14 @@ using MatrixX3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
 /// Angular velocity and acceleration are in the world (base) frame: the orientation DMP
 /// multiplies on the left (Eq. 11), so d/dt q = 1/2 (0, omega_world) * q (Eq. 6).
 struct Trajectory {
-  std::string name;            ///< demo name; unique within a database
-  Eigen::VectorXd query;       ///< task parameters s_i (Eq. 13); empty when none is known
-  Eigen::VectorXd ts;          ///< (T) time stamps in seconds, strictly increasing
-  MatrixX3 ps;                 ///< (T x 3) positions in metres
-  std::vector<Quat> qs;        ///< (T) unit orientations, (w, x, y, z) in files
-  std::optional<MatrixX3> vs;          ///< (T x 3) linear velocities, m/s
-  std::optional<MatrixX3> as;          ///< (T x 3) linear accelerations, m/s^2
-  std::optional<MatrixX3> omegas_world;   ///< (T x 3) angular velocities, rad/s, world frame
+  std::string name;                      ///< demo name; unique within a database
+  Eigen::VectorXd query;                 ///< task parameters s_i (Eq. 13); empty when none is known
+  Eigen::VectorXd ts;                    ///< (T) time stamps in seconds, strictly increasing
+  MatrixX3 ps;                           ///< (T x 3) positions in metres
+  std::vector<Quat> qs;                  ///< (T) unit orientations, (w, x, y, z) in files
+  std::optional<MatrixX3> vs;            ///< (T x 3) linear velocities, m/s
+  std::optional<MatrixX3> as;            ///< (T x 3) linear accelerations, m/s^2
+  std::optional<MatrixX3> omegas_world;  ///< (T x 3) angular velocities, rad/s, world frame
   std::optional<MatrixX3> domegas_world;  ///< (T x 3) angular accelerations, rad/s^2, world frame
 
   Eigen::Index size() const { return ts.size(); }
