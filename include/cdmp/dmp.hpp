@@ -1,6 +1,7 @@
 // Cartesian-space DMPs: the phase system, the Gaussian basis, the position transformation system
 // (per axis, Ude et al. 2010) and the unit-quaternion orientation system (Kramberger et al. 2016,
-// Eqs. 1-5, after Ude et al. 2014), fitted to a demonstration and integrated on S^3 (Eq. 11).
+// Eqs. 1-5, after Ude et al. 2014), fitted to a demonstration (cdmp/fit.hpp) and integrated on
+// S^3 (Eq. 11, cdmp/rollout.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -19,24 +20,30 @@ struct DmpConstants {
 };
 
 /// The phase x(t) = exp(-alpha_x t / tau), the solution of Eq. 3 with x(0) = 1 (also Eq. 20).
+/// t is measured from the start of the movement.
 double phase(double t, double tau, double alpha_x);
 
 /// Gaussian kernels on the phase (Eq. 5): psi_i(x) = exp(-h_i (x - c_i)^2) with
 /// c_i = exp(-alpha_x (i-1)/(N-1)), h_i = 1/(c_{i+1} - c_i)^2, h_N = h_{N-1}.
+///
+/// Invariant: at least 2 kernels, centers and widths of the same size, all finite, widths > 0.
 class Basis {
  public:
   Basis() = default;
-  /// The basis of Eq. 5 for N >= 2 kernels. Throws UsageError for N < 2.
+  /// The basis of Eq. 5 for N >= 2 kernels. Throws UsageError for N < 2 or alpha_x <= 0.
   Basis(int n, double alpha_x);
-  /// A basis read from a file; centers and widths must have the same size >= 2.
+  /// A basis read from a file. Throws DataError (no place; the reader adds it) unless centers and
+  /// widths have the same size >= 2, are finite and every width is > 0.
   Basis(Eigen::VectorXd centers, Eigen::VectorXd widths);
 
   int size() const { return static_cast<int>(centers_.size()); }
-  const Eigen::VectorXd& centers() const { return centers_; }  ///< (N)
-  const Eigen::VectorXd& widths() const { return widths_; }    ///< (N)
+  const Eigen::VectorXd& centers() const { return centers_; }  ///< (N) c_i
+  const Eigen::VectorXd& widths() const { return widths_; }    ///< (N) h_i
 
   /// out(i) = psi_i(x) x / sum_j psi_j(x): one row of the regression matrix of Eq. 25, so that
   /// f(x) = out . w (Eq. 4) and r(x) = out . v (Eq. 21). `out` must have size N; no allocation.
+  /// The normalization is computed with the largest exponent factored out, so it stays finite
+  /// for phases far outside the centers (x -> 0 long after tau), where every psi_i underflows.
   void regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const;
 
  private:
@@ -46,22 +53,26 @@ class Basis {
 
 /// A Cartesian DMP. Position per axis: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x),
 /// tau dy/dt = z. Orientation (Eqs. 1, 2): tau d(eta)/dt = alpha_z (beta_z 2 log(g_o * conj(q))
-/// - eta) + f_o(x), tau dq/dt = 1/2 eta * q, with eta = tau omega_world and the half-angle log.
+/// - eta) + f_o(x), tau dq/dt = 1/2 eta * q, with eta = tau omega_world and the half-angle log
+/// taken the shorter way (qlog_short), so the sign of g_o does not change the motion.
 /// Forcing terms f(x) = sum_i w_i psi_i(x) x / sum_i psi_i(x) (Eq. 4, D_o = I).
 struct CartesianDmp {
   std::string name;       ///< the demo it was fitted to, or the query it was generalized for
   Eigen::VectorXd query;  ///< the task parameters of that demo or query (may be empty)
   DmpConstants constants;
   Basis basis;
-  double tau = 1.0;                                        ///< Eq. 27: t_T - t_1, seconds
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();            ///< start position, m
-  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();            ///< start velocity, m/s (z(0) = tau v0)
-  Eigen::Vector3d goal_p = Eigen::Vector3d::Zero();        ///< Eq. 27: g^p, m
-  Quat q0 = quat_identity();                               ///< start orientation
-  Eigen::Vector3d omega0_world = Eigen::Vector3d::Zero();  ///< start angular velocity, rad/s
-  Quat goal_o = quat_identity();                           ///< Eq. 27: g^o, in q0's hemisphere
-  MatrixX3 weights_p;                                      ///< (N x 3) w^p
-  MatrixX3 weights_o;                                      ///< (N x 3) w^o
+  double tau = 1.0;                                  ///< Eq. 27: t_T - t_1, seconds
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();      ///< start position, m
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();      ///< start velocity, m/s (z(0) = tau v0)
+  Eigen::Vector3d goal_p = Eigen::Vector3d::Zero();  ///< Eq. 27: g^p, m
+  Quat q0 = quat_identity();                         ///< start orientation
+  /// Start angular velocity, rad/s, world frame (eta(0) = tau omega0_world).
+  Eigen::Vector3d omega0_world = Eigen::Vector3d::Zero();
+  /// Eq. 27: g^o. A fitted DMP stores the last sample of the sign-continuous demonstration; an
+  /// overridden goal is flipped into the start's hemisphere (cdmp/rollout.hpp).
+  Quat goal_o = quat_identity();
+  MatrixX3 weights_p;  ///< (N x 3) w^p
+  MatrixX3 weights_o;  ///< (N x 3) w^o
 };
 
 }  // namespace cdmp

@@ -1,0 +1,85 @@
+// Learning a Cartesian DMP from one demonstration (design.md "Fitting"), and the pieces of it
+// that the generalization (Sec. IV, Eq. 22) reuses over the samples of several demonstrations.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "cdmp/dmp.hpp"
+#include "cdmp/smoothing.hpp"
+#include "cdmp/trajectory.hpp"
+
+namespace cdmp {
+
+/// How a demonstration becomes a DMP.
+struct FitOptions {
+  int n_basis = 50;  ///< N, kernels of Eq. 5, >= 2
+  DmpConstants constants;
+  /// Ridge (Tikhonov) regularization, dimensionless, >= 0. The normal equations
+  /// (X^T S X + lambda I) w = X^T S F are solved with lambda = ridge * trace(X^T S X) / N, i.e.
+  /// relative to the mean diagonal of the (per-sample weighted) normal matrix, so the same value
+  /// means the same for any sample count, weighting or duration. 0 = plain least squares.
+  double ridge = 0.0;
+  /// Applied to the poses whose derivatives are estimated (see prepare_demo); its own default
+  /// (enabled, sigma 0.05 s, degree 2) is the one that suits the Franka recordings.
+  SmoothingOptions smoothing;
+  /// Use the derivatives stored in the demonstration when it has them; false: always estimate.
+  bool use_recorded_derivatives = true;
+};
+
+/// The demonstration ready for fitting: orientations made sign-continuous, and vs, as,
+/// omegas_world and domegas_world all present. Position and orientation are treated separately:
+/// when the demo records both of their derivatives (vs and as; omegas_world and domegas_world) and
+/// use_recorded_derivatives is set, those are kept and the poses left as recorded; otherwise the
+/// poses are smoothed (smooth_positions / smooth_orientations, if options.smoothing.enabled) and
+/// the derivatives estimated from them (first_derivative, second_derivative,
+/// angular_derivatives). Start and goal stay the recorded ones either way. Throws DataError (place:
+/// the demo's name) for fewer than 4 samples or mismatched member sizes.
+Trajectory prepare_demo(const Trajectory& demo, const FitOptions& options);
+
+/// Phases of samples at ts (Eq. 20): x_j = exp(-alpha_x (t_j - t_1) / tau), (T).
+Eigen::VectorXd sample_phases(const Eigen::VectorXd& ts, double tau, double alpha_x);
+
+/// Position forcing targets (T x 3): F_j = tau^2 a_j - alpha_z (beta_z (g - y_j) - tau v_j), the
+/// position transformation system solved for f. `demo` must have vs and as (prepare_demo).
+MatrixX3 position_forcing_targets(const Trajectory& demo, double tau, const Eigen::Vector3d& goal_p,
+                                  const DmpConstants& constants);
+
+/// Orientation forcing targets (T x 3), Eq. 1 solved for f_o with eta = tau omega_world:
+/// F_j = tau^2 domega_j - alpha_z (beta_z 2 qlog_short(g_o * conj(q_j)) - tau omega_j), half-angle
+/// log (Eq. 8) taken the shorter way, so the sign of g_o does not matter. `demo` must have
+/// omegas_world and domegas_world (prepare_demo).
+MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Quat& goal_o,
+                                     const DmpConstants& constants);
+
+/// Weighted (ridge) least squares for RBF weights (N x 3): minimizes
+/// sum_j s_j |X_j w - F_j|^2 + lambda |w|^2, X_j the regressor row of Eq. 25 at phase x_j
+/// (Basis::regressors), s_j = sample_weights(j) >= 0, lambda as FitOptions::ridge documents.
+/// Eq. 22 stacks the samples of several demos into one such problem. Cost O(T N_active^2 + T N
+/// + N^3) with N_active the kernels non-negligible at a phase (the normal matrix is banded).
+/// phases (T), targets (T x 3), sample_weights (T). Throws UsageError for mismatched sizes or
+/// negative weights, NumericalError when the normal matrix is singular (too few samples for N
+/// kernels: use a ridge > 0).
+MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
+                       const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge);
+
+/// Residuals of the forcing-term fit, |X_j w - F_j| over the samples, in the units of F (m for
+/// position, rad for orientation: tau^2 times an acceleration).
+struct FitReport {
+  double rms_position = 0.0;
+  double max_position = 0.0;
+  double rms_orientation = 0.0;
+  double max_orientation = 0.0;
+};
+
+/// RMS and max of |X_j w - F_j| (targets T x 3, weights N x 3).
+void forcing_residuals(const Eigen::VectorXd& phases, const MatrixX3& targets,
+                       const MatrixX3& weights, const Basis& basis, double& rms, double& max);
+
+/// Fit a DMP to one demonstration: prepare_demo, g = last sample, tau = t_T - t_1 (Eq. 27),
+/// p0, q0 = first sample, v0, omega0_world = first sample's (estimated or recorded) velocities,
+/// goal_o sign-continuous with the trajectory, weights by solve_weights with all s_j = 1 over
+/// the forcing targets. Name and query are copied. Writes the residuals to `report` if given.
+/// Throws UsageError for bad options, DataError for a bad demo.
+CartesianDmp fit(const Trajectory& demo, const FitOptions& options, FitReport* report = nullptr);
+
+}  // namespace cdmp
