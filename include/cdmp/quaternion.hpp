@@ -33,8 +33,11 @@ inline Eigen::Vector4d to_wxyz(const Quat& q) { return {q.w(), q.x(), q.y(), q.z
 /// The identity rotation (1, 0, 0, 0).
 inline Quat quat_identity() { return Quat(1.0, 0.0, 0.0, 0.0); }
 
-/// Quaternion product q1 * q2 (Kramberger 2016, Eq. 7; Hamilton convention).
-inline Quat qmul(const Quat& q1, const Quat& q2) { return q1 * q2; }
+/// Composition of two orientations: the Hamilton product q1 * q2 (Kramberger 2016, Eq. 7),
+/// renormalized so that |q| stays 1 to rounding however long a chain of products runs (the plain
+/// product drifts by about 5e-17 per step, 5e-12 after 1e5 steps). For the raw product of
+/// arbitrary quaternions use Eigen's operator*.
+inline Quat qmul(const Quat& q1, const Quat& q2) { return (q1 * q2).normalized(); }
 /// Conjugate (v, u) -> (v, -u); the inverse of a unit quaternion.
 inline Quat qconj(const Quat& q) { return q.conjugate(); }
 /// Four-dimensional dot product <q1, q2>; its sign tells the hemisphere.
