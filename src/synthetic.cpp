@@ -1,0 +1,217 @@
+#include "cdmp/synthetic.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "cdmp/error.hpp"
+
+namespace cdmp::synthetic {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadPerDeg = kPi / 180.0;
+
+void check_query(const SlerpFamily& family, const Eigen::VectorXd& query) {
+  if (query.size() != 1 && query.size() != 2) {
+    throw UsageError(fmt::format("a query of the slerp family has 1 or 2 values (degrees), got {}",
+                                 query.size()));
+  }
+  if (!query.allFinite()) throw UsageError("the query holds a non-finite value");
+  if (family.position_per_query.cols() < query.size()) {
+    throw UsageError(fmt::format("position_per_query has {} columns, the query {} values",
+                                 family.position_per_query.cols(), query.size()));
+  }
+}
+
+// The rotation by `deg` degrees about `axis` (any length but zero), built from the half-angle
+// exp of Eq. 10.
+Quat rotation_about(const Eigen::Vector3d& axis, double deg, const char* what) {
+  const double n = axis.norm();
+  if (!(n > 0.0) || !std::isfinite(n)) {
+    throw UsageError(fmt::format("the {} must be a finite non-zero vector", what));
+  }
+  return from_rotation_vector((deg * kRadPerDeg / n) * axis);
+}
+
+// The start orientation, normalized; any finite non-zero quaternion is accepted.
+Quat unit_start(const SlerpFamily& family) {
+  const double n = family.start.norm();
+  if (!(n > 0.0) || !std::isfinite(n)) {
+    throw UsageError("the start orientation must be a finite non-zero quaternion");
+  }
+  return family.start.normalized();
+}
+
+void drop_derivatives(Trajectory& traj) {
+  traj.vs.reset();
+  traj.as.reset();
+  traj.omegas_world.reset();
+  traj.domegas_world.reset();
+}
+
+}  // namespace
+
+double min_jerk(double u) {
+  if (u <= 0.0) return 0.0;
+  if (u >= 1.0) return 1.0;
+  return u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+}
+
+double min_jerk_d1(double u) {
+  if (u <= 0.0 || u >= 1.0) return 0.0;
+  const double w = u * (1.0 - u);
+  return 30.0 * w * w;  // 30u^2 - 60u^3 + 30u^4
+}
+
+double min_jerk_d2(double u) {
+  if (u <= 0.0 || u >= 1.0) return 0.0;
+  return 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u);  // 60u - 180u^2 + 120u^3
+}
+
+Quat slerp_goal_orientation(const SlerpFamily& family, const Eigen::VectorXd& query) {
+  check_query(family, query);
+  Quat g = qmul(rotation_about(family.axis, query(0), "axis"), unit_start(family));
+  if (query.size() == 2) g = qmul(rotation_about(family.axis2, query(1), "axis2"), g);
+  return g;
+}
+
+Eigen::Vector3d slerp_goal_position(const SlerpFamily& family, const Eigen::VectorXd& query) {
+  check_query(family, query);
+  return family.p_start + family.translation +
+         family.position_per_query.leftCols(query.size()) * query;
+}
+
+Trajectory slerp_trajectory(const SlerpFamily& family, const Eigen::VectorXd& query,
+                            const std::string& name) {
+  if (!(family.duration > 0.0) || !std::isfinite(family.duration)) {
+    throw UsageError(fmt::format("the duration must be positive, got {}", family.duration));
+  }
+  if (!(family.rate_hz > 0.0) || !std::isfinite(family.rate_hz)) {
+    throw UsageError(fmt::format("the sampling rate must be positive, got {}", family.rate_hz));
+  }
+  const double intervals = std::round(family.duration * family.rate_hz);
+  if (intervals < 1.0 || intervals > 1e8) {
+    throw UsageError(fmt::format("{} s at {} Hz gives {} samples; need 2 to 1e8", family.duration,
+                                 family.rate_hz, intervals + 1.0));
+  }
+  const Quat q0 = unit_start(family);
+  const Quat goal = slerp_goal_orientation(family, query);
+  const Eigen::Vector3d p_goal = slerp_goal_position(family, query);
+  // The fixed half-angle log (Eq. 8) of the whole rotation, the shorter way.
+  const Eigen::Vector3d v = log_difference(goal, q0);
+  const Eigen::Vector3d dp = p_goal - family.p_start;
+
+  const auto n = static_cast<Eigen::Index>(intervals) + 1;
+  const double big_t = family.duration;
+  Trajectory traj;
+  traj.name = name;
+  traj.query = query;
+  traj.ts.resize(n);
+  traj.ps.resize(n, 3);
+  traj.qs.resize(static_cast<std::size_t>(n));
+  MatrixX3 vs(n, 3), as(n, 3), omegas_world(n, 3), domegas_world(n, 3);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double t = big_t * static_cast<double>(j) / static_cast<double>(n - 1);
+    const double u = static_cast<double>(j) / static_cast<double>(n - 1);
+    const double m = min_jerk(u), m1 = min_jerk_d1(u), m2 = min_jerk_d2(u);
+    traj.ts(j) = t;
+    traj.ps.row(j) = (family.p_start + m * dp).transpose();
+    vs.row(j) = (m1 / big_t * dp).transpose();
+    as.row(j) = (m2 / (big_t * big_t) * dp).transpose();
+    // q(t) = exp(m v) * q0 (Eq. 10); since v is fixed, dq/dt = 1/2 (0, 2 m'/T v) * q (Eq. 6).
+    traj.qs[static_cast<std::size_t>(j)] = qmul(qexp(m * v), q0);
+    omegas_world.row(j) = (2.0 * m1 / big_t * v).transpose();
+    domegas_world.row(j) = (2.0 * m2 / (big_t * big_t) * v).transpose();
+  }
+  traj.vs = std::move(vs);
+  traj.as = std::move(as);
+  traj.omegas_world = std::move(omegas_world);
+  traj.domegas_world = std::move(domegas_world);
+  return traj;
+}
+
+std::vector<double> linspace(double lo, double hi, int count) {
+  if (count < 1) throw UsageError(fmt::format("a count must be at least 1, got {}", count));
+  if (!std::isfinite(lo) || !std::isfinite(hi)) throw UsageError("a range bound is not finite");
+  std::vector<double> values(static_cast<std::size_t>(count), lo);
+  for (int i = 1; i < count; ++i) {
+    // Interpolate from both ends so that the last value is exactly hi.
+    const double f = static_cast<double>(i) / static_cast<double>(count - 1);
+    values[static_cast<std::size_t>(i)] = i == count - 1 ? hi : lo + f * (hi - lo);
+  }
+  return values;
+}
+
+std::string demo_name(std::size_t index, std::size_t total) {
+  std::size_t width = 1;
+  for (std::size_t largest = total > 0 ? total - 1 : 0; largest >= 10; largest /= 10) ++width;
+  return fmt::format("demo_{:0{}}", index, std::max<std::size_t>(width, 2));
+}
+
+double Gaussian::operator()() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  // Marsaglia's polar method on uniforms built from the top 53 bits of mt19937_64.
+  constexpr double kTwoPowMinus53 = 1.0 / 9007199254740992.0;
+  double a = 0.0, b = 0.0, r2 = 0.0;
+  do {
+    a = 2.0 * static_cast<double>(engine_() >> 11) * kTwoPowMinus53 - 1.0;
+    b = 2.0 * static_cast<double>(engine_() >> 11) * kTwoPowMinus53 - 1.0;
+    r2 = a * a + b * b;
+  } while (r2 >= 1.0 || r2 == 0.0);
+  const double f = std::sqrt(-2.0 * std::log(r2) / r2);
+  spare_ = b * f;
+  has_spare_ = true;
+  return a * f;
+}
+
+void add_noise(Trajectory& traj, const NoiseSpec& noise, Gaussian& gaussian) {
+  if (!(noise.orientation_rad >= 0.0) || !std::isfinite(noise.orientation_rad) ||
+      !(noise.position_m >= 0.0) || !std::isfinite(noise.position_m)) {
+    throw UsageError("noise standard deviations must be finite and not negative");
+  }
+  if (!noise.any()) return;
+  for (Eigen::Index j = 0; j < traj.size(); ++j) {
+    const Eigen::Vector3d dp(gaussian(), gaussian(), gaussian());
+    const Eigen::Vector3d r(gaussian(), gaussian(), gaussian());  // full-angle rotation vector
+    traj.ps.row(j) += (noise.position_m * dp).transpose();
+    Quat& q = traj.qs[static_cast<std::size_t>(j)];
+    q = qmul(from_rotation_vector(noise.orientation_rad * r), q).normalized();
+  }
+  drop_derivatives(traj);
+}
+
+std::vector<Eigen::VectorXd> database_queries(const DatabaseSpec& spec) {
+  if (spec.count2 < 0) throw UsageError(fmt::format("count2 must be >= 0, got {}", spec.count2));
+  const std::vector<double> as = linspace(spec.angle_min, spec.angle_max, spec.count);
+  std::vector<Eigen::VectorXd> queries;
+  if (spec.count2 == 0) {
+    for (double a : as) queries.push_back(Eigen::VectorXd::Constant(1, a));
+    return queries;
+  }
+  const std::vector<double> bs = linspace(spec.angle2_min, spec.angle2_max, spec.count2);
+  for (double a : as) {
+    for (double b : bs) queries.push_back(Eigen::Vector2d(a, b));
+  }
+  return queries;
+}
+
+Database slerp_database(const SlerpFamily& family, const DatabaseSpec& spec) {
+  const std::vector<Eigen::VectorXd> queries = database_queries(spec);
+  Gaussian gaussian(spec.seed);
+  Database db;
+  db.reserve(queries.size());
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    Trajectory demo = slerp_trajectory(family, queries[i], demo_name(i, queries.size()));
+    add_noise(demo, spec.noise, gaussian);
+    if (!spec.derivatives) drop_derivatives(demo);
+    db.push_back(std::move(demo));
+  }
+  return db;
+}
+
+}  // namespace cdmp::synthetic
