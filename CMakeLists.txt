@@ -10,6 +10,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# Use ccache when it is installed (optional: it only speeds up rebuilds).
+find_program(CDMP_CCACHE ccache)
+if(CDMP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CDMP_CCACHE})
+endif()
+
 option(CDMP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CDMP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(CDMP_BUILD_TESTS "Build the test suite" ON)
