@@ -1,0 +1,308 @@
+#include "cdmp/cli.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <new>
+#include <nlohmann/json.hpp>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#include <H5public.h>
+#pragma GCC diagnostic pop
+
+#include "cdmp/error.hpp"
+#include "cdmp/version.hpp"
+
+namespace cdmp::cli {
+
+namespace {
+
+std::string error_text(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
+
+// Characters that need no quoting in a POSIX shell word.
+constexpr const char* kShellSafe =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789@%+=:,./-_";
+
+std::string shell_quote(const std::string& arg) {
+  if (!arg.empty() && arg.find_first_not_of(kShellSafe) == std::string::npos) return arg;
+  std::string out = "'";
+  for (char c : arg) {
+    if (c == '\'') {
+      out += "'\\''";  // close the quote, an escaped quote, open again
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+/// The command line: argv shell-quoted where needed. argv[0] is reduced to the tool's file name,
+/// so that provenance does not depend on where the tool was installed.
+std::string command_line(int argc, char** argv) {
+  std::string out;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (i == 0) arg = arg.substr(arg.find_last_of('/') + 1);
+    if (i > 0) out += ' ';
+    out += shell_quote(arg);
+  }
+  return out;
+}
+
+/// `message` on one line: line breaks (CLI11 uses some) become "; ".
+std::string one_line(std::string message) {
+  while (!message.empty() && message.back() == '\n') message.pop_back();
+  for (std::size_t pos = message.find('\n'); pos != std::string::npos;
+       pos = message.find('\n', pos)) {
+    message.replace(pos, 1, "; ");
+  }
+  return message;
+}
+
+int report(const std::string& tool, int status, const std::string& message) {
+  std::cout.flush();  // data before the diagnostic
+  std::cerr << tool << ": error: " << one_line(message) << '\n';
+  return status;
+}
+
+int report_usage(const std::string& tool, const std::string& message) {
+  return report(tool, kExitUsage, fmt::format("{}; see '{} --help'", one_line(message), tool));
+}
+
+/// Flushes and closes stdout; a failure (a full disk, /dev/full) is an error of the tool.
+int finish_stdout(const std::string& tool, int status, int failure_status) {
+  errno = 0;
+  std::cout.flush();
+  bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  int err = errno;
+  if (std::fclose(stdout) != 0 && !failed) {
+    failed = true;
+    err = errno;
+  }
+  if (!failed) return status;
+  std::cerr << tool << ": error: cannot write to <stdout>: " << error_text(err) << '\n';
+  return failure_status;
+}
+
+}  // namespace
+
+std::string version_text(const std::string& tool) {
+  unsigned h5_major = 0, h5_minor = 0, h5_release = 0;
+  H5get_libversion(&h5_major, &h5_minor, &h5_release);
+  return fmt::format(
+      "{} (cdmp) {}\nEigen {}.{}.{}, HDF5 {}.{}.{}, CLI11 {}, nlohmann-json {}.{}.{}, fmt {}.{}.{}",
+      tool, kVersion, EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, h5_major,
+      h5_minor, h5_release, CLI11_VERSION, NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+      NLOHMANN_JSON_VERSION_PATCH, FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100);
+}
+
+int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
+             const std::function<void(CLI::App&, Invocation&)>& configure,
+             const std::function<int(const Invocation&)>& run, int failure_status) {
+  std::signal(SIGPIPE, SIG_DFL);
+  int status = kExitOk;
+  try {
+    Invocation invocation;
+    invocation.tool = tool;
+    invocation.command_line = command_line(argc, argv);
+    CLI::App app(description, tool);
+    app.set_version_flag("--version", [&tool] { return version_text(tool); });
+    bool no_provenance = false;
+    app.add_flag("--no-provenance", no_provenance,
+                 "write outputs without the tool, version and command line that made them");
+    configure(app, invocation);
+    bool parsed = false;
+    try {
+      app.parse(argc, argv);
+      parsed = true;
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() != 0)
+        return finish_stdout(tool, report_usage(tool, e.what()), failure_status);
+      app.exit(e, std::cout, std::cerr);  // --help, --version: to stdout, status 0
+    }
+    if (parsed) {
+      invocation.provenance = !no_provenance;
+      status = run(invocation);
+    }
+  } catch (const UsageError& e) {
+    status = report_usage(tool, e.what());
+  } catch (const Error& e) {
+    status = report(tool, failure_status, e.what());
+  } catch (const std::bad_alloc&) {
+    status = report(tool, kExitFailure, "out of memory");
+  } catch (const std::exception& e) {
+    status = report(tool, kExitFailure, e.what());
+  }
+  return finish_stdout(tool, status, failure_status);
+}
+
+std::string read_all(const std::string& path) {
+  const bool use_stdin = path == "-";
+  const int fd = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
+  std::string data;
+  struct stat info {};
+  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
+    data.reserve(static_cast<std::size_t>(info.st_size) + 1);  // +1: the read that finds EOF
+  }
+  constexpr std::size_t kChunk = 1 << 16;
+  std::size_t size = 0;
+  while (true) {
+    if (data.size() < size + kChunk) data.resize(std::max(size + kChunk, data.capacity()));
+    const ssize_t got = ::read(fd, data.data() + size, data.size() - size);
+    if (got == 0) break;
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      if (!use_stdin) ::close(fd);
+      throw IoError(fmt::format("cannot read {}: {}", display_name(path), error_text(err)));
+    }
+    size += static_cast<std::size_t>(got);
+  }
+  if (!use_stdin) ::close(fd);
+  data.resize(size);
+  return data;
+}
+
+std::string display_name(const std::string& path, bool output) {
+  if (path == "-") return output ? "<stdout>" : "<stdin>";
+  return path;
+}
+
+AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
+  if (path_ == "-") return;
+  const std::size_t slash = path_.find_last_of('/');
+  const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+  std::string name = folder + "." + base + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+  temp_path_ = name;
+  // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  const int chmod_status = ::fchmod(fd, 0666 & ~mask);
+  const int chmod_errno = errno;
+  ::close(fd);
+  if (chmod_status != 0) {
+    ::unlink(temp_path_.c_str());
+    throw IoError(fmt::format("cannot create {}: {}", path_, error_text(chmod_errno)));
+  }
+  file_.open(temp_path_, std::ios::binary | std::ios::trunc);
+  if (!file_) {
+    ::unlink(temp_path_.c_str());
+    throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+  }
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (committed_ || temp_path_.empty()) return;
+  file_.close();
+  ::unlink(temp_path_.c_str());
+}
+
+std::ostream& AtomicOutput::stream() { return path_ == "-" ? std::cout : file_; }
+
+void AtomicOutput::commit() {
+  if (committed_) throw IoError(fmt::format("{}: committed twice", display_name(path_, true)));
+  errno = 0;
+  if (path_ == "-") {
+    if (!std::cout.flush()) {
+      throw IoError(fmt::format("cannot write to <stdout>: {}", error_text(errno)));
+    }
+    committed_ = true;
+    return;
+  }
+  const bool written = static_cast<bool>(file_.flush());
+  const int err = errno;
+  file_.close();
+  if (!written || file_.fail()) {
+    throw IoError(fmt::format("cannot write {}: {}", path_, error_text(written ? errno : err)));
+  }
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
+  }
+  committed_ = true;
+}
+
+void write_file_atomically(const std::string& path, const std::string& data) {
+  AtomicOutput output(path);
+  output.stream().write(data.data(), static_cast<std::streamsize>(data.size()));
+  output.commit();
+}
+
+CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what) {
+  if (path.empty()) path = "-";
+  return app.add_option("-o,--output", path, what + " ('-' is stdout)")
+      ->type_name("FILE")
+      ->capture_default_str();
+}
+
+namespace {
+// Names of choices, in the order help and errors list them.
+constexpr std::pair<const char*, io::TrajectoryFormat> kFormats[] = {
+    {"auto", io::TrajectoryFormat::automatic},
+    {"csv", io::TrajectoryFormat::csv},
+    {"hdf5", io::TrajectoryFormat::hdf5}};
+constexpr std::pair<const char*, io::QuatOrder> kQuatOrders[] = {{"wxyz", io::QuatOrder::wxyz},
+                                                                 {"xyzw", io::QuatOrder::xyzw}};
+
+/// An option whose value is one of `choices`; CLI11 lists them when another is given.
+template <typename Value, std::size_t N>
+CLI::Option* add_choice(CLI::App& app, const std::string& name, Value& value,
+                        const std::pair<const char*, Value> (&choices)[N],
+                        const std::string& description) {
+  std::vector<std::string> names;
+  for (const auto& choice : choices) names.emplace_back(choice.first);
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&value, &choices](const std::string& given) {
+            for (const auto& choice : choices) {
+              if (given == choice.first) value = choice.second;
+            }
+          },
+          description)
+      ->check(CLI::IsMember(names));
+}
+}  // namespace
+
+CLI::Option* add_format_option(CLI::App& app, io::TrajectoryFormat& format) {
+  return add_choice(app, "--format", format, kFormats,
+                    "output format: auto (HDF5 for an output name ending in .h5 or .hdf5, else "
+                    "CSV), csv or hdf5")
+      ->type_name("FORMAT")
+      ->default_str("auto");
+}
+
+io::TrajectoryFormat resolve_format(io::TrajectoryFormat format, const std::string& path) {
+  if (format != io::TrajectoryFormat::automatic) return format;
+  auto ends_with = [&](const std::string& suffix) {
+    if (path.size() < suffix.size()) return false;
+    for (std::size_t k = 0; k < suffix.size(); ++k) {
+      const char c = path[path.size() - suffix.size() + k];
+      if (std::tolower(static_cast<unsigned char>(c)) != suffix[k]) return false;
+    }
+    return true;
+  };
+  return ends_with(".h5") || ends_with(".hdf5") ? io::TrajectoryFormat::hdf5
+                                                : io::TrajectoryFormat::csv;
+}
+
+CLI::Option* add_quat_order_option(CLI::App& app, io::QuatOrder& order) {
+  return add_choice(app, "--quat-order", order, kQuatOrders,
+                    "order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw "
+                    "(never guessed; columns qw,qx,qy,qz need no order)")
+      ->type_name("ORDER");
+}
+
+}  // namespace cdmp::cli

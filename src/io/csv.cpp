@@ -1,0 +1,667 @@
+// Trajectory CSV (man/cdmp-formats.5): reader, writer and the query table. The reader takes the
+// whole text at once and parses it in place: fields are views into the text, numbers go through
+// std::from_chars, and each sample keeps its line number so that validation errors name it.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <iterator>
+#include <string_view>
+#include <unordered_set>
+
+#include "../trajectory_validation.hpp"
+#include "cdmp/cli.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+
+namespace cdmp::io {
+
+namespace {
+
+using detail::Member;
+
+// ---------------------------------------------------------------------------------------------
+// Lines and fields.
+
+/// The data lines of a text: a line ends at '\n' (a '\r' before it is dropped); blank lines and
+/// lines whose first non-blank character is '#' are skipped.
+class CsvLines {
+ public:
+  explicit CsvLines(std::string_view text) : text_(text) {}
+
+  /// The next data line, without its end; false at the end of the text.
+  bool next(std::string_view& out) {
+    while (pos_ < text_.size()) {
+      const char* begin = text_.data() + pos_;
+      const std::size_t rest = text_.size() - pos_;
+      const void* newline = std::memchr(begin, '\n', rest);
+      const std::size_t length =
+          newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : rest;
+      pos_ += newline ? length + 1 : length;
+      ++line_;
+      std::string_view line(begin, length);
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      const std::size_t first = line.find_first_not_of(" \t");
+      if (first == std::string_view::npos || line[first] == '#') continue;
+      out = line;
+      return true;
+    }
+    return false;
+  }
+
+  /// The 1-based number of the line next() returned last.
+  std::size_t line() const { return line_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t line_ = 0;
+};
+
+std::string_view trim(std::string_view s) {
+  const std::size_t first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+}
+
+/// One field of a line: its text without surrounding blanks and quotes. A field in double quotes
+/// may hold commas; `""` inside it stands for one quote (`escaped` says whether it has any).
+struct Field {
+  std::string_view text;
+  bool escaped = false;
+};
+
+std::string field_string(const Field& field) {
+  if (!field.escaped) return std::string(field.text);
+  std::string out;
+  out.reserve(field.text.size());
+  for (std::size_t k = 0; k < field.text.size(); ++k) {
+    out += field.text[k];
+    if (field.text[k] == '"') ++k;  // the second quote of a pair
+  }
+  return out;
+}
+
+/// A line of a file, for messages; formatted only when an error is thrown.
+struct LinePlace {
+  const std::string& file;
+  std::size_t line;
+  operator std::string() const { return fmt::format("{}:{}", file, line); }
+};
+
+/// Split `line` at commas into `fields` (cleared first; its capacity is reused).
+void split_fields(std::string_view line, std::vector<Field>& fields, const LinePlace& where) {
+  fields.clear();
+  std::size_t pos = 0;
+  while (true) {
+    std::size_t end = line.find(',', pos);
+    std::string_view raw = line.substr(pos, end == std::string_view::npos ? end : end - pos);
+    Field field{trim(raw)};
+    if (!field.text.empty() && field.text.front() == '"') {
+      // A quoted field runs to its closing quote, commas included.
+      const std::size_t open = pos + static_cast<std::size_t>(field.text.data() - raw.data());
+      std::size_t k = open + 1;
+      while (true) {
+        k = line.find('"', k);
+        if (k == std::string_view::npos)
+          throw DataError(where, "a quoted field has no closing quote");
+        if (k + 1 < line.size() && line[k + 1] == '"') {
+          field.escaped = true;
+          k += 2;
+          continue;
+        }
+        break;
+      }
+      field.text = line.substr(open + 1, k - open - 1);
+      const std::string_view after = trim(line.substr(k + 1, line.find(',', k + 1) - k - 1));
+      if (!after.empty()) throw DataError(where, "text after the closing quote of a field");
+      end = line.find(',', k + 1);
+    }
+    fields.push_back(field);
+    if (end == std::string_view::npos) return;
+    pos = end + 1;
+  }
+}
+
+enum class NumberStatus { ok, empty, not_number, out_of_range, not_finite };
+
+NumberStatus parse_number(std::string_view text, double& value) {
+  if (text.empty()) return NumberStatus::empty;
+  const char* begin = text.data();
+  const char* const end = begin + text.size();
+  if (*begin == '+') {  // from_chars takes no '+'; a written-out sign is still a number
+    ++begin;
+    if (begin == end || *begin == '-' || *begin == '+') return NumberStatus::not_number;
+  }
+  const auto [stop, ec] = std::from_chars(begin, end, value);
+  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
+  if (ec != std::errc() || stop != end) return NumberStatus::not_number;
+  if (!std::isfinite(value)) return NumberStatus::not_finite;
+  return NumberStatus::ok;
+}
+
+/// The number in `field` of column `column`, or a DataError at `where`.
+double number_or_throw(std::string_view text, std::string_view column, const LinePlace& where) {
+  double value = 0.0;
+  switch (parse_number(text, value)) {
+    case NumberStatus::ok:
+      return value;
+    case NumberStatus::empty:
+      throw DataError(where, fmt::format("column {}: empty field", column));
+    case NumberStatus::not_number:
+      throw DataError(where, fmt::format("column {}: '{}' is not a number", column, text));
+    case NumberStatus::out_of_range:
+      throw DataError(where,
+                      fmt::format("column {}: {} is out of the range of a double", column, text));
+    case NumberStatus::not_finite:
+      throw DataError(where, fmt::format("column {}: {} is not finite", column, text));
+  }
+  return value;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The columns of a trajectory CSV.
+
+// Each row is parsed into a row of `Layout::width` doubles: time, position, orientation (w x y z),
+// the derivative groups present, then the query.
+constexpr int kSlotTime = 0;
+constexpr int kSlotPosition = 1;
+constexpr int kSlotOrientation = 4;  // w, x, y, z
+constexpr int kSlotsFixed = 8;
+
+struct DerivativeGroup {
+  const char* prefix;  // column names are prefix + x/y/z
+  Member member;
+  std::optional<MatrixX3> Trajectory::*values;
+};
+constexpr std::array<DerivativeGroup, 4> kDerivatives = {{
+    {"v", Member::vs, &Trajectory::vs},
+    {"a", Member::as, &Trajectory::as},
+    {"w", Member::omegas_world, &Trajectory::omegas_world},
+    {"dw", Member::domegas_world, &Trajectory::domegas_world},
+}};
+constexpr const char* kAxes = "xyz";
+constexpr const char* kQuatNamed[4] = {"qw", "qx", "qy", "qz"};
+
+constexpr const char* kValidColumns =
+    "demo, i, t, px, py, pz, qw, qx, qy, qz (or q0, q1, q2, q3 with a stated quaternion order), "
+    "vx, vy, vz, ax, ay, az, wx, wy, wz, dwx, dwy, dwz, s0, s1, ...";
+
+enum class Role { demo, ignored, time, position, quat_named, quat_generic, derivative, query };
+
+struct ColumnName {
+  Role role;
+  int index = 0;  // axis, quaternion component, derivative group or query dimension
+};
+
+/// The meaning of a header name, or nothing for an unknown name.
+std::optional<ColumnName> classify(std::string_view name) {
+  if (name == "demo") return ColumnName{Role::demo};
+  if (name == "i") return ColumnName{Role::ignored};
+  if (name == "t") return ColumnName{Role::time};
+  for (int k = 0; k < 4; ++k) {
+    if (name == kQuatNamed[k]) return ColumnName{Role::quat_named, k};
+  }
+  if (name.size() == 2 && name[0] == 'q' && name[1] >= '0' && name[1] <= '3') {
+    return ColumnName{Role::quat_generic, name[1] - '0'};
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (name.size() == 2 && name[0] == 'p' && name[1] == kAxes[k]) {
+      return ColumnName{Role::position, k};
+    }
+  }
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    const std::string_view prefix = kDerivatives[g].prefix;
+    if (name.size() != prefix.size() + 1 || name.substr(0, prefix.size()) != prefix) continue;
+    const char* axis = std::strchr(kAxes, name.back());
+    if (axis && *axis) {
+      return ColumnName{Role::derivative, static_cast<int>(g) * 3 + static_cast<int>(axis - kAxes)};
+    }
+  }
+  if (name.size() >= 2 && name[0] == 's' && (name[1] != '0' || name.size() == 2)) {
+    int dim = 0;
+    const auto [stop, ec] = std::from_chars(name.data() + 1, name.data() + name.size(), dim);
+    if (ec == std::errc() && stop == name.data() + name.size()) return ColumnName{Role::query, dim};
+  }
+  return std::nullopt;
+}
+
+/// Where each field of a row goes, from the header.
+struct Layout {
+  std::vector<std::string> names;  // header names, for messages
+  std::vector<int> slot;           // per field: its slot in the row, or -1 (demo, ignored)
+  int demo_field = -1;
+  std::array<bool, kDerivatives.size()> has_derivative{};
+  std::array<int, kDerivatives.size()> derivative_slot{};
+  int query_slot = 0;
+  int query_dims = 0;
+  int width = kSlotsFixed;
+};
+
+Layout parse_header(const std::vector<Field>& fields, const std::string& where,
+                    QuatOrder quat_order) {
+  Layout layout;
+  std::vector<std::optional<ColumnName>> columns;
+  std::vector<int> named_at(kSlotsFixed + 12, -1);  // first field of each fixed/derivative column
+  std::array<int, 4> generic_at{-1, -1, -1, -1};
+  std::vector<int> query_at;
+  bool any_named_quat = false;
+  bool any_generic_quat = false;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    const std::string name = field_string(fields[f]);
+    const auto column = classify(name);
+    if (!column) {
+      throw DataError(where,
+                      fmt::format("unknown column '{}'; valid columns: {}", name, kValidColumns));
+    }
+    const int field = static_cast<int>(f);
+    for (std::size_t g = 0; g < f; ++g) {
+      if (layout.names[g] == name) {
+        throw DataError(
+            where, fmt::format("column '{}' appears twice (fields {} and {})", name, g + 1, f + 1));
+      }
+    }
+    layout.names.push_back(name);
+    columns.push_back(column);
+    switch (column->role) {
+      case Role::demo:
+        layout.demo_field = field;
+        break;
+      case Role::ignored:
+        break;
+      case Role::time:
+        named_at[kSlotTime] = field;
+        break;
+      case Role::position:
+        named_at[kSlotPosition + column->index] = field;
+        break;
+      case Role::quat_named:
+        named_at[kSlotOrientation + column->index] = field;
+        any_named_quat = true;
+        break;
+      case Role::quat_generic:
+        generic_at[column->index] = field;
+        any_generic_quat = true;
+        break;
+      case Role::derivative:
+        named_at[kSlotsFixed + column->index] = field;
+        break;
+      case Role::query:
+        if (column->index >= static_cast<int>(query_at.size()))
+          query_at.resize(column->index + 1, -1);
+        query_at[column->index] = field;
+        break;
+    }
+  }
+
+  if (any_named_quat && any_generic_quat) {
+    throw DataError(where, "both qw, qx, qy, qz and q0, q1, q2, q3 columns; give one quaternion");
+  }
+  if (any_generic_quat) {
+    if (quat_order == QuatOrder::unstated) {
+      throw DataError(where,
+                      "columns q0, q1, q2, q3 need the quaternion order: pass --quat-order "
+                      "wxyz or --quat-order xyzw (it is never guessed)");
+    }
+    // Orientation slots are w, x, y, z; xyzw files hold w in q3.
+    static constexpr int kFromXyzw[4] = {1, 2, 3, 0};
+    for (int k = 0; k < 4; ++k) {
+      if (generic_at[k] < 0) throw DataError(where, fmt::format("missing column 'q{}'", k));
+      const int component = quat_order == QuatOrder::wxyz ? k : kFromXyzw[k];
+      named_at[kSlotOrientation + component] = generic_at[k];
+    }
+  }
+  std::vector<std::string> missing;
+  const char* fixed_names[kSlotsFixed] = {"t", "px", "py", "pz", "qw", "qx", "qy", "qz"};
+  for (int s = 0; s < kSlotsFixed; ++s) {
+    if (named_at[s] < 0) missing.emplace_back(fixed_names[s]);
+  }
+  if (!missing.empty()) {
+    throw DataError(where, fmt::format("missing column{} {}", missing.size() > 1 ? "s" : "",
+                                       fmt::join(missing, ", ")));
+  }
+
+  layout.slot.assign(fields.size(), -1);
+  for (int s = 0; s < kSlotsFixed; ++s) layout.slot[named_at[s]] = s;
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    const int* at = &named_at[kSlotsFixed + 3 * g];
+    const int present = (at[0] >= 0) + (at[1] >= 0) + (at[2] >= 0);
+    if (present == 0) continue;
+    if (present < 3) {
+      const std::string prefix = kDerivatives[g].prefix;
+      throw DataError(
+          where, fmt::format("columns {0}x, {0}y, {0}z go together; found only {1}", prefix,
+                             fmt::join(std::vector<std::string>{at[0] >= 0 ? prefix + "x" : "",
+                                                                at[1] >= 0 ? prefix + "y" : "",
+                                                                at[2] >= 0 ? prefix + "z" : ""},
+                                       " ")));
+    }
+    layout.has_derivative[g] = true;
+    layout.derivative_slot[g] = layout.width;
+    for (int k = 0; k < 3; ++k) layout.slot[at[k]] = layout.width + k;
+    layout.width += 3;
+  }
+  for (std::size_t d = 0; d < query_at.size(); ++d) {
+    if (query_at[d] < 0) {
+      throw DataError(where, fmt::format("query columns must be s0, s1, ... without gaps; s{} is "
+                                         "missing",
+                                         d));
+    }
+  }
+  layout.query_slot = layout.width;
+  layout.query_dims = static_cast<int>(query_at.size());
+  for (std::size_t d = 0; d < query_at.size(); ++d) {
+    layout.slot[query_at[d]] = layout.width + static_cast<int>(d);
+  }
+  layout.width += layout.query_dims;
+  return layout;
+}
+
+/// The rows of one demo as parsed: `values` holds (T x width) row-major, `lines` (T).
+struct DemoRows {
+  std::string name;
+  std::vector<double> values;
+  std::vector<std::size_t> lines;
+};
+
+Trajectory make_trajectory(const DemoRows& rows, const Layout& layout) {
+  const auto t = static_cast<Eigen::Index>(rows.lines.size());
+  const std::size_t w = static_cast<std::size_t>(layout.width);
+  auto at = [&](Eigen::Index j, int slot) {
+    return rows.values[static_cast<std::size_t>(j) * w + static_cast<std::size_t>(slot)];
+  };
+  auto block3 = [&](int slot) {
+    MatrixX3 out(t, 3);
+    for (Eigen::Index j = 0; j < t; ++j) {
+      for (int k = 0; k < 3; ++k) out(j, k) = at(j, slot + k);
+    }
+    return out;
+  };
+  Trajectory traj;
+  traj.name = rows.name;
+  traj.ts.resize(t);
+  for (Eigen::Index j = 0; j < t; ++j) traj.ts(j) = at(j, kSlotTime);
+  traj.ps = block3(kSlotPosition);
+  traj.qs.reserve(static_cast<std::size_t>(t));
+  for (Eigen::Index j = 0; j < t; ++j) {
+    traj.qs.push_back(quat_wxyz(at(j, kSlotOrientation), at(j, kSlotOrientation + 1),
+                                at(j, kSlotOrientation + 2), at(j, kSlotOrientation + 3)));
+  }
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    if (layout.has_derivative[g]) traj.*kDerivatives[g].values = block3(layout.derivative_slot[g]);
+  }
+  traj.query.resize(layout.query_dims);
+  for (int d = 0; d < layout.query_dims; ++d) traj.query(d) = at(0, layout.query_slot + d);
+  return traj;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+/// Whether a demo name must be quoted to read back as itself.
+bool needs_quotes(const std::string& name) {
+  return name.find_first_of(",\"") != std::string::npos || name.front() == '#' ||
+         trim(name).size() != name.size();
+}
+
+void append_name(fmt::memory_buffer& out, const std::string& name) {
+  if (!needs_quotes(name)) {
+    out.append(name);
+    return;
+  }
+  out.push_back('"');
+  for (char c : name) {
+    if (c == '"') out.push_back('"');
+    out.push_back(c);
+  }
+  out.push_back('"');
+}
+
+void check_shapes(const Trajectory& traj, std::size_t demo) {
+  const Eigen::Index t = traj.size();
+  bool ok = traj.ps.rows() == t && static_cast<Eigen::Index>(traj.qs.size()) == t;
+  for (const auto& group : kDerivatives) {
+    const auto& values = traj.*group.values;
+    ok = ok && (!values || values->rows() == t);
+  }
+  if (!ok) {
+    throw DataError("",
+                    fmt::format("demo {} ('{}'): members of different lengths", demo, traj.name));
+  }
+}
+
+}  // namespace
+
+Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options) {
+  CsvLines lines(text);
+  std::string_view line;
+  std::vector<Field> fields;
+  if (!lines.next(line)) {
+    throw DataError(name, fmt::format("no header row; a trajectory CSV starts with a header "
+                                      "naming its columns: {}",
+                                      kValidColumns));
+  }
+  const std::size_t header_line = lines.line();
+  split_fields(line, fields, LinePlace{name, header_line});
+  const Layout layout = parse_header(fields, LinePlace{name, header_line}, options.quat_order);
+  const std::size_t field_count = layout.names.size();
+
+  // Reserve for all lines of the text at once: one pass of memchr is cheap next to parsing.
+  const auto line_estimate =
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const auto width = static_cast<std::size_t>(layout.width);
+
+  Database db;
+  std::vector<std::vector<std::size_t>> demo_lines;  // per demo, per sample: its line
+  std::unordered_set<std::string> finished;          // names of demos already complete
+  DemoRows rows;
+  rows.values.reserve(line_estimate * width);
+  rows.lines.reserve(line_estimate);
+  bool started = false;
+  auto finish_demo = [&] {
+    finished.insert(rows.name);
+    db.push_back(make_trajectory(rows, layout));
+    demo_lines.push_back(rows.lines);
+    rows.values.clear();
+    rows.lines.clear();
+  };
+
+  while (lines.next(line)) {
+    const std::size_t number = lines.line();
+    const LinePlace where{name, number};
+    split_fields(line, fields, where);
+    if (fields.size() != field_count) {
+      throw DataError(where, fmt::format("{} fields, the header (line {}) has {}", fields.size(),
+                                         header_line, field_count));
+    }
+    if (layout.demo_field >= 0) {
+      const Field& demo = fields[static_cast<std::size_t>(layout.demo_field)];
+      const bool same = started && !demo.escaped && demo.text == rows.name;
+      if (!same) {
+        std::string demo_name = field_string(demo);
+        if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
+        if (!started || demo_name != rows.name) {
+          if (started) finish_demo();
+          if (finished.count(demo_name)) {
+            throw DataError(where, fmt::format("demo '{}' appears again after other demos; the "
+                                               "rows of a demo must be contiguous",
+                                               demo_name));
+          }
+          rows.name = std::move(demo_name);
+          started = true;
+        }
+      }
+    }
+    started = true;
+    const std::size_t base = rows.values.size();
+    rows.values.resize(base + width);
+    double* row = rows.values.data() + base;
+    for (std::size_t f = 0; f < field_count; ++f) {
+      const int slot = layout.slot[f];
+      if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
+    }
+    if (!rows.lines.empty()) {
+      const double* first = rows.values.data();
+      for (int d = layout.query_slot; d < layout.width; ++d) {
+        if (row[d] != first[d]) {
+          throw DataError(where,
+                          fmt::format("column s{}: query {} differs from {} on line {} of "
+                                      "the same demo; a query is constant within a demo",
+                                      d - layout.query_slot, row[d], first[d], rows.lines.front()));
+        }
+      }
+    }
+    rows.lines.push_back(number);
+  }
+  if (!started) {
+    throw DataError(LinePlace{name, header_line}, "no samples after the header");
+  }
+  finish_demo();
+
+  const bool named = layout.demo_field >= 0;
+  detail::validate(db, options.validation,
+                   [&](std::size_t demo, Member, Eigen::Index row) -> std::string {
+                     const auto& at = demo_lines[demo];
+                     if (row >= 0) return LinePlace{name, at[static_cast<std::size_t>(row)]};
+                     if (!named) return name;
+                     return fmt::format("{}:{}: demo '{}'", name, at.front(), db[demo].name);
+                   });
+  return db;
+}
+
+std::string format_csv(const Database& db, const WriteOptions& options) {
+  if (db.empty()) throw DataError("", "no demonstrations to write");
+  for (std::size_t i = 0; i < db.size(); ++i) check_shapes(db[i], i);
+  const bool demo_column = db.size() > 1 || !db.front().name.empty();
+  if (demo_column) {
+    for (std::size_t i = 0; i < db.size(); ++i) {
+      if (db[i].name.empty()) throw DataError("", fmt::format("demo {} has no name", i));
+      if (db[i].name.find_first_of("\r\n") != std::string::npos) {
+        throw DataError("", fmt::format("demo {}: a name with a line break cannot be written to "
+                                        "CSV",
+                                        i));
+      }
+    }
+  }
+  // A derivative group is written when every demo has it (a CSV has one set of columns).
+  std::array<bool, kDerivatives.size()> write_group{};
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    write_group[g] =
+        options.derivatives && std::all_of(db.begin(), db.end(), [&](const Trajectory& traj) {
+          return (traj.*kDerivatives[g].values).has_value();
+        });
+  }
+  const Eigen::Index query_dims = db.front().query.size();
+  for (const Trajectory& traj : db) {
+    if (traj.query.size() != query_dims) {
+      throw DataError("", fmt::format("demo '{}' has a query of dimension {}, demo '{}' of {}; a "
+                                      "CSV holds one query dimension for all demos",
+                                      traj.name, traj.query.size(), db.front().name, query_dims));
+    }
+  }
+
+  fmt::memory_buffer out;
+  auto it = std::back_inserter(out);
+  for (const std::string& text : options.provenance) {
+    std::size_t pos = 0;
+    do {
+      const std::size_t end = text.find('\n', pos);
+      fmt::format_to(it, "# {}\n", text.substr(pos, end == std::string::npos ? end : end - pos));
+      pos = end == std::string::npos ? end : end + 1;
+    } while (pos != std::string::npos);
+  }
+  out.append(
+      std::string_view(demo_column ? "demo,t,px,py,pz,qw,qx,qy,qz" : "t,px,py,pz,qw,qx,qy,qz"));
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    if (write_group[g]) fmt::format_to(it, ",{0}x,{0}y,{0}z", kDerivatives[g].prefix);
+  }
+  for (Eigen::Index d = 0; d < query_dims; ++d) fmt::format_to(it, ",s{}", d);
+  out.push_back('\n');
+
+  // "{}" is the shortest text that reads back as the same double (round trip bit-exact).
+  for (const Trajectory& traj : db) {
+    for (Eigen::Index j = 0; j < traj.size(); ++j) {
+      if (demo_column) {
+        append_name(out, traj.name);
+        out.push_back(',');
+      }
+      const Quat& q = traj.qs[static_cast<std::size_t>(j)];
+      fmt::format_to(it, "{},{},{},{},{},{},{},{}", traj.ts(j), traj.ps(j, 0), traj.ps(j, 1),
+                     traj.ps(j, 2), q.w(), q.x(), q.y(), q.z());
+      for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+        if (!write_group[g]) continue;
+        const MatrixX3& values = *(traj.*kDerivatives[g].values);
+        fmt::format_to(it, ",{},{},{}", values(j, 0), values(j, 1), values(j, 2));
+      }
+      for (Eigen::Index d = 0; d < query_dims; ++d) fmt::format_to(it, ",{}", traj.query(d));
+      out.push_back('\n');
+    }
+  }
+  return fmt::to_string(out);
+}
+
+QueryTable read_query_table(const std::string& path) {
+  const std::string name = cli::display_name(path);
+  const std::string text = cli::read_all(path);
+  CsvLines lines(text);
+  std::string_view line;
+  std::vector<Field> fields;
+  if (!lines.next(line)) {
+    throw DataError(name,
+                    "no header row; a query table starts with a header 'demo,<query "
+                    "dimension names...>'");
+  }
+  const std::string header_place = LinePlace{name, lines.line()};
+  split_fields(line, fields, LinePlace{name, lines.line()});
+  QueryTable table;
+  int demo_field = -1;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    std::string column = field_string(fields[f]);
+    if (column.empty())
+      throw DataError(header_place, fmt::format("field {} of the header is empty", f + 1));
+    if (column == "demo") {
+      if (demo_field >= 0) throw DataError(header_place, "column 'demo' appears twice");
+      demo_field = static_cast<int>(f);
+      continue;
+    }
+    if (std::find(table.columns.begin(), table.columns.end(), column) != table.columns.end()) {
+      throw DataError(header_place, fmt::format("column '{}' appears twice", column));
+    }
+    table.columns.push_back(std::move(column));
+  }
+  if (demo_field < 0) throw DataError(header_place, "missing column 'demo'");
+  if (table.columns.empty()) {
+    throw DataError(header_place, "no query columns; expected 'demo,<query dimension names...>'");
+  }
+  std::map<std::string, std::size_t> line_of;
+  while (lines.next(line)) {
+    const LinePlace where{name, lines.line()};
+    split_fields(line, fields, where);
+    if (fields.size() != table.columns.size() + 1) {
+      throw DataError(where, fmt::format("{} fields, the header has {}", fields.size(),
+                                         table.columns.size() + 1));
+    }
+    std::string demo = field_string(fields[static_cast<std::size_t>(demo_field)]);
+    if (demo.empty()) throw DataError(where, "column demo: empty demo name");
+    Eigen::VectorXd query(static_cast<Eigen::Index>(table.columns.size()));
+    Eigen::Index d = 0;
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+      if (static_cast<int>(f) == demo_field) continue;
+      query(d) = number_or_throw(fields[f].text, table.columns[static_cast<std::size_t>(d)], where);
+      ++d;
+    }
+    const auto [it, inserted] = line_of.emplace(demo, lines.line());
+    if (!inserted) {
+      throw DataError(where,
+                      fmt::format("demo '{}' already has a query on line {}", demo, it->second));
+    }
+    table.rows.emplace(std::move(demo), std::move(query));
+  }
+  if (table.rows.empty()) throw DataError(header_place, "no rows after the header");
+  return table;
+}
+
+}  // namespace cdmp::io

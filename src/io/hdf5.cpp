@@ -1,0 +1,430 @@
+// Trajectory HDF5 (man/cdmp-formats.5), read and written entirely in memory: reading opens a file
+// image with the core driver, writing builds the file with the core driver and no backing store
+// and takes its image, so "-" (stdin/stdout) works as for CSV. HDF5's automatic error printing is
+// off: every failure becomes a DataError naming the object.
+#include <fmt/format.h>
+
+#include <atomic>
+#include <functional>
+#include <string_view>
+
+// HDF5's C++ headers do not compile cleanly under the project's warnings.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wnon-virtual-dtor"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <H5Cpp.h>
+namespace {
+// HDF5's macros for these expand to C casts; take their values once, here.
+const std::size_t kH5Variable = H5T_VARIABLE;
+const hid_t kH5DefaultList = H5P_DEFAULT;
+const hid_t kH5DefaultStack = H5E_DEFAULT;
+}  // namespace
+#pragma GCC diagnostic pop
+
+#include "../trajectory_validation.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+
+namespace cdmp::io {
+
+namespace {
+
+using detail::Member;
+
+constexpr const char* kFormatName = "cdmp-trajectories";
+constexpr long long kFormatVersion = 1;
+
+using RowsX3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;  // (T x 3) as stored
+using RowsX4 = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;  // (T x 4) as stored
+
+struct DatasetName {
+  const char* name;
+  Member member;
+  std::optional<MatrixX3> Trajectory::*values;  // null for time, position, orientation
+};
+constexpr DatasetName kDatasets[] = {
+    {"time", Member::ts, nullptr},
+    {"position", Member::ps, nullptr},
+    {"orientation", Member::qs, nullptr},
+    {"velocity", Member::vs, &Trajectory::vs},
+    {"acceleration", Member::as, &Trajectory::as},
+    {"angular_velocity", Member::omegas_world, &Trajectory::omegas_world},
+    {"angular_acceleration", Member::domegas_world, &Trajectory::domegas_world},
+};
+constexpr const char* kValidDatasets =
+    "time, position, orientation, velocity, acceleration, angular_velocity, angular_acceleration";
+
+const char* dataset_name(Member member) {
+  for (const auto& dataset : kDatasets) {
+    if (dataset.member == member) return dataset.name;
+  }
+  return "";
+}
+
+/// Turns HDF5's automatic error printing off, once.
+void quiet_hdf5() {
+  static const bool quiet = [] {
+    H5::Exception::dontPrint();
+    H5Eset_auto2(kH5DefaultStack, nullptr, nullptr);
+    return true;
+  }();
+  static_cast<void>(quiet);
+}
+
+/// A name for an in-memory file that no other open file has: the core driver and HDF5's open-file
+/// table go by name.
+std::string image_name() {
+  static std::atomic<unsigned long> counter{0};
+  return fmt::format("cdmp-file-image-{}.h5", counter++);
+}
+
+/// Runs `body`; an HDF5 exception becomes a DataError at `where`.
+template <typename Body>
+auto at(const std::string& where, Body&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const H5::Exception& e) {
+    const std::string detail = e.getDetailMsg();
+    throw DataError(where,
+                    fmt::format("cannot read HDF5 object{}{}", detail.empty() ? "" : ": ", detail));
+  }
+}
+
+std::string shape_text(const std::vector<hsize_t>& dims) {
+  if (dims.empty()) return "scalar";
+  return fmt::format("({})", fmt::join(dims, " x "));
+}
+
+std::vector<hsize_t> dims_of(const H5::DataSpace& space) {
+  std::vector<hsize_t> dims(static_cast<std::size_t>(space.getSimpleExtentNdims()));
+  if (!dims.empty()) space.getSimpleExtentDims(dims.data());
+  return dims;
+}
+
+/// Reads a float dataset of shape (T) (cols = 0) or (T x cols) into `out` (resized).
+template <typename Matrix>
+void read_doubles(const H5::Group& group, const std::string& name, int cols,
+                  const std::string& where, Matrix& out) {
+  at(where, [&] {
+    const H5::DataSet dataset = group.openDataSet(name);
+    if (dataset.getTypeClass() != H5T_FLOAT) {
+      throw DataError(where, "expected floating-point numbers");
+    }
+    const std::vector<hsize_t> dims = dims_of(dataset.getSpace());
+    const bool ok =
+        cols == 0 ? dims.size() == 1 : dims.size() == 2 && dims[1] == static_cast<hsize_t>(cols);
+    if (!ok) {
+      throw DataError(
+          where, fmt::format("expected shape {}, found {}",
+                             cols == 0 ? "(T)" : fmt::format("(T x {})", cols), shape_text(dims)));
+    }
+    out.resize(static_cast<Eigen::Index>(dims[0]), cols == 0 ? 1 : cols);
+    if (dims[0] > 0) dataset.read(out.data(), H5::PredType::NATIVE_DOUBLE);
+  });
+}
+
+std::string read_string_attribute(const H5::Attribute& attribute, const std::string& where) {
+  if (attribute.getTypeClass() != H5T_STRING) throw DataError(where, "expected a string");
+  std::string value;
+  attribute.read(attribute.getStrType(), value);
+  return value;
+}
+
+long long read_int_attribute(const H5::Attribute& attribute, const std::string& where) {
+  if (attribute.getTypeClass() != H5T_INTEGER ||
+      attribute.getSpace().getSimpleExtentNpoints() != 1) {
+    throw DataError(where, "expected one integer");
+  }
+  long long value = 0;
+  attribute.read(H5::PredType::NATIVE_LLONG, &value);
+  return value;
+}
+
+/// The names of the links in `group`, in creation order where the file tracks it (files written
+/// here do), else in name order.
+std::vector<std::string> link_names(const H5::Group& group) {
+  const hid_t gcpl = H5Gget_create_plist(group.getId());
+  unsigned order_flags = 0;
+  const bool tracked = gcpl >= 0 && H5Pget_link_creation_order(gcpl, &order_flags) >= 0 &&
+                       (order_flags & H5P_CRT_ORDER_INDEXED);
+  if (gcpl >= 0) H5Pclose(gcpl);
+  const H5_index_t index = tracked ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
+  H5G_info_t info;
+  if (H5Gget_info(group.getId(), &info) < 0) throw H5::GroupIException("H5Gget_info", "failed");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size =
+        H5Lget_name_by_idx(group.getId(), ".", index, H5_ITER_INC, i, nullptr, 0, kH5DefaultList);
+    if (size < 0) throw H5::GroupIException("H5Lget_name_by_idx", "failed");
+    std::string name(static_cast<std::size_t>(size) + 1, '\0');
+    H5Lget_name_by_idx(group.getId(), ".", index, H5_ITER_INC, i, name.data(), name.size(),
+                       kH5DefaultList);
+    name.resize(static_cast<std::size_t>(size));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+/// Checks the root attributes; returns whether orientation rows are (x, y, z, w).
+bool read_root_attributes(const H5::Group& root, const std::string& name) {
+  bool has_format = false;
+  bool has_version = false;
+  bool xyzw = false;
+  bool has_order = false;
+  const int count = root.getNumAttrs();
+  for (int a = 0; a < count; ++a) {
+    const H5::Attribute attribute = root.openAttribute(static_cast<unsigned>(a));
+    const std::string key = attribute.getName();
+    const std::string where = fmt::format("{}:/, attribute {}", name, key);
+    if (key == "format") {
+      const std::string format = read_string_attribute(attribute, where);
+      if (format != kFormatName) {
+        throw DataError(where, fmt::format("format '{}' is not '{}'", format, kFormatName));
+      }
+      has_format = true;
+    } else if (key == "version") {
+      const long long version = read_int_attribute(attribute, where);
+      if (version > kFormatVersion) {
+        throw DataError(where, fmt::format("format version {} is newer than this program reads "
+                                           "({})",
+                                           version, kFormatVersion));
+      }
+      if (version < 1) throw DataError(where, fmt::format("invalid format version {}", version));
+      has_version = true;
+    } else if (key == "quaternion_order") {
+      const std::string order = read_string_attribute(attribute, where);
+      if (order != "wxyz" && order != "xyzw") {
+        throw DataError(where,
+                        fmt::format("quaternion order '{}' is neither wxyz nor xyzw", order));
+      }
+      xyzw = order == "xyzw";
+      has_order = true;
+    } else if (key == "command") {
+      read_string_attribute(attribute, where);
+    } else {
+      throw DataError(where,
+                      "unknown root attribute; valid: format, version, quaternion_order, "
+                      "command");
+    }
+  }
+  if (!has_format) {
+    throw DataError(name, fmt::format("not a trajectory database: the root attribute format='{}' "
+                                      "is missing",
+                                      kFormatName));
+  }
+  if (!has_version) throw DataError(name, "the root attribute 'version' is missing");
+  if (!has_order) throw DataError(name, "the root attribute 'quaternion_order' is missing");
+  return xyzw;
+}
+
+Trajectory read_demo(const H5::Group& group, const std::string& demo, const std::string& name,
+                     bool xyzw) {
+  const std::string group_place = fmt::format("{}:/{}", name, demo);
+  Trajectory traj;
+  traj.name = demo;
+  bool has[std::size(kDatasets)] = {};
+  for (const std::string& member : link_names(group)) {
+    const std::string where = fmt::format("{}/{}", group_place, member);
+    std::size_t k = 0;
+    while (k < std::size(kDatasets) && member != kDatasets[k].name) ++k;
+    if (k == std::size(kDatasets)) {
+      throw DataError(where,
+                      fmt::format("unknown member of a demo group; valid: {}", kValidDatasets));
+    }
+    if (at(where, [&] { return group.childObjType(member); }) != H5O_TYPE_DATASET) {
+      throw DataError(where, "expected a dataset");
+    }
+    has[k] = true;
+    const DatasetName& dataset = kDatasets[k];
+    if (dataset.member == Member::ts) {
+      read_doubles(group, member, 0, where, traj.ts);
+    } else if (dataset.member == Member::ps) {
+      RowsX3 rows;
+      read_doubles(group, member, 3, where, rows);
+      traj.ps = rows;
+    } else if (dataset.member == Member::qs) {
+      RowsX4 rows;
+      read_doubles(group, member, 4, where, rows);
+      traj.qs.reserve(static_cast<std::size_t>(rows.rows()));
+      for (Eigen::Index j = 0; j < rows.rows(); ++j) {
+        traj.qs.push_back(xyzw ? quat_xyzw(rows(j, 0), rows(j, 1), rows(j, 2), rows(j, 3))
+                               : quat_wxyz(rows(j, 0), rows(j, 1), rows(j, 2), rows(j, 3)));
+      }
+    } else {
+      RowsX3 rows;
+      read_doubles(group, member, 3, where, rows);
+      traj.*dataset.values = MatrixX3(rows);
+    }
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!has[k]) {
+      throw DataError(group_place, fmt::format("missing dataset '{}'", kDatasets[k].name));
+    }
+  }
+  const int count = group.getNumAttrs();
+  for (int a = 0; a < count; ++a) {
+    const H5::Attribute attribute = group.openAttribute(static_cast<unsigned>(a));
+    const std::string key = attribute.getName();
+    const std::string where = fmt::format("{}, attribute {}", group_place, key);
+    if (key != "query") throw DataError(where, "unknown attribute of a demo group; valid: query");
+    at(where, [&] {
+      const std::vector<hsize_t> dims = dims_of(attribute.getSpace());
+      if (attribute.getTypeClass() != H5T_FLOAT || dims.size() > 1) {
+        throw DataError(where, fmt::format("expected a 1-D array of floating-point numbers, "
+                                           "found {}",
+                                           shape_text(dims)));
+      }
+      traj.query.resize(dims.empty() ? 1 : static_cast<Eigen::Index>(dims[0]));
+      if (traj.query.size() > 0) attribute.read(H5::PredType::NATIVE_DOUBLE, traj.query.data());
+    });
+  }
+  return traj;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+void write_string_attribute(const H5::H5Object& object, const char* key, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, kH5Variable);
+  type.setCset(H5T_CSET_UTF8);
+  object.createAttribute(key, type, H5::DataSpace(H5S_SCALAR)).write(type, value);
+}
+
+void write_doubles(const H5::Group& group, const char* name, const double* data, hsize_t rows,
+                   hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  const H5::DataSpace space(cols == 0 ? 1 : 2, dims);
+  group.createDataSet(name, H5::PredType::IEEE_F64LE, space)
+      .write(data, H5::PredType::NATIVE_DOUBLE);
+}
+
+void write_demo(const H5::H5File& file, const Trajectory& traj, const std::string& group_name,
+                bool derivatives) {
+  const H5::Group group = file.createGroup(group_name);
+  const auto t = static_cast<hsize_t>(traj.size());
+  write_doubles(group, "time", traj.ts.data(), t, 0);
+  const RowsX3 ps = traj.ps;
+  write_doubles(group, "position", ps.data(), t, 3);
+  RowsX4 qs(traj.size(), 4);
+  for (Eigen::Index j = 0; j < traj.size(); ++j) {
+    qs.row(j) = to_wxyz(traj.qs[static_cast<std::size_t>(j)]).transpose();
+  }
+  write_doubles(group, "orientation", qs.data(), t, 4);
+  for (const auto& dataset : kDatasets) {
+    if (!dataset.values || !derivatives || !(traj.*dataset.values)) continue;
+    const RowsX3 rows = *(traj.*dataset.values);
+    write_doubles(group, dataset.name, rows.data(), t, 3);
+  }
+  if (traj.query.size() > 0) {
+    const hsize_t n = static_cast<hsize_t>(traj.query.size());
+    group.createAttribute("query", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n))
+        .write(H5::PredType::NATIVE_DOUBLE, traj.query.data());
+  }
+}
+
+}  // namespace
+
+Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options) {
+  quiet_hdf5();
+  Database db;
+  H5::H5File file;
+  try {
+    H5::FileAccPropList fapl;
+    // The image is copied into the driver's buffer; HDF5 does not write to it.
+    if (H5Pset_fapl_core(fapl.getId(), 64 * 1024, false) < 0 ||
+        H5Pset_file_image(fapl.getId(), const_cast<char*>(bytes.data()), bytes.size()) < 0) {
+      throw IoError("cannot set up the HDF5 in-memory driver");
+    }
+    file.openFile(image_name(), H5F_ACC_RDONLY, fapl);
+  } catch (const H5::Exception&) {
+    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
+  }
+  std::vector<std::string> group_names;
+  const bool xyzw = at(name + ":/", [&] {
+    const H5::Group root = file.openGroup("/");
+    group_names = link_names(root);
+    return read_root_attributes(root, name);
+  });
+  for (const std::string& demo : group_names) {
+    const std::string where = fmt::format("{}:/{}", name, demo);
+    if (at(where, [&] { return file.childObjType(demo); }) != H5O_TYPE_GROUP) {
+      throw DataError(where, "expected a group (one per demonstration)");
+    }
+    db.push_back(at(where, [&] { return read_demo(file.openGroup(demo), demo, name, xyzw); }));
+  }
+  if (db.empty()) throw DataError(name, "no demonstrations (no groups under /)");
+
+  detail::validate(db, options.validation,
+                   [&](std::size_t demo, Member member, Eigen::Index row) -> std::string {
+                     const std::string& group = db[demo].name;
+                     if (member == Member::query) {
+                       return fmt::format("{}:/{}, attribute query", name, group);
+                     }
+                     if (row < 0 && member == Member::ts) return fmt::format("{}:/{}", name, group);
+                     const std::string path =
+                         fmt::format("{}:/{}/{}", name, group, dataset_name(member));
+                     return row < 0 ? path : fmt::format("{}, row {}", path, row);
+                   });
+  return db;
+}
+
+std::string format_hdf5(const Database& db, const WriteOptions& options) {
+  quiet_hdf5();
+  if (db.empty()) throw DataError("", "no demonstrations to write");
+  std::vector<std::string> group_names;
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    const Trajectory& traj = db[i];
+    const std::string& demo = traj.name;
+    if (demo == "." || demo.find('/') != std::string::npos) {
+      throw DataError(
+          "", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.')", demo));
+    }
+    // An unnamed demo (a CSV without a demo column) gets the name of its place.
+    group_names.push_back(demo.empty() ? fmt::format("demo_{}", i) : demo);
+    bool ok =
+        traj.ps.rows() == traj.size() && static_cast<Eigen::Index>(traj.qs.size()) == traj.size();
+    for (const auto& dataset : kDatasets) {
+      ok = ok && (!dataset.values || !(traj.*dataset.values) ||
+                  (traj.*dataset.values)->rows() == traj.size());
+    }
+    if (!ok) {
+      throw DataError("", fmt::format("demo {} ('{}'): members of different lengths", i, demo));
+    }
+  }
+  try {
+    H5::FileAccPropList fapl;
+    // 1 MiB growth steps; no backing store: the file exists only as the image taken below.
+    H5Pset_fapl_core(fapl.getId(), 1 << 20, false);
+    H5::FileCreatPropList fcpl;
+    H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+    H5::H5File file(image_name(), H5F_ACC_EXCL, fcpl, fapl);
+    const H5::Group root = file.openGroup("/");
+    write_string_attribute(root, "format", kFormatName);
+    const int version = static_cast<int>(kFormatVersion);
+    root.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
+        .write(H5::PredType::NATIVE_INT, &version);
+    write_string_attribute(root, "quaternion_order", "wxyz");
+    if (!options.provenance.empty()) {
+      write_string_attribute(root, "command",
+                             fmt::format("{}", fmt::join(options.provenance, "\n")));
+    }
+    for (std::size_t i = 0; i < db.size(); ++i) {
+      write_demo(file, db[i], group_names[i], options.derivatives);
+    }
+    file.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (size < 0) throw IoError("cannot take the image of the HDF5 file");
+    std::string image(static_cast<std::size_t>(size), '\0');
+    if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size) {
+      throw IoError("cannot take the image of the HDF5 file");
+    }
+    return image;
+  } catch (const H5::Exception& e) {
+    throw IoError(fmt::format("cannot write HDF5: {}", e.getDetailMsg()));
+  }
+}
+
+}  // namespace cdmp::io

@@ -1,0 +1,44 @@
+// Format detection and the format-independent entry points of cdmp/io/trajectory_io.hpp.
+#include "cdmp/io/trajectory_io.hpp"
+
+#include <string_view>
+
+#include "cdmp/cli.hpp"
+#include "cdmp/error.hpp"
+
+namespace cdmp::io {
+
+namespace {
+// The HDF5 superblock signature. A file may have a user block before it, so the signature may
+// also stand at 512, 1024, 2048, ... (HDF5 spec, "Format Signature").
+constexpr std::string_view kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
+constexpr std::size_t kHdf5FirstUserBlock = 512;
+}  // namespace
+
+TrajectoryFormat detect_format(const std::string& bytes) {
+  const std::string_view view(bytes);
+  for (std::size_t offset = 0; offset + kHdf5Signature.size() <= view.size();
+       offset = offset == 0 ? kHdf5FirstUserBlock : 2 * offset) {
+    if (view.substr(offset, kHdf5Signature.size()) == kHdf5Signature) {
+      return TrajectoryFormat::hdf5;
+    }
+  }
+  return TrajectoryFormat::csv;
+}
+
+Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
+                                      const ReadOptions& options) {
+  if (detect_format(bytes) == TrajectoryFormat::hdf5) return read_hdf5(bytes, name, options);
+  return read_csv(bytes, name, options);
+}
+
+Database read_trajectories(const std::string& path, const ReadOptions& options) {
+  return read_trajectories_from_bytes(cli::read_all(path), cli::display_name(path), options);
+}
+
+void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
+  const bool hdf5 = cli::resolve_format(options.format, path) == TrajectoryFormat::hdf5;
+  cli::write_file_atomically(path, hdf5 ? format_hdf5(db, options) : format_csv(db, options));
+}
+
+}  // namespace cdmp::io

@@ -1,0 +1,175 @@
+#include "cdmp/trajectory.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "cdmp/error.hpp"
+#include "trajectory_validation.hpp"
+
+namespace cdmp {
+
+namespace {
+
+// Quaternions closer to unit norm than this are left bit for bit: renormalizing them would only
+// move them by rounding, so a file that was read, validated and written again would not read
+// back bit-identically. 4 ulp of 1 covers the rounding of |q| itself.
+constexpr double kUnitAsIs = 4.0 * std::numeric_limits<double>::epsilon();
+
+// "1e-06" -> "1e-6": tolerances as a person writes them.
+std::string format_short(double value) {
+  std::string text = fmt::format("{:g}", value);
+  const auto e = text.find('e');
+  if (e != std::string::npos) {
+    std::size_t digits = e + 1;
+    if (digits < text.size() && (text[digits] == '-' || text[digits] == '+')) ++digits;
+    while (digits + 1 < text.size() && text[digits] == '0') text.erase(digits, 1);
+    if (text[e + 1] == '+') text.erase(e + 1, 1);
+  }
+  return text;
+}
+
+// A norm with enough digits that its distance from 1 shows: 0.62, 1.0000015.
+std::string format_norm(double norm) {
+  const double off = std::abs(norm - 1.0);
+  const int digits = off > 0.0 ? std::max(3, static_cast<int>(std::ceil(-std::log10(off))) + 2) : 3;
+  return fmt::format("{:.{}g}", norm, std::min(digits, 17));
+}
+
+void check_rows(Eigen::Index rows, Eigen::Index t, detail::Member member, std::size_t demo,
+                const detail::Locate& locate) {
+  if (rows != t) {
+    throw DataError(locate(demo, member, -1), fmt::format("{} has {} samples, time has {}",
+                                                          detail::member_label(member), rows, t));
+  }
+}
+
+template <typename Derived>
+void check_finite(const Eigen::DenseBase<Derived>& values, detail::Member member, std::size_t demo,
+                  const detail::Locate& locate) {
+  for (Eigen::Index j = 0; j < values.rows(); ++j) {
+    for (Eigen::Index k = 0; k < values.cols(); ++k) {
+      if (!std::isfinite(values(j, k))) {
+        throw DataError(
+            locate(demo, member, j),
+            fmt::format("{} is not finite ({})", detail::member_label(member), values(j, k)));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+namespace detail {
+
+const char* member_label(Member member) {
+  switch (member) {
+    case Member::ts:
+      return "time";
+    case Member::ps:
+      return "position";
+    case Member::qs:
+      return "orientation";
+    case Member::vs:
+      return "velocity";
+    case Member::as:
+      return "acceleration";
+    case Member::omegas_world:
+      return "angular velocity";
+    case Member::domegas_world:
+      return "angular acceleration";
+    case Member::query:
+      return "query";
+  }
+  return "?";
+}
+
+void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& options,
+              const Locate& locate) {
+  const Eigen::Index t = traj.size();
+  check_rows(traj.ps.rows(), t, Member::ps, demo, locate);
+  check_rows(static_cast<Eigen::Index>(traj.qs.size()), t, Member::qs, demo, locate);
+  const std::pair<const std::optional<MatrixX3>*, Member> derivatives[] = {
+      {&traj.vs, Member::vs},
+      {&traj.as, Member::as},
+      {&traj.omegas_world, Member::omegas_world},
+      {&traj.domegas_world, Member::domegas_world}};
+  for (const auto& [values, member] : derivatives) {
+    if (*values) check_rows((*values)->rows(), t, member, demo, locate);
+  }
+  if (t < options.min_samples) {
+    throw DataError(
+        locate(demo, Member::ts, -1),
+        fmt::format("{} sample{}, at least {} needed", t, t == 1 ? "" : "s", options.min_samples));
+  }
+
+  check_finite(traj.query, Member::query, demo, locate);
+  check_finite(traj.ts, Member::ts, demo, locate);
+  for (Eigen::Index j = 1; j < t; ++j) {
+    if (!(traj.ts(j) > traj.ts(j - 1))) {
+      throw DataError(locate(demo, Member::ts, j),
+                      fmt::format("time {} does not increase (previous sample {})", traj.ts(j),
+                                  traj.ts(j - 1)));
+    }
+  }
+  check_finite(traj.ps, Member::ps, demo, locate);
+  for (const auto& [values, member] : derivatives) {
+    if (*values) check_finite(**values, member, demo, locate);
+  }
+
+  for (Eigen::Index j = 0; j < t; ++j) {
+    Quat& q = traj.qs[static_cast<std::size_t>(j)];
+    check_finite(to_wxyz(q).transpose(), Member::qs, demo,
+                 [&](std::size_t d, Member m, Eigen::Index) { return locate(d, m, j); });
+    const double norm = q.norm();
+    if (norm == 0.0) throw DataError(locate(demo, Member::qs, j), "quaternion is zero");
+    if (std::abs(norm - 1.0) > options.norm_tolerance) {
+      throw DataError(locate(demo, Member::qs, j),
+                      fmt::format("quaternion norm {} is not 1 (tolerance {})", format_norm(norm),
+                                  format_short(options.norm_tolerance)));
+    }
+    if (std::abs(norm - 1.0) > kUnitAsIs) q.coeffs() /= norm;
+  }
+}
+
+void validate(Database& db, const ValidationOptions& options, const Locate& locate) {
+  std::unordered_map<std::string, std::size_t> seen;
+  std::size_t query_from = db.size();  // the first demo with a non-empty query
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    Trajectory& traj = db[i];
+    const auto [it, inserted] = seen.emplace(traj.name, i);
+    if (!inserted) {
+      throw DataError(locate(i, Member::ts, -1),
+                      fmt::format("demo name '{}' is used twice", traj.name));
+    }
+    validate(traj, i, options, locate);
+    if (traj.query.size() == 0) continue;
+    if (query_from == db.size()) {
+      query_from = i;
+    } else if (traj.query.size() != db[query_from].query.size()) {
+      throw DataError(locate(i, Member::query, -1),
+                      fmt::format("query has dimension {}, demo '{}' has {}", traj.query.size(),
+                                  db[query_from].name, db[query_from].query.size()));
+    }
+  }
+}
+
+}  // namespace detail
+
+void validate(Trajectory& traj, const ValidationOptions& options, const std::string& where) {
+  detail::validate(traj, 0, options, [&](std::size_t, detail::Member, Eigen::Index row) {
+    return row < 0 ? where : fmt::format("{}, sample {}", where, row);
+  });
+}
+
+void validate(Database& db, const ValidationOptions& options, const std::string& where) {
+  detail::validate(db, options, [&](std::size_t demo, detail::Member, Eigen::Index row) {
+    const std::string& name = db[demo].name;
+    if (row < 0) return fmt::format("{}: demo '{}'", where, name);
+    return fmt::format("{}: demo '{}', sample {}", where, name, row);
+  });
+}
+
+}  // namespace cdmp
