@@ -1,0 +1,69 @@
+// Reading and writing DMP parameter files: JSON holding one or many Cartesian DMPs with every
+// constant needed to run them again bit for bit (../shared/design.md "Files", man/cdmp-formats.5
+// "DMP PARAMETER FILES").
+//
+// Layout (format "cdmp-dmp", version 1):
+//   { "format": "cdmp-dmp", "version": 1, "quaternion_order": "wxyz", "omega_frame": "world",
+//     "provenance": { "tool", "version", "command_line", "settings": {...} },   (optional)
+//     "dmps": [ { "name", "query", "formulation": "ude2014-quaternion",
+//                 "alpha_z", "beta_z", "alpha_x", "N", "centers" (N), "widths" (N), "tau",
+//                 "p0" (3), "v0" (3), "goal_p" (3), "q0_wxyz" (4), "omega0_world" (3),
+//                 "goal_o_wxyz" (4), "weights_p" (N x 3), "weights_o" (N x 3) }, ... ] }
+// Readers are strict: an unknown, missing or repeated key, a wrong type or shape, a non-finite
+// number or a newer version is a DataError naming the file and the JSON pointer of the value.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "cdmp/dmp.hpp"
+
+namespace cdmp::io {
+
+/// The format name and the newest version this library reads and the version it writes.
+inline constexpr const char* kDmpFormatName = "cdmp-dmp";
+inline constexpr int kDmpFormatVersion = 1;
+/// The one DMP formulation of cdmp/dmp.hpp: position per axis (Ude et al. 2010, no (g - y0)
+/// scaling), orientation on S^3 with the half-angle log (Kramberger 2016 Eqs. 1-4, Ude 2014).
+inline constexpr const char* kDmpFormulation = "ude2014-quaternion";
+
+/// Where a DMP file came from. Informational: written for people, read back, never acted on.
+struct DmpProvenance {
+  std::string tool;          ///< "cdmp-fit"
+  std::string version;       ///< the project version of the tool
+  std::string command_line;  ///< the whole command line
+  /// Settings worth seeing without parsing the command line (e.g. "position_scale"): name ->
+  /// number, string or boolean.
+  std::map<std::string, std::variant<double, std::string, bool>> settings;
+};
+
+/// The content of a DMP parameter file.
+struct DmpFile {
+  std::vector<CartesianDmp> dmps;           ///< in file order; names unique
+  std::optional<DmpProvenance> provenance;  ///< absent after --no-provenance
+};
+
+/// The JSON text of `file` (ends with a newline). Doubles are written with the shortest digits
+/// that read back to the same bits. Throws NumericalError when a number is not finite, and
+/// DataError when a shape is inconsistent (weights not N x 3, names not unique).
+std::string format_dmp_json(const DmpFile& file);
+
+/// Write `file` to `path` ("-" = stdout) atomically: an existing file is replaced only when the
+/// whole text was written.
+void write_dmp_json(const std::string& path, const DmpFile& file);
+
+/// Parse DMP JSON text; `name` is the file name used in messages ("new.json").
+DmpFile parse_dmp_json(const std::string& text, const std::string& name);
+
+/// Read a DMP file from `path` ("-" = stdin).
+DmpFile read_dmp_json(const std::string& path);
+
+/// The DMP called `name` in `file`. Throws UsageError naming the file and listing the names
+/// present when there is none.
+const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,
+                             const std::string& file_name);
+
+}  // namespace cdmp::io
