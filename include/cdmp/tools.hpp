@@ -1,0 +1,14 @@
+// The tools as library functions (GDAL apps style): each tools/<tool>/main.cpp only calls its
+// function here, so the tools can also be run and tested in-process. Each returns the exit status
+// (cdmp/cli.hpp: 0 success, 1 the work failed, 2 usage error).
+#pragma once
+
+namespace cdmp::tools {
+
+/// cdmp-fit: trajectories (CSV/HDF5 file or stdin) to a DMP parameter file (man/cdmp-fit.1).
+int cdmp_fit_main(int argc, char** argv);
+
+/// cdmp-run: a DMP parameter file to trajectories (CSV/HDF5) (man/cdmp-run.1).
+int cdmp_run_main(int argc, char** argv);
+
+}  // namespace cdmp::tools
