@@ -1,0 +1,148 @@
+// Locally weighted regression in the query space (Kramberger 2016, Sec. IV; Ude et al. 2010;
+// Atkeson, Moore, Schaal 1997): the tricube kernel of Eq. 17 with a bandwidth and per-dimension
+// scaling, a k-d tree so that a query touches only the demos inside the kernel's support, the
+// locally constant and locally linear estimators written as "equivalent kernel" coefficients,
+// one pooled weighted least-squares fit of basis weights over many demos (Eq. 22), and weighted
+// means on S^3 (Eqs. 30, 31).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cdmp/quaternion.hpp"
+
+namespace cdmp::lwr {
+
+/// The tricube kernel of Eq. 17 as a function of the normalized distance d = |s - s_i| / h:
+/// (1 - d^3)^3 for 0 <= d < 1, else 0.
+double tricube(double d);
+
+/// The local model of the regression in the query.
+enum class LocalModel {
+  constant,  ///< Nadaraya-Watson: the kernel-weighted average (Eqs. 28, 29)
+  linear,    ///< a weighted affine fit in the query, evaluated at the query (removes edge bias)
+};
+
+/// One demo inside the kernel's support of a query.
+struct Neighbour {
+  Eigen::Index index = 0;  ///< the demo's position in the database
+  double distance = 0.0;   ///< scaled Euclidean distance |(s - s_i) / scale|
+  double weight = 0.0;     ///< K(s, s_i) of Eq. 17, > 0
+};
+
+/// The demos' query points, scaled per dimension, with a k-d tree over them. A query's
+/// neighbours are found in O(log M + neighbours) instead of a scan of all M demos.
+/// Distances are Euclidean in scaled coordinates: d(s, s_i) = |(s - s_i) ./ scale|, so that
+/// mixed units (degrees and metres) can be combined by stating how much of each counts as one.
+class QueryIndex {
+ public:
+  QueryIndex() = default;
+  /// `queries` (D x M): demo i's query in column i. `scale` (D), all > 0; empty means all ones.
+  /// Throws DataError for non-finite queries, UsageError for a bad scale.
+  QueryIndex(const Eigen::MatrixXd& queries, Eigen::VectorXd scale);
+
+  Eigen::Index dim() const { return points_.rows(); }
+  Eigen::Index size() const { return points_.cols(); }
+  const Eigen::VectorXd& scale() const { return scale_; }
+  /// Demo i's query as given (unscaled).
+  Eigen::VectorXd query(Eigen::Index i) const { return points_.col(i).cwiseProduct(scale_); }
+
+  /// Every demo with scaled distance < radius from `query`, sorted by demo index.
+  /// Throws UsageError if `query` has the wrong dimension.
+  std::vector<Neighbour> within(const Eigen::VectorXd& query, double radius) const;
+
+  /// The kernel weights of Eq. 17 with bandwidth h (in scaled units): the demos with
+  /// K(s, s_i) > 0, sorted by demo index. `exclude` (a demo index, or -1) leaves one demo out.
+  std::vector<Neighbour> kernel_weights(const Eigen::VectorXd& query, double h,
+                                        Eigen::Index exclude = -1) const;
+
+  /// The median over demos of the scaled distance to the nearest other demo: the typical query
+  /// spacing, from which the default bandwidth is derived. 0 for fewer than two demos.
+  double median_spacing() const;
+
+ private:
+  struct Node {
+    Eigen::Index point = 0;  ///< demo index stored at this node
+    int axis = 0;            ///< splitting dimension
+    int left = -1, right = -1;
+  };
+  int build(std::vector<Eigen::Index>& order, std::size_t begin, std::size_t end, int depth);
+  void search(int node, const Eigen::VectorXd& p, double radius2,
+              std::vector<Neighbour>& out) const;
+  void nearest(int node, const Eigen::VectorXd& p, Eigen::Index exclude, Eigen::Index& best,
+               double& best2) const;
+
+  Eigen::MatrixXd points_;  ///< (D x M) scaled queries
+  Eigen::VectorXd scale_;   ///< (D)
+  std::vector<Node> nodes_;
+  int root_ = -1;
+};
+
+/// The coefficients c_i of the local estimator at `query`: the estimate of any quantity y is
+/// sum_i c_i y_i over the neighbours (in their order), and sum_i c_i = 1.
+/// constant: c_i = K_i / sum_j K_j (Eqs. 28, 29). linear: the value at the query of the
+/// K-weighted least-squares affine fit y ~ a + B (s_i - s), which needs at least D + 1
+/// neighbours not all on one hyperplane; otherwise throws DataError saying what to change.
+/// `queries` (D x M) are the demos' queries (unscaled; an affine fit is scale invariant).
+Eigen::VectorXd local_coefficients(LocalModel model, const std::vector<Neighbour>& neighbours,
+                                   const Eigen::MatrixXd& queries, const Eigen::VectorXd& query);
+
+/// The regressors of the local model for demo i: z_i = (1) for constant, (1, (s_i - s) ./ scale /
+/// h) for linear (offsets in bandwidths, so that the affine part is well conditioned). Used by
+/// pooled_least_squares.
+Eigen::VectorXd local_regressors(LocalModel model, const Eigen::VectorXd& query_i,
+                                 const Eigen::VectorXd& query, const Eigen::VectorXd& scale,
+                                 double h);
+
+/// One demo's contribution to a pooled weighted least-squares fit of basis weights (Eq. 22):
+/// gram = X_i^T W_i X_i (N x N) and rhs = X_i^T W_i Y_i (N x C), with X_i the regression matrix of
+/// Eq. 25 at the demo's phases, W_i its per-sample weights and Y_i (T_i x C) its targets.
+struct NormalEquations {
+  Eigen::MatrixXd gram;  ///< (N x N)
+  Eigen::MatrixXd rhs;   ///< (N x C)
+};
+
+/// The pooled fit over demos (Eq. 22, Ude et al. 2010):
+/// min_V sum_i K_i sum_j w_ij |(z_i^T kron x_ij^T) V - y_ij|^2, where z_i are the local
+/// regressors (local_regressors) and V stacks the weights of every component of z. Returns the
+/// weights of the first component (the estimate at the query), (N x C). `weights` are K_i,
+/// `demos[i]` the normal equations of neighbour i, `zs[i]` its local regressors.
+/// Throws NumericalError if the system is singular.
+Eigen::MatrixXd pooled_least_squares(const std::vector<const NormalEquations*>& demos,
+                                     const std::vector<double>& weights,
+                                     const std::vector<Eigen::VectorXd>& zs);
+
+/// Which weighted mean on S^3 solves Eq. 30.
+enum class SphereMean {
+  karcher,  ///< squared distance of Eq. 9: the weighted Karcher (Frechet) mean (default)
+  median,   ///< the literal Eq. 30 (plain distance): the weighted geodesic median (Weiszfeld)
+};
+
+/// Convergence of the iterative means: stop when the half-angle step is below `tolerance` (rad),
+/// throw NumericalError after `max_iterations`.
+struct MeanOptions {
+  SphereMean kind = SphereMean::karcher;
+  double tolerance = 1e-13;
+  int max_iterations = 200;
+  /// Every orientation must lie within this rotation angle (rad) of the reference (the one of
+  /// largest |coefficient|); beyond it the mean is not well defined and DataError is thrown.
+  double max_spread = 1.5707963267948966;
+};
+
+/// The weighted mean on S^3 of `qs` with coefficients `cs` (summing to 1; negative allowed for
+/// the locally linear model, which makes it the tangent-space linear regression at the fixed
+/// point). All qs are sign-aligned to the reference first (q ~ -q), the iteration starts from
+/// Eq. 31, then q <- qexp(sum_i c_i qlog_short(q_i * conj(q))) * q (half-angle log) until the step
+/// is below the tolerance. The median (kind = median, all cs >= 0) uses Weiszfeld weights
+/// c_i / d_i in the same tangent-space step. `what` names the quantity in messages
+/// ("goal orientation"), `names` the demos.
+Quat sphere_mean(const std::vector<Quat>& qs, const Eigen::VectorXd& cs, const MeanOptions& options,
+                 const std::string& what, const std::vector<std::string>& names);
+
+/// Kernel-weighted average of the quaternion components, normalized (the "naive" method the
+/// paper argues against, Sec. IV-B): sign-aligned to the reference, sum_i c_i q_i / |...|
+/// (Eq. 31 when the cs are the locally constant ones). Throws NumericalError for a zero sum.
+Quat normalized_component_mean(const std::vector<Quat>& qs, const Eigen::VectorXd& cs);
+
+}  // namespace cdmp::lwr

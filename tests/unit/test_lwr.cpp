@@ -1,0 +1,309 @@
+// Tests of cdmp/lwr.hpp: the kernel of Eq. 17, the k-d tree index against a brute-force scan, the
+// locally constant and linear estimators, the pooled fit of Eq. 22 and the means on S^3 (Eq. 30).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "cdmp/error.hpp"
+#include "cdmp/lwr.hpp"
+
+using cdmp::Quat;
+using namespace cdmp::lwr;
+
+namespace {
+
+std::vector<Neighbour> brute_force(const Eigen::MatrixXd& queries, const Eigen::VectorXd& scale,
+                                   const Eigen::VectorXd& s, double h) {
+  std::vector<Neighbour> out;
+  for (Eigen::Index i = 0; i < queries.cols(); ++i) {
+    const double d = (queries.col(i) - s).cwiseQuotient(scale).norm();
+    const double u = d / h;
+    if (u < 1.0) out.push_back(Neighbour{i, d, std::pow(1.0 - u * u * u, 3)});
+  }
+  return out;
+}
+
+std::vector<Neighbour> all_with_weights(const std::vector<double>& ks) {
+  std::vector<Neighbour> out;
+  for (std::size_t i = 0; i < ks.size(); ++i) {
+    out.push_back(Neighbour{static_cast<Eigen::Index>(i), 0.0, ks[i]});
+  }
+  return out;
+}
+
+std::vector<std::string> names(std::size_t n) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n; ++i) out.push_back("demo_" + std::to_string(i));
+  return out;
+}
+
+Quat about(const Eigen::Vector3d& axis, double angle) {
+  return cdmp::from_rotation_vector(angle * axis.normalized());
+}
+
+}  // namespace
+
+TEST_CASE("tricube kernel follows Eq. 17", "[lwr]") {
+  CHECK(tricube(0.0) == 1.0);
+  CHECK(tricube(0.5) == Approx(0.669921875).epsilon(1e-15));  // (1 - 1/8)^3
+  CHECK(tricube(1.0) == 0.0);
+  CHECK(tricube(1.5) == 0.0);
+  CHECK(tricube(1.0 - 1e-9) > 0.0);
+  CHECK(tricube(1.0 - 1e-9) < 1e-20);  // continuous at the edge of the support
+}
+
+TEST_CASE("k-d tree kernel weights equal a brute-force scan", "[lwr]") {
+  std::mt19937 rng(20161115);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int dims = 1; dims <= 3; ++dims) {
+    const Eigen::Index m = 500;
+    Eigen::MatrixXd queries(dims, m);
+    for (Eigen::Index i = 0; i < queries.size(); ++i) queries.data()[i] = u(rng);
+    Eigen::VectorXd scale(dims);
+    for (int d = 0; d < dims; ++d) scale(d) = 0.5 + d;  // mixed units
+    queries.row(0) *= 100.0;                            // e.g. degrees next to metres
+    scale(0) *= 100.0;
+    const QueryIndex index(queries, scale);
+    for (int trial = 0; trial < 50; ++trial) {
+      Eigen::VectorXd s(dims);
+      for (int d = 0; d < dims; ++d) s(d) = u(rng) * scale(d);
+      const double h = 0.05 + 0.3 * (u(rng) + 1.0);
+      const auto expected = brute_force(queries, scale, s, h);
+      const auto got = index.kernel_weights(s, h);
+      REQUIRE(got.size() == expected.size());
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        CHECK(got[i].index == expected[i].index);
+        CHECK(got[i].distance == Approx(expected[i].distance).epsilon(1e-12).margin(1e-14));
+        CHECK(got[i].weight == Approx(expected[i].weight).epsilon(1e-12).margin(1e-15));
+      }
+      if (!expected.empty()) {
+        const auto without = index.kernel_weights(s, h, expected.front().index);
+        CHECK(without.size() + 1 == expected.size());
+      }
+    }
+  }
+}
+
+TEST_CASE("query index checks its inputs", "[lwr]") {
+  Eigen::MatrixXd queries(1, 3);
+  queries << 0.0, 1.0, 2.0;
+  const QueryIndex index(queries, Eigen::VectorXd());
+  CHECK_THROWS_AS(index.kernel_weights(Eigen::Vector2d(0.0, 0.0), 1.0), cdmp::UsageError);
+  CHECK_THROWS_AS(index.kernel_weights(Eigen::VectorXd::Constant(1, 0.5), 0.0), cdmp::UsageError);
+  CHECK_THROWS_AS(QueryIndex(queries, Eigen::VectorXd::Constant(1, -1.0)), cdmp::UsageError);
+  Eigen::MatrixXd bad = queries;
+  bad(0, 1) = std::nan("");
+  CHECK_THROWS_AS(QueryIndex(bad, Eigen::VectorXd()), cdmp::DataError);
+}
+
+TEST_CASE("median spacing of a uniform grid is its step", "[lwr]") {
+  Eigen::MatrixXd line(1, 11);
+  for (int i = 0; i < 11; ++i) line(0, i) = 9.0 * i;
+  CHECK(QueryIndex(line, Eigen::VectorXd()).median_spacing() == Approx(9.0).epsilon(1e-15));
+  Eigen::MatrixXd grid(2, 20);
+  for (int i = 0; i < 20; ++i) {
+    grid(0, i) = 10.0 * (i % 5);
+    grid(1, i) = 0.02 * (i / 5);
+  }
+  // Scaled by (10, 0.02) the grid is the unit grid.
+  CHECK(QueryIndex(grid, Eigen::Vector2d(10.0, 0.02)).median_spacing() ==
+        Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("locally constant coefficients are normalized kernel weights (Eqs. 28, 29)", "[lwr]") {
+  const auto nb = all_with_weights({0.25, 0.5, 0.25});
+  Eigen::MatrixXd queries(1, 3);
+  queries << 0.0, 1.0, 2.0;
+  const Eigen::VectorXd c =
+      local_coefficients(LocalModel::constant, nb, queries, Eigen::VectorXd::Constant(1, 1.0));
+  CHECK(c(0) == Approx(0.25));
+  CHECK(c(1) == Approx(0.5));
+  CHECK(c(2) == Approx(0.25));
+  CHECK_THROWS_AS(
+      local_coefficients(LocalModel::constant, {}, queries, Eigen::VectorXd::Constant(1, 1.0)),
+      cdmp::DataError);
+}
+
+TEST_CASE("locally linear coefficients reproduce affine functions, edges included", "[lwr]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::MatrixXd queries(2, 12);
+  for (Eigen::Index i = 0; i < queries.size(); ++i) queries.data()[i] = u(rng);
+  const QueryIndex index(queries, Eigen::VectorXd());
+  const Eigen::Vector2d b(3.0, -7.0);
+  const double a = 0.4;
+  for (const Eigen::Vector2d& s : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.05, 0.95)}) {
+    const auto nb = index.kernel_weights(s, 0.9);
+    REQUIRE(nb.size() >= 3);
+    const Eigen::VectorXd c = local_coefficients(LocalModel::linear, nb, queries, s);
+    double y = 0.0;
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+      y += c(static_cast<Eigen::Index>(i)) * (a + b.dot(queries.col(nb[i].index)));
+    }
+    CHECK(c.sum() == Approx(1.0).epsilon(1e-12));
+    CHECK(y == Approx(a + b.dot(s)).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("locally linear regression refuses too few or degenerate neighbours", "[lwr]") {
+  Eigen::MatrixXd queries(2, 3);
+  queries << 0.0, 1.0, 2.0,  //
+      0.0, 1.0, 2.0;         // all on one line of the 2-D query space
+  const auto nb = all_with_weights({0.3, 0.4, 0.3});
+  const Eigen::Vector2d s(1.0, 0.5);
+  CHECK_THROWS_AS(local_coefficients(LocalModel::linear, nb, queries, s), cdmp::DataError);
+  const std::vector<Neighbour> two(nb.begin(), nb.begin() + 2);
+  CHECK_THROWS_WITH(local_coefficients(LocalModel::linear, two, queries, s),
+                    Catch::Contains("needs at least 3 demos"));
+}
+
+TEST_CASE("pooled least squares of Eq. 22 recovers weights affine in the query", "[lwr]") {
+  std::mt19937 rng(42);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Index nbasis = 6, samples = 40, cols = 3;
+  const Eigen::MatrixXd w0 = Eigen::MatrixXd::NullaryExpr(nbasis, cols, [&] { return g(rng); });
+  const Eigen::MatrixXd w1 = Eigen::MatrixXd::NullaryExpr(nbasis, cols, [&] { return g(rng); });
+  const std::vector<double> qs = {0.0, 1.0, 2.0, 3.0};
+  std::vector<NormalEquations> eqs;
+  Eigen::MatrixXd queries(1, 4);
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    queries(0, static_cast<Eigen::Index>(i)) = qs[i];
+    // Each demo has its own regression matrix (own phases), and targets of weights w0 + s w1.
+    const Eigen::MatrixXd x =
+        Eigen::MatrixXd::NullaryExpr(samples, nbasis, [&] { return std::abs(g(rng)); });
+    const Eigen::MatrixXd y = x * (w0 + qs[i] * w1);
+    eqs.push_back(NormalEquations{x.transpose() * x, x.transpose() * y});
+  }
+  const double s = 0.2, h = 4.0;  // near the edge, four neighbours of different weights
+  std::vector<const NormalEquations*> demos;
+  std::vector<double> ks;
+  std::vector<Eigen::VectorXd> zl, zc;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    demos.push_back(&eqs[i]);
+    ks.push_back(tricube(std::abs(qs[i] - s) / h));
+    const Eigen::VectorXd qi = Eigen::VectorXd::Constant(1, qs[i]);
+    const Eigen::VectorXd sq = Eigen::VectorXd::Constant(1, s);
+    zl.push_back(local_regressors(LocalModel::linear, qi, sq, Eigen::VectorXd::Ones(1), h));
+    zc.push_back(local_regressors(LocalModel::constant, qi, sq, Eigen::VectorXd::Ones(1), h));
+  }
+  const Eigen::MatrixXd truth = w0 + s * w1;
+  const Eigen::MatrixXd linear = pooled_least_squares(demos, ks, zl);
+  CHECK((linear - truth).cwiseAbs().maxCoeff() < 1e-10);
+  // The locally constant model is biased at the edge: it must not reproduce the truth.
+  const Eigen::MatrixXd constant = pooled_least_squares(demos, ks, zc);
+  CHECK((constant - truth).cwiseAbs().maxCoeff() > 0.1);
+  // A single demo with a rank-deficient regression matrix is singular.
+  NormalEquations flat{Eigen::MatrixXd::Zero(nbasis, nbasis), Eigen::MatrixXd::Zero(nbasis, cols)};
+  CHECK_THROWS_AS(pooled_least_squares({&flat}, {1.0}, {Eigen::VectorXd::Ones(1)}),
+                  cdmp::NumericalError);
+}
+
+TEST_CASE("weighted Karcher mean of two orientations lies on their geodesic", "[lwr]") {
+  const Quat q1 = about(Eigen::Vector3d(1.0, 2.0, 0.5), 0.3);
+  const Quat q2 = about(Eigen::Vector3d(-1.0, 0.0, 2.0), 0.9);
+  for (const double c2 : {0.0, 0.3, 0.5, 0.8}) {
+    Eigen::Vector2d cs(1.0 - c2, c2);
+    // The second is given with the other sign: the same orientation (q ~ -q).
+    const std::vector<Quat> qs = {q1, Quat(-q2.coeffs())};
+    const Quat mean = sphere_mean(qs, cs, MeanOptions{}, "goal orientation", names(2));
+    CHECK(cdmp::distance(mean, cdmp::slerp(q1, q2, c2)) < 1e-13);
+    CHECK(std::abs(mean.norm() - 1.0) < 1e-15);
+  }
+}
+
+TEST_CASE("Karcher mean is a stationary point of Eq. 30 squared", "[lwr]") {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 0.3);
+  std::uniform_real_distribution<double> u(0.1, 1.0);
+  const Quat centre = about(Eigen::Vector3d(0.0, 1.0, 1.0), 2.5);
+  std::vector<Quat> qs;
+  Eigen::VectorXd cs(7);
+  for (int i = 0; i < 7; ++i) {
+    const Quat q = cdmp::from_rotation_vector(Eigen::Vector3d(g(rng), g(rng), g(rng))) * centre;
+    qs.push_back(i % 2 ? Quat(-q.coeffs()) : q);
+    cs(i) = u(rng);
+  }
+  cs /= cs.sum();
+  const Quat mean = sphere_mean(qs, cs, MeanOptions{}, "goal orientation", names(7));
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 7; ++i)
+    gradient += cs(i) * cdmp::log_difference(qs[static_cast<std::size_t>(i)], mean);
+  CHECK(gradient.norm() < 1e-13);
+  // Sign of the result: in the hemisphere of the largest weight's orientation.
+  Eigen::Index ref = 0;
+  cs.maxCoeff(&ref);
+  CHECK(cdmp::qdot(mean, qs[static_cast<std::size_t>(ref)]) > 0.0);
+}
+
+TEST_CASE("tangent-space linear regression on S^3 reproduces a geodesic in the query", "[lwr]") {
+  // q(s) = exp(s v) q0 is "affine in s" on S^3; the locally linear mean reproduces it exactly at
+  // an edge query where the locally constant one is biased.
+  const Quat q0 = about(Eigen::Vector3d(1.0, 0.0, 1.0), 0.4);
+  const Eigen::Vector3d v(0.02, -0.05, 0.03);
+  Eigen::MatrixXd queries(1, 5);
+  std::vector<Quat> qs;
+  for (int i = 0; i < 5; ++i) {
+    queries(0, i) = 2.0 * i;
+    qs.push_back(cdmp::qexp(queries(0, i) * v) * q0);
+  }
+  const QueryIndex index(queries, Eigen::VectorXd());
+  const Eigen::VectorXd s = Eigen::VectorXd::Constant(1, 0.5);
+  const auto nb = index.kernel_weights(s, 6.0);
+  std::vector<Quat> near;
+  for (const auto& n : nb) near.push_back(qs[static_cast<std::size_t>(n.index)]);
+  const Quat truth = cdmp::qexp(0.5 * v) * q0;
+  const Quat linear = sphere_mean(near, local_coefficients(LocalModel::linear, nb, queries, s),
+                                  MeanOptions{}, "goal orientation", names(near.size()));
+  CHECK(cdmp::distance(linear, truth) < 1e-13);
+  const Quat constant = sphere_mean(near, local_coefficients(LocalModel::constant, nb, queries, s),
+                                    MeanOptions{}, "goal orientation", names(near.size()));
+  CHECK(cdmp::distance(constant, truth) > 0.05);
+}
+
+TEST_CASE("weighted median of Eq. 30 (plain distance)", "[lwr]") {
+  const Quat a = about(Eigen::Vector3d::UnitX(), 0.2);
+  const Quat b = about(Eigen::Vector3d::UnitY(), 0.5);
+  const Quat c = about(Eigen::Vector3d::UnitZ(), -0.4);
+  MeanOptions median;
+  median.kind = SphereMean::median;
+  median.tolerance = 1e-12;
+  median.max_iterations = 5000;
+  // A weight larger than the sum of the others makes its orientation the median.
+  const Quat m1 = sphere_mean({a, b, c}, Eigen::Vector3d(0.6, 0.2, 0.2), median, "goal", names(3));
+  CHECK(cdmp::distance(m1, a) < 1e-10);
+  // Otherwise the median balances unit pulls: sum_i c_i u_i / |u_i| = 0.
+  const Eigen::Vector3d cs(0.4, 0.35, 0.25);
+  const Quat m2 = sphere_mean({a, b, c}, cs, median, "goal", names(3));
+  Eigen::Vector3d pull = Eigen::Vector3d::Zero();
+  const std::vector<Quat> pts = {a, b, c};
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d u = cdmp::log_difference(pts[static_cast<std::size_t>(i)], m2);
+    pull += cs(i) * u / u.norm();
+  }
+  CHECK(pull.norm() < 1e-9);
+}
+
+TEST_CASE("means on S^3 refuse orientations that do not belong together", "[lwr]") {
+  const Quat a = cdmp::quat_identity();
+  const Quat far = about(Eigen::Vector3d::UnitZ(), 170.0 * M_PI / 180.0);
+  CHECK_THROWS_WITH(sphere_mean({a, far}, Eigen::Vector2d(0.5, 0.5), MeanOptions{},
+                                "start orientation", {"d0", "d1"}),
+                    Catch::Contains("d0 and d1") && Catch::Contains("start orientation"));
+  MeanOptions once;
+  once.max_iterations = 1;
+  const Quat b = about(Eigen::Vector3d::UnitZ(), 1.0);
+  const Quat c = about(Eigen::Vector3d::UnitX(), 1.0);
+  CHECK_THROWS_AS(sphere_mean({a, b, c}, Eigen::Vector3d(0.2, 0.3, 0.5), once, "goal", names(3)),
+                  cdmp::NumericalError);
+}
+
+TEST_CASE("normalized component mean is the naive average (Eq. 31)", "[lwr]") {
+  const Quat q1 = about(Eigen::Vector3d(0.0, 1.0, 0.0), 0.2);
+  const Quat q2 = about(Eigen::Vector3d(1.0, 0.0, 0.0), 1.2);
+  // Equal weights of two unit quaternions: the normalized sum is the geodesic midpoint.
+  const Quat mid = normalized_component_mean({q1, Quat(-q2.coeffs())}, Eigen::Vector2d(0.5, 0.5));
+  CHECK(cdmp::distance(mid, cdmp::slerp(q1, q2, 0.5)) < 1e-14);
+  // Unequal weights: not on the slerp point of the same fraction (the bias of the naive method).
+  const Quat biased = normalized_component_mean({q1, q2}, Eigen::Vector2d(0.8, 0.2));
+  CHECK(cdmp::distance(biased, cdmp::slerp(q1, q2, 0.2)) > 1e-4);
+}
