@@ -137,9 +137,11 @@ std::vector<double> linspace(double lo, double hi, int count) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) throw UsageError("a range bound is not finite");
   std::vector<double> values(static_cast<std::size_t>(count), lo);
   for (int i = 1; i < count; ++i) {
-    // Interpolate from both ends so that the last value is exactly hi.
-    const double f = static_cast<double>(i) / static_cast<double>(count - 1);
-    values[static_cast<std::size_t>(i)] = i == count - 1 ? hi : lo + f * (hi - lo);
+    // Weighted from both ends and divided last: the ends are exact, and so is every value that
+    // is representable when lo and hi are small integers (0..90 by 11 gives 36, not 36.0000001),
+    // so a query typed on the command line reproduces a database demo bit for bit.
+    const double w_lo = static_cast<double>(count - 1 - i), w_hi = static_cast<double>(i);
+    values[static_cast<std::size_t>(i)] = (w_lo * lo + w_hi * hi) / static_cast<double>(count - 1);
   }
   return values;
 }

@@ -199,9 +199,13 @@ TEST_CASE("demo_name and linspace", "[synthetic]") {
   const std::vector<double> v = linspace(0.0, 90.0, 11);
   REQUIRE(v.size() == 11);
   for (std::size_t i = 0; i < v.size(); ++i)
-    CHECK(v[i] == Approx(9.0 * static_cast<double>(i)).margin(1e-13));
+    CHECK(v[i] == 9.0 * static_cast<double>(i));  // exact: integers in, integers out
   CHECK(v.back() == 90.0);
   CHECK(linspace(5.0, 7.0, 1) == std::vector<double>{5.0});
+  CHECK(linspace(-45.0, 45.0, 5) == std::vector<double>{-45.0, -22.5, 0.0, 22.5, 45.0});
+  const std::vector<double> w = linspace(0.1, 0.7, 7);
+  for (std::size_t i = 0; i < w.size(); ++i)
+    CHECK(w[i] == Approx(0.1 * (1.0 + static_cast<double>(i))));
   CHECK_THROWS_AS(linspace(0.0, 1.0, 0), UsageError);
 }
 
@@ -216,7 +220,7 @@ TEST_CASE("slerp_database: demos at evenly spread queries, each its exact trajec
     CAPTURE(i);
     CHECK(db[i].name == demo_name(i, 11));
     REQUIRE(db[i].query.size() == 1);
-    CHECK(db[i].query(0) == Approx(9.0 * static_cast<double>(i)).margin(1e-13));
+    CHECK(db[i].query(0) == 9.0 * static_cast<double>(i));
     const Trajectory truth = slerp_trajectory(family, db[i].query);
     CHECK(db[i].ts == truth.ts);
     CHECK(db[i].ps == truth.ps);
