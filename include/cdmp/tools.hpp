@@ -11,4 +11,12 @@ int cdmp_fit_main(int argc, char** argv);
 /// cdmp-run: a DMP parameter file to trajectories (CSV/HDF5) (man/cdmp-run.1).
 int cdmp_run_main(int argc, char** argv);
 
+/// make-synthetic: databases of synthetic demonstrations with known ground truth, and the exact
+/// trajectory for any query (man/make-synthetic.1).
+int make_synthetic_main(int argc, char** argv);
+
+/// quat-diff: compare two trajectories (Eq. 9 and position distance); exit status like diff(1)
+/// (man/quat-diff.1).
+int quat_diff_main(int argc, char** argv);
+
 }  // namespace cdmp::tools
