@@ -332,12 +332,12 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     if (present == 0) continue;
     if (present < 3) {
       const std::string prefix = kDerivatives[g].prefix;
-      throw DataError(
-          where, fmt::format("columns {0}x, {0}y, {0}z go together; found only {1}", prefix,
-                             fmt::join(std::vector<std::string>{at[0] >= 0 ? prefix + "x" : "",
-                                                                at[1] >= 0 ? prefix + "y" : "",
-                                                                at[2] >= 0 ? prefix + "z" : ""},
-                                       " ")));
+      std::vector<std::string> found;
+      for (int k = 0; k < 3; ++k) {
+        if (at[k] >= 0) found.push_back(prefix + kAxes[k]);
+      }
+      throw DataError(where, fmt::format("columns {0}x, {0}y, {0}z go together; found only {1}",
+                                         prefix, fmt::join(found, ", ")));
     }
     layout.has_derivative[g] = true;
     layout.derivative_slot[g] = layout.width;
