@@ -1,0 +1,372 @@
+// Trajectory HDF5: bit-exact round trips in memory and through a file, and clear errors for
+// files of the wrong layout, of another format or version, truncated or garbage. Malformed files
+// are built here with HDF5's C API, independently of the writer under test.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+
+// HDF5's macros (H5P_DEFAULT, ...) expand to C casts.
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#if __has_include(<hdf5.h>)
+#include <hdf5.h>
+#else
+#include <hdf5/serial/hdf5.h>
+#endif
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
+using cdmp::DataError;
+using cdmp::Trajectory;
+
+namespace {
+
+/// An HDF5 file built in memory with the C API, for files the writer would never make.
+class MemoryFile {
+ public:
+  MemoryFile() {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fapl_core(fapl, 1 << 16, 0);
+    static int counter = 0;
+    const std::string name = "test-io-hdf5-" + std::to_string(counter++) + ".h5";
+    file_ = H5Fcreate(name.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    REQUIRE(file_ >= 0);
+  }
+  ~MemoryFile() { H5Fclose(file_); }
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+
+  void string_attribute(const char* object, const char* key, const std::string& value) {
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attr =
+        H5Acreate_by_name(file_, object, key, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char* text = value.c_str();
+    REQUIRE(H5Awrite(attr, type, &text) >= 0);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Tclose(type);
+  }
+  void int_attribute(const char* object, const char* key, int value) {
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attr = H5Acreate_by_name(file_, object, key, H5T_NATIVE_INT, space, H5P_DEFAULT,
+                                         H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(attr, H5T_NATIVE_INT, &value) >= 0);
+    H5Aclose(attr);
+    H5Sclose(space);
+  }
+  void scalar_attribute(const char* object, const char* key, double value) {
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attr = H5Acreate_by_name(file_, object, key, H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                                         H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value) >= 0);
+    H5Aclose(attr);
+    H5Sclose(space);
+  }
+  void root_attributes(int version = 1) {
+    string_attribute("/", "format", "cdmp-trajectories");
+    int_attribute("/", "version", version);
+    string_attribute("/", "quaternion_order", "wxyz");
+  }
+  void group(const char* path) {
+    const hid_t g = H5Gcreate2(file_, path, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(g >= 0);
+    H5Gclose(g);
+  }
+  /// A dataset of `rows` x `cols` (cols 0: 1-D) doubles, filled by `value(row, col)`.
+  template <typename Fill>
+  void dataset(const char* path, hsize_t rows, hsize_t cols, Fill value) {
+    std::vector<double> data;
+    for (hsize_t r = 0; r < rows; ++r) {
+      for (hsize_t c = 0; c < std::max<hsize_t>(cols, 1); ++c) data.push_back(value(r, c));
+    }
+    const hsize_t dims[2] = {rows, cols};
+    const hid_t space = H5Screate_simple(cols == 0 ? 1 : 2, dims, nullptr);
+    const hid_t set =
+        H5Dcreate2(file_, path, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0);
+    H5Dclose(set);
+    H5Sclose(space);
+  }
+  /// A valid demo group: T samples at 10 Hz, identity orientation.
+  void demo(const std::string& name, hsize_t t = 10) {
+    group(name.c_str());
+    dataset((name + "/time").c_str(), t, 0, [](hsize_t r, hsize_t) { return 0.1 * double(r); });
+    dataset((name + "/position").c_str(), t, 3, [](hsize_t, hsize_t) { return 0.0; });
+    dataset((name + "/orientation").c_str(), t, 4,
+            [](hsize_t, hsize_t c) { return c == 0 ? 1.0 : 0.0; });
+  }
+  std::string image() {
+    REQUIRE(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0);
+    const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
+    REQUIRE(size > 0);
+    std::string bytes(static_cast<std::size_t>(size), '\0');
+    REQUIRE(H5Fget_file_image(file_, bytes.data(), bytes.size()) == size);
+    return bytes;
+  }
+
+ private:
+  hid_t file_ = -1;
+};
+
+std::string error_of(const std::string& bytes) {
+  try {
+    cdmp::io::read_hdf5(bytes, "db.h5", {});
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+bool same_bits(const double* a, const double* b, Eigen::Index n) {
+  return std::memcmp(a, b, static_cast<std::size_t>(n) * sizeof(double)) == 0;
+}
+
+void require_same_bits(const cdmp::Database& a, const cdmp::Database& b) {
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    INFO("demo " << i);
+    CHECK(a[i].name == b[i].name);
+    REQUIRE(a[i].query.size() == b[i].query.size());
+    CHECK(same_bits(a[i].query.data(), b[i].query.data(), a[i].query.size()));
+    REQUIRE(a[i].size() == b[i].size());
+    CHECK(same_bits(a[i].ts.data(), b[i].ts.data(), a[i].size()));
+    CHECK(same_bits(a[i].ps.data(), b[i].ps.data(), a[i].ps.size()));
+    for (std::size_t j = 0; j < a[i].qs.size(); ++j) {
+      CHECK(same_bits(a[i].qs[j].coeffs().data(), b[i].qs[j].coeffs().data(), 4));
+    }
+    const std::optional<cdmp::MatrixX3> Trajectory::*members[] = {
+        &Trajectory::vs, &Trajectory::as, &Trajectory::omegas_world, &Trajectory::domegas_world};
+    for (auto member : members) {
+      REQUIRE((a[i].*member).has_value() == (b[i].*member).has_value());
+      if (a[i].*member) {
+        CHECK(same_bits((a[i].*member)->data(), (b[i].*member)->data(), (a[i].*member)->size()));
+      }
+    }
+  }
+}
+
+/// Three demos named out of alphabetical order, with queries and some derivatives.
+cdmp::Database sample_database() {
+  std::mt19937_64 rng(42);  // fixed seed
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  cdmp::Database db;
+  const char* names[] = {"zeta", "alpha", "mid"};
+  for (int d = 0; d < 3; ++d) {
+    Trajectory traj;
+    traj.name = names[d];
+    const Eigen::Index t = 20 + d;
+    traj.ts.resize(t);
+    traj.ps.resize(t, 3);
+    for (Eigen::Index j = 0; j < t; ++j) {
+      traj.ts(j) = 0.01 * static_cast<double>(j) + (j == 0 ? -0.0 : 1e-300);
+      for (int k = 0; k < 3; ++k) traj.ps(j, k) = uniform(rng) * 1e-3;
+      traj.qs.push_back(
+          cdmp::quat_wxyz(uniform(rng), uniform(rng), uniform(rng), uniform(rng)).normalized());
+    }
+    if (d != 1) traj.query = Eigen::Vector2d(uniform(rng), 5e-324);
+    if (d == 0) traj.vs = cdmp::MatrixX3::Random(t, 3);
+    if (d == 2) traj.domegas_world = cdmp::MatrixX3::Constant(t, 3, -0.0);
+    db.push_back(traj);
+  }
+  return db;
+}
+
+cdmp::io::WriteOptions hdf5_options() {
+  cdmp::io::WriteOptions options;
+  options.format = cdmp::io::TrajectoryFormat::hdf5;
+  options.provenance = {"test_io_hdf5 --seed 42"};
+  return options;
+}
+
+}  // namespace
+
+TEST_CASE("HDF5 round trip in memory is bit-identical and keeps the demo order", "[io_hdf5]") {
+  const cdmp::Database db = sample_database();
+  const std::string bytes = cdmp::io::format_hdf5(db, hdf5_options());
+  CHECK(cdmp::io::detect_format(bytes) == cdmp::io::TrajectoryFormat::hdf5);
+  const cdmp::Database back = cdmp::io::read_trajectories_from_bytes(bytes, "mem.h5");
+  require_same_bits(db, back);
+  cdmp::io::WriteOptions no_derivatives = hdf5_options();
+  no_derivatives.derivatives = false;
+  const auto bare = cdmp::io::read_hdf5(cdmp::io::format_hdf5(db, no_derivatives), "m.h5", {});
+  CHECK_FALSE(bare[0].vs);
+  CHECK_FALSE(bare[2].domegas_world);
+}
+
+TEST_CASE("HDF5 round trip through a file", "[io_hdf5]") {
+  const cdmp::Database db = sample_database();
+  const std::string path = "test_io_hdf5_roundtrip.h5";
+  cdmp::io::WriteOptions options = hdf5_options();
+  options.format = cdmp::io::TrajectoryFormat::automatic;  // resolved by the name
+  cdmp::io::write_trajectories(path, db, options);
+  require_same_bits(db, cdmp::io::read_trajectories(path));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("HDF5 writer names unnamed demos and rejects names that are no group name", "[io_hdf5]") {
+  cdmp::Database db = sample_database();
+  db[1].name = "";
+  CHECK(cdmp::io::read_hdf5(cdmp::io::format_hdf5(db, {}), "x.h5", {})[1].name == "demo_1");
+  db[1].name = "a/b";
+  CHECK_THROWS_AS(cdmp::io::format_hdf5(db, {}), DataError);
+  CHECK_THROWS_AS(cdmp::io::format_hdf5({}, {}), DataError);
+}
+
+TEST_CASE("HDF5 files written elsewhere: name order, xyzw, 1-D query", "[io_hdf5]") {
+  MemoryFile file;  // no creation order tracked: demos come in name order
+  file.string_attribute("/", "format", "cdmp-trajectories");
+  file.int_attribute("/", "version", 1);
+  file.string_attribute("/", "quaternion_order", "xyzw");
+  file.demo("b", 3);
+  file.demo("a", 4);
+  file.scalar_attribute("a", "query", 0.25);  // h5py writes a scalar for f.attrs['query'] = 0.25
+  const auto db = cdmp::io::read_hdf5(file.image(), "other.h5", {});
+  REQUIRE(db.size() == 2);
+  CHECK(db[0].name == "a");
+  CHECK(db[1].name == "b");
+  CHECK(db[0].query == Eigen::VectorXd::Constant(1, 0.25));
+  CHECK(db[1].query.size() == 0);
+  // Rows (1, 0, 0, 0) read as x y z w: the quaternion (w, x, y, z) = (0, 1, 0, 0).
+  CHECK(cdmp::to_wxyz(db[0].qs[0]) == Eigen::Vector4d(0, 1, 0, 0));
+}
+
+TEST_CASE("HDF5 wrong layouts name the object", "[io_hdf5]") {
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.group("demo_03");
+    file.dataset("demo_03/time", 10, 0, [](hsize_t r, hsize_t) { return double(r); });
+    file.dataset("demo_03/position", 10, 3, [](hsize_t, hsize_t) { return 0.0; });
+    file.dataset("demo_03/orientation", 10, 3, [](hsize_t, hsize_t) { return 0.0; });
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/demo_03/orientation: expected shape (T x 4), found (10 x 3)"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.group("d");
+    file.dataset("d/time", 10, 2, [](hsize_t r, hsize_t) { return double(r); });
+    CHECK_THAT(error_of(file.image()), Equals("db.h5:/d/time: expected shape (T), found (10 x 2)"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.group("d");
+    file.dataset("d/time", 10, 0, [](hsize_t r, hsize_t) { return double(r); });
+    file.dataset("d/position", 9, 3, [](hsize_t, hsize_t) { return 0.0; });
+    file.dataset("d/orientation", 10, 4, [](hsize_t, hsize_t c) { return c == 0 ? 1.0 : 0.0; });
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/d/position: position has 9 samples, time has 10"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.group("d");
+    file.dataset("d/time", 5, 0, [](hsize_t r, hsize_t) { return double(r); });
+    file.dataset("d/position", 5, 3, [](hsize_t, hsize_t) { return 0.0; });
+    file.dataset("d/orientation", 5, 4,
+                 [](hsize_t r, hsize_t c) { return c == 0 ? (r == 3 ? 2.0 : 1.0) : 0.0; });
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/d/orientation, row 3: quaternion norm 2 is not 1 (tolerance 1e-6)"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.demo("d");
+    file.dataset("d/speed", 10, 0, [](hsize_t, hsize_t) { return 0.0; });
+    CHECK_THAT(error_of(file.image()),
+               StartsWith("db.h5:/d/speed: unknown member of a demo group; valid: time,"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.group("d");
+    file.dataset("d/time", 10, 0, [](hsize_t r, hsize_t) { return double(r); });
+    CHECK_THAT(error_of(file.image()), Equals("db.h5:/d: missing dataset 'position'"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    file.demo("d");
+    file.dataset("loose", 3, 0, [](hsize_t, hsize_t) { return 0.0; });
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/loose: expected a group (one per demonstration)"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
+    CHECK_THAT(error_of(file.image()), Equals("db.h5: no demonstrations (no groups under /)"));
+  }
+}
+
+TEST_CASE("HDF5 of another format or a newer version", "[io_hdf5]") {
+  {
+    MemoryFile file;
+    file.root_attributes(2);
+    file.demo("d");
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/, attribute version: format version 2 is newer than this program "
+                      "reads (1)"));
+  }
+  {
+    MemoryFile file;
+    file.demo("d");
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5: not a trajectory database: the root attribute "
+                      "format='cdmp-trajectories' is missing"));
+  }
+  {
+    MemoryFile file;
+    file.string_attribute("/", "format", "robomimic");
+    CHECK_THAT(error_of(file.image()),
+               Equals("db.h5:/, attribute format: format 'robomimic' is not 'cdmp-trajectories'"));
+  }
+}
+
+TEST_CASE("HDF5 truncated or garbage bytes give a DataError, never a crash", "[io_hdf5]") {
+  const std::string bytes = cdmp::io::format_hdf5(sample_database(), hdf5_options());
+  const std::size_t cuts[] = {
+      8, 64, 100, 512, bytes.size() / 3, bytes.size() / 2, bytes.size() - 100, bytes.size() - 1};
+  for (std::size_t cut : cuts) {
+    INFO("cut at " << cut << " of " << bytes.size());
+    CHECK_THROWS_AS(cdmp::io::read_hdf5(bytes.substr(0, cut), "db.h5", {}), DataError);
+  }
+  std::mt19937 rng(7);  // fixed seed
+  std::string garbage = bytes.substr(0, 8);
+  for (int k = 0; k < 4096; ++k) garbage += static_cast<char>(rng() & 0xff);
+  CHECK_THAT(error_of(garbage), StartsWith("db.h5: not a readable HDF5 file"));
+  // Flipped bytes inside a valid file.
+  for (std::size_t at : {std::size_t{600}, bytes.size() / 2, bytes.size() - 50}) {
+    std::string damaged = bytes;
+    for (std::size_t k = at; k < at + 32 && k < damaged.size(); ++k) damaged[k] = '\x5a';
+    INFO("damaged at " << at);
+    // Damage in unused space may go unnoticed; anything else must be a DataError (another
+    // exception fails the test, a crash ends it).
+    try {
+      cdmp::io::read_hdf5(damaged, "db.h5", {});
+    } catch (const DataError& e) {
+      CHECK_THAT(e.what(), StartsWith("db.h5"));
+    }
+  }
+}
+
+TEST_CASE("detect_format looks at the content, never the name", "[io_hdf5]") {
+  const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  using cdmp::io::TrajectoryFormat;
+  CHECK(cdmp::io::detect_format(signature + "rest") == TrajectoryFormat::hdf5);
+  CHECK(cdmp::io::detect_format(std::string(512, ' ') + signature) == TrajectoryFormat::hdf5);
+  CHECK(cdmp::io::detect_format(std::string(2048, '\0') + signature) == TrajectoryFormat::hdf5);
+  CHECK(cdmp::io::detect_format(std::string(100, ' ') + signature) == TrajectoryFormat::csv);
+  CHECK(cdmp::io::detect_format(std::string(1000, ' ') + signature) == TrajectoryFormat::csv);
+  CHECK(cdmp::io::detect_format("t,px,py,pz,qw,qx,qy,qz\n") == TrajectoryFormat::csv);
+  CHECK(cdmp::io::detect_format("") == TrajectoryFormat::csv);
+  CHECK(cdmp::io::detect_format(signature.substr(0, 7)) == TrajectoryFormat::csv);
+}
