@@ -1,0 +1,125 @@
+// Finite differences on non-uniform grids and angular derivatives from quaternions.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <functional>
+
+#include "cdmp/differentiate.hpp"
+#include "cdmp/error.hpp"
+#include "dmp_test_support.hpp"
+
+using cdmp::MatrixX3;
+using cdmp::Quat;
+
+namespace {
+
+// Observed order of convergence between grids of count and 2 count - 1 samples.
+double observed_order(const std::function<double(Eigen::Index)>& error_at, Eigen::Index count) {
+  return std::log2(error_at(count) / error_at(2 * count - 1));
+}
+
+}  // namespace
+
+TEST_CASE("stencil weights are exact on polynomials of the stencil's degree", "[differentiate]") {
+  Eigen::VectorXd xs(4);
+  xs << 0.0, 0.3, 1.1, 1.5;  // unequal steps
+  const auto f = [](double x) { return 1.0 + 2.0 * x - x * x + 0.5 * x * x * x; };
+  const auto df = [](double x) { return 2.0 - 2.0 * x + 1.5 * x * x; };
+  const auto ddf = [](double x) { return -2.0 + 3.0 * x; };
+  Eigen::VectorXd values(4);
+  for (int k = 0; k < 4; ++k) values(k) = f(xs(k));
+  Eigen::VectorXd w(4);
+  for (const double z : {0.0, 0.4, 1.5}) {
+    cdmp::stencil_weights(z, xs, 1, w);
+    CHECK(w.dot(values) == Approx(df(z)).margin(1e-12));
+    cdmp::stencil_weights(z, xs, 2, w);
+    CHECK(w.dot(values) == Approx(ddf(z)).margin(1e-12));
+    cdmp::stencil_weights(z, xs, 0, w);
+    CHECK(w.dot(values) == Approx(f(z)).margin(1e-12));
+  }
+  CHECK_THROWS_AS(cdmp::stencil_weights(0.0, xs, 4, w), cdmp::UsageError);
+}
+
+TEST_CASE("on a uniform grid the central first derivative is the symmetric difference",
+          "[differentiate]") {
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(11, 0.0, 1.0);
+  MatrixX3 ys(11, 3);
+  for (Eigen::Index j = 0; j < 11; ++j)
+    ys.row(j) << std::exp(ts(j)), ts(j) * ts(j), std::sin(ts(j));
+  const MatrixX3 d1 = cdmp::first_derivative(ts, ys);
+  const MatrixX3 d2 = cdmp::second_derivative(ts, ys);
+  const double h = 0.1;
+  for (Eigen::Index j = 1; j < 10; ++j) {
+    const Eigen::RowVector3d central = (ys.row(j + 1) - ys.row(j - 1)) / (2.0 * h);
+    CHECK((d1.row(j) - central).norm() < 1e-12);
+  }
+  // The quadratic column is differentiated exactly, ends included.
+  for (Eigen::Index j = 0; j < 11; ++j) {
+    CHECK(d1(j, 1) == Approx(2.0 * ts(j)).margin(1e-12));
+    CHECK(d2(j, 1) == Approx(2.0).margin(1e-10));
+  }
+}
+
+TEST_CASE("linear derivatives converge at second order on a jittered grid", "[differentiate]") {
+  const auto first_error = [](Eigen::Index count) {
+    const cdmp::Trajectory truth =
+        cdmp::test::analytic_movement(cdmp::test::jittered_grid(0.0, 2.0, count));
+    return cdmp::test::max_row_error(cdmp::first_derivative(truth.ts, truth.ps), *truth.vs);
+  };
+  const auto second_error = [](Eigen::Index count) {
+    const cdmp::Trajectory truth =
+        cdmp::test::analytic_movement(cdmp::test::jittered_grid(0.0, 2.0, count));
+    return cdmp::test::max_row_error(cdmp::second_derivative(truth.ts, truth.ps), *truth.as);
+  };
+  const double order1 = observed_order(first_error, 101);
+  const double order2 = observed_order(second_error, 101);
+  INFO("first derivative order " << order1 << ", second derivative order " << order2);
+  CHECK(order1 > 1.8);
+  CHECK(order1 < 2.5);  // the ends are one-sided three-point: exactly second order
+  CHECK(order2 > 1.8);
+  CHECK(first_error(201) < 1e-3);
+  CHECK(second_error(201) < 1e-2);
+}
+
+TEST_CASE("angular velocity and acceleration converge at second order on a jittered grid",
+          "[differentiate]") {
+  const auto errors = [](Eigen::Index count) {
+    const cdmp::Trajectory truth =
+        cdmp::test::analytic_movement(cdmp::test::jittered_grid(0.0, 2.0, count));
+    const cdmp::AngularDerivatives d = cdmp::angular_derivatives(truth.ts, truth.qs);
+    return std::make_pair(cdmp::test::max_row_error(d.omegas_world, *truth.omegas_world),
+                          cdmp::test::max_row_error(d.domegas_world, *truth.domegas_world));
+  };
+  const auto [w1, dw1] = errors(101);
+  const auto [w2, dw2] = errors(201);
+  INFO("omega errors " << w1 << " -> " << w2 << ", domega errors " << dw1 << " -> " << dw2);
+  CHECK(std::log2(w1 / w2) > 1.8);
+  CHECK(std::log2(w1 / w2) < 2.5);
+  CHECK(std::log2(dw1 / dw2) > 1.8);
+  CHECK(w2 < 1e-3);
+  CHECK(dw2 < 1e-2);
+}
+
+TEST_CASE("angular derivatives do not depend on the quaternions' signs", "[differentiate]") {
+  const cdmp::Trajectory truth =
+      cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(40, 0.0, 1.0));
+  std::vector<Quat> flipped = truth.qs;
+  for (std::size_t j = 0; j < flipped.size(); j += 3) flipped[j].coeffs() = -flipped[j].coeffs();
+  const cdmp::AngularDerivatives a = cdmp::angular_derivatives(truth.ts, truth.qs);
+  const cdmp::AngularDerivatives b = cdmp::angular_derivatives(truth.ts, flipped);
+  CHECK(cdmp::test::max_row_error(a.omegas_world, b.omegas_world) < 1e-12);
+  CHECK(cdmp::test::max_row_error(a.domegas_world, b.domegas_world) < 1e-9);
+}
+
+TEST_CASE("differentiation rejects too few samples and non-increasing time", "[differentiate]") {
+  Eigen::VectorXd ts(3);
+  ts << 0.0, 0.1, 0.2;
+  const MatrixX3 ys = MatrixX3::Zero(3, 3);
+  CHECK_NOTHROW(cdmp::first_derivative(ts, ys));
+  CHECK_THROWS_AS(cdmp::second_derivative(ts, ys), cdmp::DataError);
+  CHECK_THROWS_AS(cdmp::first_derivative(ts.head(2), ys.topRows(2)), cdmp::DataError);
+  CHECK_THROWS_AS(cdmp::first_derivative(ts, MatrixX3::Zero(4, 3)), cdmp::DataError);
+  ts(2) = 0.1;
+  CHECK_THROWS_AS(cdmp::first_derivative(ts, ys), cdmp::DataError);
+  const std::vector<Quat> qs(3, cdmp::quat_identity());
+  CHECK_THROWS_AS(cdmp::angular_derivatives(ts, qs), cdmp::DataError);
+}

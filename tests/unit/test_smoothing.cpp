@@ -1,0 +1,144 @@
+// Smoothing of positions and of orientations on S^3, ends kept.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+#include "cdmp/differentiate.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/smoothing.hpp"
+#include "dmp_test_support.hpp"
+
+using cdmp::MatrixX3;
+using cdmp::Quat;
+
+namespace {
+
+// Uniform noise in [-amplitude, amplitude] from a fixed-seed mt19937_64 (the same on every
+// platform, unlike the std distributions).
+class UniformNoise {
+ public:
+  explicit UniformNoise(std::uint64_t seed) : engine_(seed) {}
+  double operator()(double amplitude) {
+    const double u = static_cast<double>(engine_() >> 11) * 0x1.0p-53;  // [0, 1)
+    return amplitude * (2.0 * u - 1.0);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+double rms_orientation_error(const std::vector<Quat>& a, const std::vector<Quat>& b) {
+  double sum = 0.0;
+  for (std::size_t j = 0; j < a.size(); ++j) sum += std::pow(cdmp::distance(a[j], b[j]), 2);
+  return std::sqrt(sum / static_cast<double>(a.size()));
+}
+
+}  // namespace
+
+TEST_CASE("degree-2 smoothing reproduces quadratics, ends included", "[smoothing]") {
+  const Eigen::VectorXd ts = cdmp::test::jittered_grid(0.0, 3.0, 120);
+  MatrixX3 ps(ts.size(), 3);
+  for (Eigen::Index j = 0; j < ts.size(); ++j) {
+    const double t = ts(j);
+    ps.row(j) << 1.0 + 2.0 * t, 0.5 - t * t, 3.0 * t * t - t;
+  }
+  cdmp::SmoothingOptions options;
+  options.bandwidth_s = 0.2;
+  CHECK(cdmp::test::max_row_error(cdmp::smooth_positions(ts, ps, options), ps) < 1e-10);
+}
+
+TEST_CASE("orientation smoothing reproduces a rotation with a quadratic angle", "[smoothing]") {
+  // q(t) = from_rotation_vector(theta(t) n) * q_c: in the chart at any sample the rotation vectors
+  // are (theta_k - theta_j) n, a quadratic in t, which the local quadratic keeps exactly.
+  const Eigen::VectorXd ts = cdmp::test::jittered_grid(0.0, 2.0, 150);
+  const Eigen::Vector3d n = Eigen::Vector3d(1.0, -1.0, 2.0).normalized();
+  const Quat qc = cdmp::quat_wxyz(0.3, -0.5, 0.6, 0.5).normalized();
+  std::vector<Quat> qs;
+  for (Eigen::Index j = 0; j < ts.size(); ++j) {
+    const double theta = 0.2 + 0.8 * ts(j) - 0.3 * ts(j) * ts(j);
+    qs.push_back(cdmp::qmul(cdmp::from_rotation_vector(theta * n), qc));
+  }
+  std::vector<Quat> flipped = qs;
+  for (std::size_t j = 1; j < flipped.size(); j += 4) flipped[j].coeffs() = -flipped[j].coeffs();
+  cdmp::SmoothingOptions options;
+  options.bandwidth_s = 0.1;
+  const std::vector<Quat> out = cdmp::smooth_orientations(ts, flipped, options);
+  CHECK(cdmp::test::max_orientation_error(out, qs) < 1e-10);
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    CHECK(cdmp::qdot(out[j], flipped[j]) > 0.0);  // each output keeps its input's sign
+  }
+}
+
+TEST_CASE("noisy positions: less noise, the recorded start and goal", "[smoothing]") {
+  const cdmp::Trajectory truth =
+      cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(601, 0.0, 10.0));
+  UniformNoise noise(20261212);
+  MatrixX3 noisy = truth.ps;
+  for (Eigen::Index j = 0; j < noisy.rows(); ++j) {
+    for (int c = 0; c < 3; ++c) noisy(j, c) += noise(1e-3);
+  }
+  const cdmp::SmoothingOptions options;  // the default
+  const MatrixX3 smooth = cdmp::smooth_positions(truth.ts, noisy, options);
+  CHECK(smooth.row(0) == noisy.row(0));
+  CHECK(smooth.row(smooth.rows() - 1) == noisy.row(noisy.rows() - 1));
+  const double before =
+      std::sqrt((noisy - truth.ps).squaredNorm() / static_cast<double>(noisy.rows()));
+  const double after =
+      std::sqrt((smooth - truth.ps).squaredNorm() / static_cast<double>(smooth.rows()));
+  INFO("rms error " << before << " -> " << after);
+  CHECK(after < 0.5 * before);
+}
+
+TEST_CASE("stair-stepped orientations: smoothed on S^3, ends kept, angular velocity recovered",
+          "[smoothing]") {
+  // The analytic movement with a zero-order hold in about 15 % of the samples (each held sample
+  // repeats its predecessor), as in the Franka recordings, at up to 0.3 degrees per sample.
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(601, 0.0, 2.0);
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(ts);
+  UniformNoise noise(7);
+  std::vector<Quat> held = truth.qs;
+  int holds = 0;
+  for (std::size_t j = 1; j + 1 < held.size(); ++j) {
+    if (noise(1.0) < -0.7) {  // probability 0.15
+      held[j] = held[j - 1];
+      ++holds;
+    }
+  }
+  REQUIRE(holds > 60);
+  const cdmp::SmoothingOptions options;  // the default
+  const std::vector<Quat> smooth = cdmp::smooth_orientations(ts, held, options);
+  CHECK(smooth.front().coeffs() == held.front().coeffs());
+  CHECK(smooth.back().coeffs() == held.back().coeffs());
+  CHECK(cdmp::test::max_norm_defect(smooth) < 1e-14);
+  const double before = rms_orientation_error(held, truth.qs);
+  const double after = rms_orientation_error(smooth, truth.qs);
+  const cdmp::AngularDerivatives raw = cdmp::angular_derivatives(ts, held);
+  const cdmp::AngularDerivatives fine = cdmp::angular_derivatives(ts, smooth);
+  const double omega_raw = cdmp::test::max_row_error(raw.omegas_world, *truth.omegas_world);
+  const double omega_fine = cdmp::test::max_row_error(fine.omegas_world, *truth.omegas_world);
+  INFO("rms orientation error " << before << " -> " << after << " rad; max omega error "
+                                << omega_raw << " -> " << omega_fine << " rad/s");
+  CHECK(after < 0.5 * before);
+  CHECK(omega_fine < 0.2 * omega_raw);
+}
+
+TEST_CASE("smoothing options are checked; disabled smoothing passes the poses through",
+          "[smoothing]") {
+  const cdmp::Trajectory truth =
+      cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(20, 0.0, 1.0));
+  cdmp::SmoothingOptions bad;
+  bad.bandwidth_s = 0.0;
+  CHECK_THROWS_AS(cdmp::smooth_positions(truth.ts, truth.ps, bad), cdmp::UsageError);
+  bad.bandwidth_s = 0.1;
+  bad.degree = 5;
+  CHECK_THROWS_AS(cdmp::smooth_orientations(truth.ts, truth.qs, bad), cdmp::UsageError);
+  cdmp::SmoothingOptions off;
+  off.enabled = false;
+  const cdmp::Trajectory same = cdmp::smooth_poses(truth, off);
+  CHECK(same.ps == truth.ps);
+  CHECK(cdmp::test::max_orientation_error(same.qs, truth.qs) == 0.0);
+  CHECK_FALSE(same.vs.has_value());
+  CHECK_THROWS_AS(cdmp::smooth_positions(truth.ts, truth.ps.topRows(5), cdmp::SmoothingOptions{}),
+                  cdmp::DataError);
+}
