@@ -1,0 +1,333 @@
+// The shared CLI layer: run_main's error policy and stdout checks (run in a forked child, since
+// run_main closes stdout), atomic output files, read_all and the shared options.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cdmp/cli.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/version.hpp"
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+using Catch::Matchers::EndsWith;
+using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
+using cdmp::cli::Invocation;
+
+namespace {
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+/// A scratch folder, removed with everything in it at the end of the test.
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    std::string name = (fs::current_path() / "test_cli.XXXXXX").string();
+    REQUIRE(::mkdtemp(name.data()) != nullptr);
+    dir = name;
+  }
+  ~Scratch() { fs::remove_all(dir); }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+};
+
+struct Outcome {
+  int status = -1;  // exit status, or -signal when killed
+  std::string out;
+  std::string err;
+};
+
+using Configure = std::function<void(CLI::App&, Invocation&)>;
+using Run = std::function<int(const Invocation&)>;
+
+/// run_main("tool", ...) in a child process with stdout and stderr captured in files (or stdout
+/// sent to `stdout_path`), as a tool's main would run it.
+Outcome run_tool(const std::vector<std::string>& args, const Configure& configure, const Run& run,
+                 int failure_status = cdmp::cli::kExitFailure, const std::string& stdout_path = "",
+                 const std::string& stdin_path = "/dev/null", bool ignore_sigpipe = false) {
+  Scratch scratch;
+  const fs::path out_path = stdout_path.empty() ? scratch.dir / "out" : fs::path(stdout_path);
+  const fs::path err_path = scratch.dir / "err";
+  std::cout.flush();
+  std::fflush(nullptr);  // nothing of the parent's buffers may reach the child's files
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int in = ::open(stdin_path.c_str(), O_RDONLY);
+    const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || out < 0 || err < 0) ::_exit(99);
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    if (ignore_sigpipe) std::signal(SIGPIPE, SIG_IGN);
+    std::vector<std::string> argv_text = {"/some/folder/tool"};
+    argv_text.insert(argv_text.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& arg : argv_text) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    const int status =
+        cdmp::cli::run_main("tool", "A tool for tests.", static_cast<int>(argv_text.size()),
+                            argv.data(), configure, run, failure_status);
+    std::cerr.flush();
+    ::_exit(status);
+  }
+  int wait_status = 0;
+  REQUIRE(::waitpid(pid, &wait_status, 0) == pid);
+  Outcome outcome;
+  outcome.status = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : -WTERMSIG(wait_status);
+  if (stdout_path.empty()) outcome.out = slurp(out_path);
+  outcome.err = slurp(err_path);
+  return outcome;
+}
+
+const Configure kNoOptions = [](CLI::App&, Invocation&) {};
+
+Run throwing(std::function<void()> thrower) {
+  return [thrower](const Invocation&) {
+    std::cout << "partial data\n";
+    thrower();
+    return 0;
+  };
+}
+
+}  // namespace
+
+TEST_CASE("run_main: --help and --version go to stdout with status 0", "[cli]") {
+  const Outcome help = run_tool({"--help"}, kNoOptions, [](const Invocation&) { return 7; });
+  CHECK(help.status == 0);
+  CHECK_THAT(help.out,
+             Contains("A tool for tests.") && Contains("--no-provenance") && Contains("--version"));
+  CHECK(help.err.empty());
+
+  const Outcome version = run_tool({"--version"}, kNoOptions, [](const Invocation&) { return 7; });
+  CHECK(version.status == 0);
+  CHECK_THAT(version.out, StartsWith(std::string("tool (cdmp) ") + cdmp::kVersion + "\nEigen 3."));
+  CHECK_THAT(version.out, Contains(", HDF5 1.") && Contains(", CLI11 2.") &&
+                              Contains(", nlohmann-json 3.") && Contains(", fmt "));
+  CHECK(std::count(version.out.begin(), version.out.end(), '\n') == 2);
+  CHECK(version.err.empty());
+}
+
+TEST_CASE("run_main: usage errors are one line and status 2", "[cli]") {
+  const Outcome unknown = run_tool({"--bogus"}, kNoOptions, [](const Invocation&) { return 0; });
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.err, StartsWith("tool: error: ") && Contains("--bogus") &&
+                              EndsWith("; see 'tool --help'\n"));
+  CHECK(std::count(unknown.err.begin(), unknown.err.end(), '\n') == 1);
+
+  const Outcome thrown =
+      run_tool({}, kNoOptions, throwing([] { throw cdmp::UsageError("--query has 2 values"); }));
+  CHECK(thrown.status == 2);
+  CHECK(thrown.err == "tool: error: --query has 2 values; see 'tool --help'\n");
+  CHECK(thrown.out == "partial data\n");  // flushed before the diagnostic
+
+  int value = 0;
+  const Configure required = [&value](CLI::App& app, Invocation&) {
+    app.add_option("--count", value, "how many")->required();
+  };
+  const Outcome missing = run_tool({}, required, [](const Invocation&) { return 0; });
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.err, Equals("tool: error: --count is required; see 'tool --help'\n"));
+}
+
+TEST_CASE("run_main: data errors give the failure status", "[cli]") {
+  const Run data_error =
+      throwing([] { throw cdmp::DataError("demo.csv:17", "quaternion norm 0.62 is not 1"); });
+  const Outcome one = run_tool({}, kNoOptions, data_error);
+  CHECK(one.status == 1);
+  CHECK(one.err == "tool: error: demo.csv:17: quaternion norm 0.62 is not 1\n");
+  const Outcome two = run_tool({}, kNoOptions, data_error, 2);  // quat-diff: 2 is trouble
+  CHECK(two.status == 2);
+  const Outcome other =
+      run_tool({}, kNoOptions, throwing([] { throw std::runtime_error("boom"); }));
+  CHECK(other.status == 1);
+  CHECK(other.err == "tool: error: boom\n");
+  const Outcome returned = run_tool({}, kNoOptions, [](const Invocation&) { return 1; });
+  CHECK(returned.status == 1);
+  CHECK(returned.err.empty());
+}
+
+TEST_CASE("run_main: invocation, provenance and quoting", "[cli]") {
+  const Run print = [](const Invocation& invocation) {
+    std::cout << invocation.tool << "|" << invocation.provenance << "|" << invocation.command_line;
+    return 0;
+  };
+  std::vector<std::string> positional;
+  const Configure take_all = [&positional](CLI::App& app, Invocation&) {
+    app.add_option("args", positional);
+  };
+  const Outcome plain = run_tool({"a.csv", "x=1,y/2"}, take_all, print);
+  CHECK(plain.status == 0);
+  CHECK(plain.out == "tool|1|tool a.csv x=1,y/2");
+  const Outcome quoted =
+      run_tool({"--no-provenance", "--", "a b", "it's", "", "$HOME"}, take_all, print);
+  CHECK(quoted.status == 0);
+  CHECK(quoted.out == "tool|0|tool --no-provenance -- 'a b' 'it'\\''s' '' '$HOME'");
+}
+
+TEST_CASE("run_main: a failed write of stdout is an error", "[cli]") {
+  const Run hello = [](const Invocation&) {
+    std::cout << "hello\n";
+    return 0;
+  };
+  const Outcome full = run_tool({}, kNoOptions, hello, 1, "/dev/full");
+  CHECK(full.status == 1);
+  CHECK(full.err == "tool: error: cannot write to <stdout>: No space left on device\n");
+  const Outcome trouble = run_tool({}, kNoOptions, hello, 2, "/dev/full");
+  CHECK(trouble.status == 2);
+}
+
+TEST_CASE("run_main: a closed pipe ends the tool quietly by SIGPIPE", "[cli]") {
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  ::close(fds[0]);  // nobody reads
+  const std::string write_end = "/dev/fd/" + std::to_string(fds[1]);
+  const Run lots = [](const Invocation&) {
+    const std::string line(1000, 'x');
+    for (int k = 0; k < 1000; ++k) std::cout << line << '\n';
+    return 0;
+  };
+  const Outcome outcome = run_tool({}, kNoOptions, lots, 1, write_end, "/dev/null", true);
+  ::close(fds[1]);
+  CHECK(outcome.status == -SIGPIPE);
+  CHECK(outcome.err.empty());
+}
+
+TEST_CASE("shared options: --format, --quat-order, -o", "[cli]") {
+  using cdmp::io::QuatOrder;
+  using cdmp::io::TrajectoryFormat;
+  auto parse = [](std::vector<std::string> args, TrajectoryFormat& format, QuatOrder& order,
+                  std::string& output) {
+    CLI::App app("test");
+    cdmp::cli::add_format_option(app, format);
+    cdmp::cli::add_quat_order_option(app, order);
+    cdmp::cli::add_output_option(app, output, "the output");
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+  };
+  TrajectoryFormat format = TrajectoryFormat::automatic;
+  QuatOrder order = QuatOrder::unstated;
+  std::string output;
+  parse({}, format, order, output);
+  CHECK(format == TrajectoryFormat::automatic);
+  CHECK(order == QuatOrder::unstated);
+  CHECK(output == "-");
+  parse({"--format", "hdf5", "--quat-order", "xyzw", "-o", "x.h5"}, format, order, output);
+  CHECK(format == TrajectoryFormat::hdf5);
+  CHECK(order == QuatOrder::xyzw);
+  CHECK(output == "x.h5");
+  parse({"--format=csv", "--quat-order=wxyz"}, format, order, output);
+  CHECK(format == TrajectoryFormat::csv);
+  CHECK(order == QuatOrder::wxyz);
+  try {
+    parse({"--format", "xml"}, format, order, output);
+    FAIL("--format xml was accepted");
+  } catch (const CLI::ValidationError& e) {
+    CHECK_THAT(e.what(),
+               Contains("xml") && Contains("auto") && Contains("csv") && Contains("hdf5"));
+  }
+  CHECK_THROWS_AS(parse({"--quat-order", "zyxw"}, format, order, output), CLI::ValidationError);
+
+  using cdmp::cli::resolve_format;
+  CHECK(resolve_format(TrajectoryFormat::automatic, "db.h5") == TrajectoryFormat::hdf5);
+  CHECK(resolve_format(TrajectoryFormat::automatic, "out/DB.HDF5") == TrajectoryFormat::hdf5);
+  CHECK(resolve_format(TrajectoryFormat::automatic, "db.csv") == TrajectoryFormat::csv);
+  CHECK(resolve_format(TrajectoryFormat::automatic, "-") == TrajectoryFormat::csv);
+  CHECK(resolve_format(TrajectoryFormat::automatic, "h5") == TrajectoryFormat::csv);
+  CHECK(resolve_format(TrajectoryFormat::csv, "db.h5") == TrajectoryFormat::csv);
+  CHECK(resolve_format(TrajectoryFormat::hdf5, "-") == TrajectoryFormat::hdf5);
+}
+
+TEST_CASE("AtomicOutput: commit replaces the target, leaves no temporary", "[cli]") {
+  Scratch scratch;
+  const std::string target = (scratch.dir / "out.csv").string();
+  { std::ofstream(target) << "old\n"; }
+  const mode_t old_mask = ::umask(022);
+  {
+    cdmp::cli::AtomicOutput output(target);
+    output.stream() << "new\n";
+    CHECK(slurp(target) == "old\n");  // nothing visible before commit
+    CHECK(scratch.entries().size() == 2);
+    output.commit();
+  }
+  ::umask(old_mask);
+  CHECK(slurp(target) == "new\n");
+  CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
+  struct stat info {};
+  REQUIRE(::stat(target.c_str(), &info) == 0);
+  CHECK((info.st_mode & 0777) == 0644);  // 0666 & ~022, not mkstemp's 0600
+
+  cdmp::cli::write_file_atomically(target, std::string("a\0b", 3));
+  CHECK(slurp(target) == std::string("a\0b", 3));
+  CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
+}
+
+TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli]") {
+  Scratch scratch;
+  const std::string target = (scratch.dir / "out.csv").string();
+  { std::ofstream(target) << "old\n"; }
+  try {
+    cdmp::cli::AtomicOutput output(target);
+    output.stream() << "half";
+    throw cdmp::DataError("in.csv:3", "bad");  // an error before commit
+  } catch (const cdmp::DataError&) {
+  }
+  CHECK(slurp(target) == "old\n");
+  CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
+  {
+    cdmp::cli::AtomicOutput output(target);
+    output.stream() << "broken";
+    output.stream().setstate(std::ios::badbit);  // as a failed write leaves it
+    CHECK_THROWS_AS(output.commit(), cdmp::IoError);
+  }
+  CHECK(slurp(target) == "old\n");
+  CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
+  CHECK_THROWS_WITH(cdmp::cli::AtomicOutput((scratch.dir / "no/such/out.csv").string()),
+                    StartsWith("cannot create ") && Contains("No such file or directory"));
+}
+
+TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
+  Scratch scratch;
+  const fs::path path = scratch.dir / "in.bin";
+  std::string bytes;
+  for (int k = 0; k < 200000; ++k) bytes += static_cast<char>(k % 256);  // NULs included
+  { std::ofstream(path, std::ios::binary) << bytes; }
+  CHECK(cdmp::cli::read_all(path.string()) == bytes);
+  CHECK_THROWS_WITH(cdmp::cli::read_all((scratch.dir / "missing").string()),
+                    StartsWith("cannot open ") && EndsWith("No such file or directory"));
+  CHECK_THROWS_AS(cdmp::cli::read_all(scratch.dir.string()), cdmp::IoError);  // a folder
+
+  const Run echo_size = [](const Invocation&) {
+    std::cout << cdmp::cli::read_all("-").size();
+    return 0;
+  };
+  const Outcome from_stdin = run_tool({}, kNoOptions, echo_size, 1, "", path.string());
+  CHECK(from_stdin.out == std::to_string(bytes.size()));
+
+  CHECK(cdmp::cli::display_name("-") == "<stdin>");
+  CHECK(cdmp::cli::display_name("-", true) == "<stdout>");
+  CHECK(cdmp::cli::display_name("a.csv") == "a.csv");
+}
