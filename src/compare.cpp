@@ -50,10 +50,11 @@ void check_names(const Database& x, const Database& y, const std::string& where_
     if (!found) missing.push_back(fmt::format("'{}'", demo.name));
   }
   if (missing.empty()) return;
-  throw DataError(where_y, fmt::format("has {} demos and lacks {} of the {} demos of {}; "
-                                       "both must hold the same demo names, or one demo each",
-                                       y.size(), fmt::join(missing, ", "), x.size(),
-                                       where_x.empty() ? "the other" : where_x));
+  throw DataError(where_y,
+                  fmt::format("has no demo {} of {} ({} demos there, {} here); both "
+                              "must hold the same demo names, or one demo each",
+                              fmt::join(missing, ", "), where_x.empty() ? "the other" : where_x,
+                              x.size(), y.size()));
 }
 
 }  // namespace
@@ -85,9 +86,8 @@ Comparison compare_trajectories(const Trajectory& a, const Trajectory& b,
   const bool covers = b0 <= a0 + tol && b1 >= a1 - tol;
   if (!covers && !options.overlap_only) {
     throw DataError(where_b, fmt::format("{} spans t = [{}, {}] s and does not cover the first "
-                                         "trajectory's [{}, {}] s (tolerance {} s); compare over "
-                                         "the overlap only to accept this",
-                                         demo_label(b), b0, b1, a0, a1, tol));
+                                         "trajectory's [{}, {}] s (tolerance {} s); {}",
+                                         demo_label(b), b0, b1, a0, a1, tol, options.overlap_hint));
   }
 
   std::vector<Eigen::Index> rows;

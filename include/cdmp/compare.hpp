@@ -19,6 +19,9 @@ struct CompareOptions {
   /// Compare only at the first one's time stamps that the second covers, instead of refusing a
   /// second trajectory that does not cover the whole span.
   bool overlap_only = false;
+  /// Ends the message of a refused comparison, telling how to ask for overlap_only (a tool
+  /// names its option here).
+  std::string overlap_hint = "compare over the overlap only to accept this";
 };
 
 /// Summary of a series of non-negative distances d_j.

@@ -1,0 +1,318 @@
+// make-synthetic: databases of synthetic demonstrations with known ground truth, and the exact
+// trajectory for any query (man/make-synthetic.1). One subcommand per family.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "cdmp/cli.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+#include "cdmp/synthetic.hpp"
+#include "cdmp/tools.hpp"
+#include "cdmp/version.hpp"
+
+namespace cdmp::tools {
+
+namespace {
+
+constexpr const char* kTool = "make-synthetic";
+
+// What every family's subcommand writes and how.
+struct OutputArgs {
+  std::string output = "-";
+  io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
+  std::string query_table;
+  std::string truth;  // "" = the database; else the query of the one exact trajectory
+  bool no_derivatives = false;
+  double noise_rad = 0.0;
+  double noise_m = 0.0;
+  std::uint64_t seed = synthetic::DatabaseSpec{}.seed;
+};
+
+struct SlerpArgs {
+  synthetic::SlerpFamily family;
+  synthetic::DatabaseSpec spec;
+  std::string axis = "1,2,2";
+  std::string axis2 = "2,-2,1";
+  std::vector<double> start = {0.8, 0.2, -0.4, 0.4};  // w, x, y, z
+  std::vector<double> start_position = {0.0, 0.0, 0.0};
+  std::vector<double> translation = {0.0, 0.0, 0.0};
+  std::vector<std::string> position_per_query;
+};
+
+// A comma-separated list of finite numbers; `what` names the option for messages.
+std::vector<double> parse_list(const std::string& text, const std::string& what) {
+  std::vector<double> values;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string item = text.substr(pos, comma == std::string::npos ? comma : comma - pos);
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v)) {
+      throw UsageError(fmt::format("{} '{}': '{}' is not a finite number", what, text, item));
+    }
+    values.push_back(v);
+    if (comma == std::string::npos) return values;
+    pos = comma + 1;
+  }
+}
+
+Eigen::Vector3d parse_vector3(const std::string& text, const std::string& what) {
+  const std::vector<double> v = parse_list(text, what);
+  if (v.size() != 3) {
+    throw UsageError(
+        fmt::format("{} '{}': expected 3 numbers x,y,z, got {}", what, text, v.size()));
+  }
+  return {v[0], v[1], v[2]};
+}
+
+// An axis: x, y, z (optionally signed, -x) or three numbers x,y,z (normalized on use).
+Eigen::Vector3d parse_axis(const std::string& text, const std::string& what) {
+  const bool negative = !text.empty() && text[0] == '-';
+  const std::string name = negative || (!text.empty() && text[0] == '+') ? text.substr(1) : text;
+  const double sign = negative ? -1.0 : 1.0;
+  if (name == "x") return sign * Eigen::Vector3d::UnitX();
+  if (name == "y") return sign * Eigen::Vector3d::UnitY();
+  if (name == "z") return sign * Eigen::Vector3d::UnitZ();
+  if (text.find(',') == std::string::npos) {
+    throw UsageError(
+        fmt::format("{} '{}': expected x, y, z, -x, -y, -z or three numbers X,Y,Z", what, text));
+  }
+  const Eigen::Vector3d axis = parse_vector3(text, what);
+  if (axis.norm() == 0.0) throw UsageError(fmt::format("{} '{}': a zero axis", what, text));
+  return axis;
+}
+
+Eigen::Vector3d to_vector3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)}; }
+
+// Options every family has: outputs, truth, noise, derivatives.
+void add_output_options(CLI::App& sub, OutputArgs& o) {
+  cli::add_output_option(sub, o.output, "trajectories (CSV, or HDF5 by --format/the name)");
+  cli::add_format_option(sub, o.format);
+  sub.add_option("--truth", o.truth,
+                 "write only the exact, noise-free trajectory for query S (degrees; 'A' or 'A,B' "
+                 "for 2-D) instead of the database")
+      ->type_name("S");
+  sub.add_option("--query-table", o.query_table,
+                 "also write the table demo,<query columns> of what was written (CSV)")
+      ->type_name("FILE");
+  sub.add_flag("--no-derivatives", o.no_derivatives,
+               "omit the analytic velocity and acceleration columns");
+  sub.add_option("--noise-rad", o.noise_rad,
+                 "orientation noise: standard deviation of each component of a random rotation "
+                 "vector left-multiplied onto every sample, rad (derivatives are then omitted)")
+      ->type_name("RAD")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--noise-m", o.noise_m,
+                 "position noise: standard deviation of each component, m (derivatives are then "
+                 "omitted)")
+      ->type_name("M")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--seed", o.seed, "seed of the noise; the same seed gives the same files")
+      ->type_name("N")
+      ->capture_default_str();
+}
+
+void add_slerp_options(CLI::App& sub, SlerpArgs& a) {
+  sub.add_option("--count", a.spec.count, "demos along the first query dimension")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  sub.add_option("--count2", a.spec.count2,
+                 "demos along the second query dimension; 0 makes queries 1-D, else the database "
+                 "is a count x count2 grid")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  sub.add_option("--axis", a.axis,
+                 "first rotation axis (world frame): x, y, z, -x, ... or X,Y,Z (normalized)")
+      ->type_name("AXIS")
+      ->capture_default_str();
+  sub.add_option("--axis2", a.axis2, "second rotation axis, for 2-D queries; as --axis")
+      ->type_name("AXIS")
+      ->capture_default_str();
+  sub.add_option("--angle-min", a.spec.angle_min, "first goal angle of the database, degrees")
+      ->type_name("DEG")
+      ->capture_default_str();
+  sub.add_option("--angle-max", a.spec.angle_max, "last goal angle of the database, degrees")
+      ->type_name("DEG")
+      ->capture_default_str();
+  sub.add_option("--angle2-min", a.spec.angle2_min, "first angle about axis2, degrees")
+      ->type_name("DEG")
+      ->capture_default_str();
+  sub.add_option("--angle2-max", a.spec.angle2_max, "last angle about axis2, degrees")
+      ->type_name("DEG")
+      ->capture_default_str();
+  sub.add_option("--duration", a.family.duration, "duration of every movement, s")
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--rate", a.family.rate_hz, "sampling rate, Hz")
+      ->type_name("HZ")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--start", a.start, "start orientation W,X,Y,Z (normalized)")
+      ->delimiter(',')
+      ->expected(4)
+      ->type_name("W,X,Y,Z")
+      ->default_str("0.8,0.2,-0.4,0.4");
+  sub.add_option("--start-position", a.start_position, "start position X,Y,Z, m")
+      ->delimiter(',')
+      ->expected(3)
+      ->type_name("X,Y,Z")
+      ->default_str("0,0,0");
+  sub.add_option("--translation", a.translation,
+                 "goal position minus start position at query 0, X,Y,Z, m")
+      ->delimiter(',')
+      ->expected(3)
+      ->type_name("X,Y,Z")
+      ->default_str("0,0,0");
+  sub.add_option("--position-per-query", a.position_per_query,
+                 "goal position change per degree of the query, X,Y,Z in m/deg; give it once per "
+                 "query dimension (default 0: positions do not depend on the query)")
+      ->type_name("X,Y,Z")
+      ->take_all()
+      ->allow_extra_args(false);
+}
+
+// The query of --truth: one or two finite numbers.
+Eigen::VectorXd parse_truth_query(const std::string& text) {
+  const std::vector<double> v = parse_list(text, "--truth");
+  if (v.size() > 2) {
+    throw UsageError(
+        fmt::format("--truth '{}': a query has 1 or 2 values, got {}", text, v.size()));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// Turns the slerp options into the family and database spec; throws UsageError.
+void resolve_slerp(SlerpArgs& a, const OutputArgs& o, const Eigen::VectorXd& truth_query) {
+  a.family.axis = parse_axis(a.axis, "--axis");
+  a.family.axis2 = parse_axis(a.axis2, "--axis2");
+  const Eigen::Vector4d wxyz(a.start.at(0), a.start.at(1), a.start.at(2), a.start.at(3));
+  if (!wxyz.allFinite() || wxyz.norm() == 0.0) {
+    throw UsageError("--start: the start orientation must be a finite non-zero quaternion");
+  }
+  a.family.start = quat_from_wxyz(wxyz.normalized());
+  a.family.p_start = to_vector3(a.start_position);
+  a.family.translation = to_vector3(a.translation);
+  const Eigen::Index dims =
+      truth_query.size() > 0 ? truth_query.size() : (a.spec.count2 > 0 ? 2 : 1);
+  if (truth_query.size() == 1 && a.spec.count2 > 0) {
+    throw UsageError("--truth has 1 value but --count2 makes the queries 2-D");
+  }
+  if (static_cast<Eigen::Index>(a.position_per_query.size()) > dims) {
+    throw UsageError(fmt::format("--position-per-query given {} times for {}-D queries",
+                                 a.position_per_query.size(), dims));
+  }
+  a.family.position_per_query = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 2);
+  for (std::size_t d = 0; d < a.position_per_query.size(); ++d) {
+    a.family.position_per_query.col(static_cast<Eigen::Index>(d)) =
+        parse_vector3(a.position_per_query[d], "--position-per-query");
+  }
+  a.spec.noise.orientation_rad = o.noise_rad;
+  a.spec.noise.position_m = o.noise_m;
+  a.spec.seed = o.seed;
+  a.spec.derivatives = !o.no_derivatives;
+}
+
+// The query table: demo,<one column per query dimension>, provenance as '#' comment lines.
+std::string format_query_table(const Database& db, const std::vector<std::string>& columns,
+                               const std::vector<std::string>& provenance) {
+  std::string text;
+  for (const std::string& line : provenance) text += "# " + line + "\n";
+  text += "demo";
+  for (const std::string& c : columns) text += "," + c;
+  text += "\n";
+  for (const Trajectory& demo : db) {
+    text += demo.name;
+    for (Eigen::Index d = 0; d < demo.query.size(); ++d) text += fmt::format(",{}", demo.query(d));
+    text += "\n";
+  }
+  return text;
+}
+
+std::string describe_slerp(const synthetic::SlerpFamily& f, Eigen::Index dims) {
+  const Eigen::Vector3d n = f.axis.normalized(), n2 = f.axis2.normalized();
+  std::string text = fmt::format(
+      "family slerp: minimum-jerk SLERP from q0 = ({}, {}, {}, {}) (w, x, y, z) over {} s at {} "
+      "Hz; query s0 = goal angle in degrees about the world axis ({}, {}, {})",
+      f.start.w(), f.start.x(), f.start.y(), f.start.z(), f.duration, f.rate_hz, n.x(), n.y(),
+      n.z());
+  if (dims == 2)
+    text += fmt::format(", then s1 degrees about ({}, {}, {})", n2.x(), n2.y(), n2.z());
+  return text;
+}
+
+// Writes the trajectories and the query table, both or (on an error) neither.
+void write_outputs(const Database& db, const OutputArgs& o, const std::vector<std::string>& columns,
+                   const std::vector<std::string>& provenance) {
+  if (!o.query_table.empty() && o.query_table == "-" && o.output == "-") {
+    throw UsageError("--query-table - and the trajectories cannot both go to stdout");
+  }
+  io::WriteOptions write;
+  write.format = cli::resolve_format(o.format, o.output);
+  write.derivatives = !o.no_derivatives;
+  write.provenance = provenance;
+  const std::string bytes = write.format == io::TrajectoryFormat::hdf5 ? io::format_hdf5(db, write)
+                                                                       : io::format_csv(db, write);
+  cli::AtomicOutput out(o.output);
+  std::unique_ptr<cli::AtomicOutput> table;
+  if (!o.query_table.empty()) table = std::make_unique<cli::AtomicOutput>(o.query_table);
+  out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (table) table->stream() << format_query_table(db, columns, provenance);
+  out.commit();
+  if (table) table->commit();
+}
+
+int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
+  const Eigen::VectorXd truth_query =
+      o.truth.empty() ? Eigen::VectorXd() : parse_truth_query(o.truth);
+  resolve_slerp(a, o, truth_query);
+  Database db;
+  if (truth_query.size() > 0) {
+    db.push_back(synthetic::slerp_trajectory(a.family, truth_query, "truth"));
+  } else {
+    db = synthetic::slerp_database(a.family, a.spec);
+  }
+  const Eigen::Index dims = db.front().query.size();
+  std::vector<std::string> provenance;
+  if (inv.provenance) {
+    provenance = {fmt::format("{} {}", kTool, kVersion),
+                  fmt::format("command: {}", inv.command_line), describe_slerp(a.family, dims)};
+  }
+  std::vector<std::string> columns = {"angle_deg"};
+  if (dims == 2) columns.push_back("angle2_deg");
+  write_outputs(db, o, columns, provenance);
+  return cli::kExitOk;
+}
+
+}  // namespace
+
+int make_synthetic_main(int argc, char** argv) {
+  OutputArgs out;
+  SlerpArgs slerp;
+  CLI::App* slerp_cmd = nullptr;
+  return cli::run_main(
+      kTool,
+      "Make synthetic demonstrations with known ground truth: databases of a movement family "
+      "with one query per demo, or the exact trajectory for any query (--truth).",
+      argc, argv,
+      [&](CLI::App& app, cli::Invocation&) {
+        app.require_subcommand(1);
+        app.fallthrough();  // --no-provenance after the family's name too
+        slerp_cmd = app.add_subcommand(
+            "slerp",
+            "minimum-jerk SLERP movements from one start orientation to goals rotated by the "
+            "query angle(s) about fixed world axes (the paper's simulation, Sec. V-A)");
+        add_slerp_options(*slerp_cmd, slerp);
+        add_output_options(*slerp_cmd, out);
+      },
+      [&](const cli::Invocation& inv) { return run_slerp(slerp, out, inv); });
+}
+
+}  // namespace cdmp::tools

@@ -1,0 +1,246 @@
+// quat-diff: compare two trajectories sample by sample, orientation by the distance of Eq. 9 and
+// position by the Euclidean distance (man/quat-diff.1). Exit status like diff(1): 0 within the
+// tolerances (or none given), 1 beyond them, 2 trouble.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "cdmp/cli.hpp"
+#include "cdmp/compare.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+#include "cdmp/tools.hpp"
+#include "cdmp/version.hpp"
+
+namespace cdmp::tools {
+
+namespace {
+
+constexpr const char* kTool = "quat-diff";
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+struct DiffArgs {
+  std::string a;
+  std::string b;
+  bool json = false;
+  std::string per_sample;
+  std::optional<double> tolerance_rad;
+  std::optional<double> tolerance_m;
+  bool overlap = false;
+  double time_tolerance = CompareOptions{}.time_tolerance;
+  std::string demo;
+  io::QuatOrder quat_order = io::QuatOrder::unstated;
+};
+
+void configure(CLI::App& app, DiffArgs& d) {
+  app.add_option("A", d.a, "first trajectory file (CSV or HDF5); its time stamps are used")
+      ->required()
+      ->type_name("A");
+  app.add_option("B", d.b, "second trajectory file, evaluated on A's time stamps; - is stdin")
+      ->required()
+      ->type_name("B");
+  app.add_flag("--json", d.json, "print the summary as one JSON object instead of text");
+  app.add_option("--per-sample", d.per_sample,
+                 "write the distances per sample as CSV t,d_rad,d_m (demo,t,d_rad,d_m for several "
+                 "demos) to FILE; '-' writes them to stdout instead of the summary")
+      ->type_name("FILE");
+  app.add_option("--tolerance-rad", d.tolerance_rad,
+                 "exit 1 when the largest orientation distance exceeds X rad")
+      ->type_name("X")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--tolerance-m", d.tolerance_m,
+                 "exit 1 when the largest position distance exceeds Y m")
+      ->type_name("Y")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--overlap", d.overlap,
+               "compare only at A's time stamps that B covers, instead of refusing a B that does "
+               "not cover A's time span");
+  app.add_option("--time-tolerance", d.time_tolerance,
+                 "seconds by which B may fall short of A's time span and still cover it")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--demo", d.demo,
+                 "compare only the demo of this name (a file holding one demo uses it whatever "
+                 "its name)")
+      ->type_name("NAME");
+  cli::add_quat_order_option(app, d.quat_order);
+}
+
+// The demos to compare from `db`: all, or the one named `demo` (a single demo always).
+Database select(Database db, const std::string& demo, const std::string& where) {
+  if (demo.empty() || db.size() == 1) return db;
+  for (Trajectory& traj : db) {
+    if (traj.name == demo) return {std::move(traj)};
+  }
+  std::vector<std::string> names;
+  for (const Trajectory& traj : db) names.push_back(traj.name);
+  throw DataError(where,
+                  fmt::format("no demo '{}'; the file holds {}", demo, fmt::join(names, ", ")));
+}
+
+// A CSV field: quoted when it holds a comma, a quote or starts with '#'.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos && (text.empty() || text[0] != '#')) {
+    return text;
+  }
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string per_sample_csv(const std::vector<Comparison>& cs,
+                           const std::vector<std::string>& provenance) {
+  std::string text;
+  for (const std::string& line : provenance) text += "# " + line + "\n";
+  const bool demo_column = cs.size() > 1;
+  text += demo_column ? "demo,t,d_rad,d_m\n" : "t,d_rad,d_m\n";
+  for (const Comparison& c : cs) {
+    const std::string prefix = demo_column ? csv_field(c.name) + "," : std::string();
+    for (Eigen::Index j = 0; j < c.ts.size(); ++j) {
+      text += prefix + fmt::format("{},{},{}\n", c.ts(j), c.d_rads(j), c.d_ms(j));
+    }
+  }
+  return text;
+}
+
+nlohmann::ordered_json stats_json(const DistanceStats& s, double scale = 1.0) {
+  return {{"max", s.max * scale},
+          {"rms", s.rms * scale},
+          {"mean", s.mean * scale},
+          {"final", s.final * scale},
+          {"t_at_max", s.t_at_max}};
+}
+
+nlohmann::ordered_json tolerance_json(const std::optional<double>& tol) {
+  return tol ? nlohmann::ordered_json(*tol) : nlohmann::ordered_json(nullptr);
+}
+
+std::string json_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
+                         const PooledStats& pooled, std::optional<bool> within) {
+  nlohmann::ordered_json j;
+  j["a"] = cli::display_name(d.a);
+  j["b"] = cli::display_name(d.b);
+  j["samples"] = pooled.samples;
+  j["interpolated"] =
+      std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
+  j["orientation_rad"] = stats_json(pooled.orientation);
+  j["orientation_rad"]["demo_at_max"] = pooled.name_at_max_rad;
+  j["orientation_deg"] = stats_json(pooled.orientation, kDegPerRad);
+  j["position_m"] = stats_json(pooled.position);
+  j["position_m"]["demo_at_max"] = pooled.name_at_max_m;
+  j["demos"] = nlohmann::ordered_json::array();
+  for (const Comparison& c : cs) {
+    j["demos"].push_back({{"name", c.name},
+                          {"samples", c.ts.size()},
+                          {"interpolated", c.interpolated},
+                          {"orientation_rad", stats_json(c.orientation)},
+                          {"position_m", stats_json(c.position)}});
+  }
+  j["tolerance_rad"] = tolerance_json(d.tolerance_rad);
+  j["tolerance_m"] = tolerance_json(d.tolerance_m);
+  j["within_tolerance"] =
+      within ? nlohmann::ordered_json(*within) : nlohmann::ordered_json(nullptr);
+  return j.dump(2) + "\n";
+}
+
+std::string text_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
+                         const PooledStats& pooled, std::optional<bool> within) {
+  const bool interpolated =
+      std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
+  std::string text =
+      fmt::format("{} vs {}: {} demo{}, {} samples{}\n", cli::display_name(d.a),
+                  cli::display_name(d.b), cs.size(), cs.size() == 1 ? "" : "s", pooled.samples,
+                  interpolated ? " (B interpolated onto A's time stamps)" : "");
+  const DistanceStats& o = pooled.orientation;
+  const DistanceStats& p = pooled.position;
+  const std::string where_o =
+      cs.size() > 1 ? fmt::format(" in {}", pooled.name_at_max_rad) : std::string();
+  const std::string where_p =
+      cs.size() > 1 ? fmt::format(" in {}", pooled.name_at_max_m) : std::string();
+  text += fmt::format("orientation (Eq. 9): max {:.6g} rad ({:.6g} deg) at t = {} s{}\n", o.max,
+                      o.max * kDegPerRad, o.t_at_max, where_o);
+  text += fmt::format(
+      "  rms {:.6g} rad ({:.6g} deg), mean {:.6g} rad ({:.6g} deg), final {:.6g} "
+      "rad ({:.6g} deg)\n",
+      o.rms, o.rms * kDegPerRad, o.mean, o.mean * kDegPerRad, o.final, o.final * kDegPerRad);
+  text += fmt::format("position: max {:.6g} m at t = {} s{}\n", p.max, p.t_at_max, where_p);
+  text += fmt::format("  rms {:.6g} m, mean {:.6g} m, final {:.6g} m\n", p.rms, p.mean, p.final);
+  if (cs.size() > 1) {
+    for (const Comparison& c : cs) {
+      text += fmt::format("  {}: max {:.6g} rad, final {:.6g} rad; max {:.6g} m, final {:.6g} m\n",
+                          c.name, c.orientation.max, c.orientation.final, c.position.max,
+                          c.position.final);
+    }
+  }
+  if (within) {
+    std::string limits;
+    if (d.tolerance_rad) limits += fmt::format("{} rad", *d.tolerance_rad);
+    if (d.tolerance_m) limits += fmt::format("{}{} m", limits.empty() ? "" : ", ", *d.tolerance_m);
+    text += fmt::format("{} tolerance ({})\n", *within ? "within" : "BEYOND", limits);
+  }
+  return text;
+}
+
+int run(const DiffArgs& d, const cli::Invocation& inv) {
+  if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
+  io::ReadOptions read;
+  read.quat_order = d.quat_order;
+  const std::string name_a = cli::display_name(d.a);
+  const std::string name_b = cli::display_name(d.b);
+  const Database a = select(io::read_trajectories(d.a, read), d.demo, name_a);
+  const Database b = select(io::read_trajectories(d.b, read), d.demo, name_b);
+  if ((a.size() == 1) != (b.size() == 1)) {
+    const bool many_a = a.size() > 1;
+    const Database& many = many_a ? a : b;
+    std::vector<std::string> names;
+    for (const Trajectory& traj : many) names.push_back(traj.name);
+    throw DataError(many_a ? name_a : name_b,
+                    fmt::format("holds {} demos and {} one: pick the demo to compare with --demo "
+                                "NAME (one of {})",
+                                many.size(), many_a ? name_b : name_a, fmt::join(names, ", ")));
+  }
+  CompareOptions options;
+  options.overlap_only = d.overlap;
+  options.time_tolerance = d.time_tolerance;
+  options.overlap_hint = "--overlap compares only where both are defined";
+  const std::vector<Comparison> cs = compare_databases(a, b, options, name_a, name_b);
+  const PooledStats pooled = pool(cs);
+
+  std::optional<bool> within;
+  if (d.tolerance_rad || d.tolerance_m) {
+    within = (!d.tolerance_rad || pooled.orientation.max <= *d.tolerance_rad) &&
+             (!d.tolerance_m || pooled.position.max <= *d.tolerance_m);
+  }
+  if (!d.per_sample.empty()) {
+    std::vector<std::string> provenance;
+    if (inv.provenance) {
+      provenance = {fmt::format("{} {}", kTool, kVersion),
+                    fmt::format("command: {}", inv.command_line)};
+    }
+    cli::write_file_atomically(d.per_sample, per_sample_csv(cs, provenance));
+  }
+  // With --per-sample -, the series is what stdout carries; the summary would corrupt it.
+  if (d.per_sample != "-") {
+    std::cout << (d.json ? json_summary(d, cs, pooled, within)
+                         : text_summary(d, cs, pooled, within));
+  }
+  return within.value_or(true) ? cli::kExitOk : cli::kExitFailure;
+}
+
+}  // namespace
+
+int quat_diff_main(int argc, char** argv) {
+  DiffArgs args;
+  return cli::run_main(
+      kTool,
+      "Compare two trajectories sample by sample: orientation distance of Eq. 9 (the rotation "
+      "angle between them, sign-invariant) and position distance, with max, RMS, mean and final "
+      "values. Exit status 0 within the tolerances, 1 beyond, 2 trouble.",
+      argc, argv, [&](CLI::App& app, cli::Invocation&) { configure(app, args); },
+      [&](const cli::Invocation& inv) { return run(args, inv); }, cli::kExitUsage);
+}
+
+}  // namespace cdmp::tools
