@@ -1,0 +1,348 @@
+// Tests of cdmp/generalize.hpp: the paper's simulation (Sec. V-A) against the exact minimum-jerk
+// SLERP trajectories, computed here independently of the code under test; the locally linear
+// model at the edges; a 2-D family with positions; the end of a generalized movement at rest;
+// the errors a user can make. The [.table] test prints the table of the report.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+
+#include "cdmp/error.hpp"
+#include "cdmp/generalize.hpp"
+#include "cdmp/rollout.hpp"
+#include "cdmp/synthetic.hpp"
+
+using namespace cdmp;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// The exact family, written out here (not taken from the code under test): start q0, goal
+// g = R(axis2, s1) R(axis, s0) q0, q(t) = slerp(q0, g, m(t / T)) with the minimum-jerk m;
+// p(t) = p0 + m(t / T) (p_goal - p0).
+double mj(double u) {
+  const double v = std::clamp(u, 0.0, 1.0);
+  return v * v * v * (10.0 - 15.0 * v + 6.0 * v * v);
+}
+Quat truth_goal(const synthetic::SlerpFamily& f, const Eigen::VectorXd& s) {
+  Quat g = from_rotation_vector(s(0) * kDeg * f.axis.normalized()) * f.start.normalized();
+  if (s.size() > 1) g = from_rotation_vector(s(1) * kDeg * f.axis2.normalized()) * g;
+  return g;
+}
+Quat truth_q(const synthetic::SlerpFamily& f, const Eigen::VectorXd& s, double duration, double t) {
+  return slerp(f.start.normalized(), truth_goal(f, s), mj(t / duration));
+}
+Eigen::Vector3d truth_p(const synthetic::SlerpFamily& f, const Eigen::VectorXd& s, double duration,
+                        double t) {
+  const Eigen::Vector3d goal =
+      f.p_start + f.translation + f.position_per_query.leftCols(s.size()) * s;
+  return f.p_start + mj(t / duration) * (goal - f.p_start);
+}
+
+struct Errors {
+  double sampled = 0.0;   // Eq. 26 sampled at servo rate vs truth, max rad
+  double blended = 0.0;   // the same blended into start and goal: the re-fit's data
+  double rollout = 0.0;   // rollout of the output DMP at 1 ms vs truth, max rad
+  double position = 0.0;  // m
+  double unit = 0.0;      // max | |q| - 1 | over sampled and rollout
+};
+
+Errors evaluate(const PreparedDatabase& db, const synthetic::SlerpFamily& f,
+                const Eigen::VectorXd& s, const GeneralizeOptions& options) {
+  GeneralizeDiagnostics diag;
+  const CartesianDmp dmp = db.generalize(s, options, "q", -1, &diag);
+  Errors e;
+  const double duration = f.duration;
+  for (std::size_t j = 0; j < diag.qs.size(); ++j) {
+    const double t = diag.ts(static_cast<Eigen::Index>(j));
+    e.sampled = std::max(e.sampled, distance(diag.qs[j], truth_q(f, s, duration, t)));
+    e.blended = std::max(e.blended, distance(diag.qs_blended[j], truth_q(f, s, duration, t)));
+    e.unit = std::max(e.unit, std::abs(diag.qs[j].norm() - 1.0));
+  }
+  RunOptions run;
+  run.dt = 0.001;
+  const Trajectory r = rollout(dmp, run);
+  for (Eigen::Index j = 0; j < r.size(); ++j) {
+    const double t = r.ts(j);
+    const auto ju = static_cast<std::size_t>(j);
+    e.rollout = std::max(e.rollout, distance(r.qs[ju], truth_q(f, s, duration, t)));
+    e.position =
+        std::max(e.position, (r.ps.row(j).transpose() - truth_p(f, s, duration, t)).norm());
+    e.unit = std::max(e.unit, std::abs(r.qs[ju].norm() - 1.0));
+  }
+  return e;
+}
+
+synthetic::SlerpFamily paper_family() { return synthetic::SlerpFamily{}; }
+
+Database paper_database(const synthetic::SlerpFamily& f) {
+  synthetic::DatabaseSpec spec;  // 11 demos, 0..90 degrees
+  return synthetic::slerp_database(f, spec);
+}
+
+PrepareOptions paper_prepare() {
+  PrepareOptions p;
+  p.fit.n_basis = 30;  // the paper-size DMP of the performance target
+  return p;
+}
+
+const PreparedDatabase& paper_prepared() {
+  static const PreparedDatabase db(paper_database(paper_family()), paper_prepare(), "paper");
+  return db;
+}
+
+Eigen::VectorXd q1(double v) { return Eigen::VectorXd::Constant(1, v); }
+
+}  // namespace
+
+TEST_CASE("default bandwidth is twice the query spacing", "[generalize]") {
+  CHECK(paper_prepared().default_bandwidth() == Approx(18.0).epsilon(1e-12));
+}
+
+TEST_CASE("paper simulation, locally constant, default bandwidth: interior <= 1e-3 rad",
+          "[generalize]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  GeneralizeOptions options;
+  for (int i = 1; i < 9; ++i) {  // the 8 interior midpoints
+    const Errors e = evaluate(db, f, q1(9.0 * i + 4.5), options);
+    INFO("query " << 9.0 * i + 4.5);
+    CHECK(e.rollout <= 1e-3);
+    CHECK(e.unit <= 1e-12);
+  }
+}
+
+TEST_CASE("paper simulation, locally linear: every query <= 1e-3 rad, edges within 2x",
+          "[generalize]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  for (const double factor : {1.5, 2.0, 3.0}) {
+    GeneralizeOptions options;
+    options.local_model = lwr::LocalModel::linear;
+    options.bandwidth = factor * 9.0;
+    double interior = 0.0, edge = 0.0;
+    for (int i = 0; i < 10; ++i) {
+      const Errors e = evaluate(db, f, q1(9.0 * i + 4.5), options);
+      INFO("factor " << factor << " query " << 9.0 * i + 4.5);
+      CHECK(e.rollout <= 1e-3);
+      CHECK(e.unit <= 1e-12);
+      (i == 0 || i == 9 ? edge : interior) =
+          std::max(i == 0 || i == 9 ? edge : interior, e.rollout);
+    }
+    INFO("factor " << factor);
+    CHECK(edge <= 2.0 * interior);
+  }
+}
+
+TEST_CASE("the locally constant model is biased at the edge where the linear one is not",
+          "[generalize]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  GeneralizeOptions constant, linear;
+  constant.bandwidth = linear.bandwidth = 27.0;
+  linear.local_model = lwr::LocalModel::linear;
+  const double ec = evaluate(db, f, q1(4.5), constant).rollout;
+  const double el = evaluate(db, f, q1(4.5), linear).rollout;
+  CHECK(ec > 3.0 * el);
+}
+
+// The largest distance to the goal after tau, running to 3 tau, and the distance at 3 tau.
+static std::pair<double, double> after_tau(const CartesianDmp& dmp) {
+  RunOptions run;
+  run.dt = 0.001;
+  run.end_time = 3.0 * dmp.tau;
+  const Trajectory r = rollout(dmp, run);
+  double worst = 0.0, last = 0.0;
+  for (Eigen::Index j = 0; j < r.size(); ++j) {
+    if (r.ts(j) < dmp.tau - 1e-12) continue;
+    last = distance(r.qs[static_cast<std::size_t>(j)], dmp.goal_o);
+    worst = std::max(worst, last);
+  }
+  return {worst, last};
+}
+
+TEST_CASE("a generalized DMP run past tau comes to rest at its goal like a fitted one",
+          "[generalize]") {
+  // Baseline: the DMP fitted (same N) to the exact trajectory at the query, run past tau the
+  // same way. The generalized DMP must not wander further from its goal after tau.
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  for (const auto model : {lwr::LocalModel::constant, lwr::LocalModel::linear}) {
+    for (const double s : {4.5, 40.5, 85.5, 30.0}) {
+      GeneralizeOptions options;
+      options.local_model = model;
+      const auto gen = after_tau(db.generalize(q1(s), options));
+      auto f1 = f;
+      f1.rate_hz = 1000.0;
+      const auto base = after_tau(fit(synthetic::slerp_trajectory(f1, q1(s)), paper_prepare().fit));
+      INFO("query " << s << " generalized " << gen.first << " fitted to truth " << base.first);
+      // 5e-5 rad allows for the generalization error itself; a re-fit on [0, tau] only
+      // wandered 3.5e-4 to 6e-4 rad from the goal here.
+      CHECK(gen.first <= 2.0 * base.first + 5e-5);
+      CHECK(gen.second <= 1e-5);
+    }
+  }
+}
+
+TEST_CASE("at a demo's own query with only that demo in the kernel, the demo comes back",
+          "[generalize]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  GeneralizeOptions options;
+  options.bandwidth = 4.0;  // less than the spacing: one demo
+  const Errors e = evaluate(db, f, q1(36.0), options);
+  CHECK(e.rollout <= 1e-3);
+  const CartesianDmp dmp = db.generalize(q1(36.0), options);
+  CHECK(dmp.tau == db.demo_dmp(4).tau);
+  CHECK(distance(dmp.goal_o, db.demo_dmp(4).goal_o) < 1e-15);
+}
+
+TEST_CASE("2-D query family with positions: position within 1 mm at interior queries",
+          "[generalize]") {
+  synthetic::SlerpFamily f;
+  f.translation = Eigen::Vector3d(0.3, -0.1, 0.2);
+  f.position_per_query.col(0) = Eigen::Vector3d(0.004, 0.001, 0.0);  // m per degree
+  f.position_per_query.col(1) = Eigen::Vector3d(-0.001, 0.003, 0.002);
+  synthetic::DatabaseSpec spec;
+  spec.count = 5;
+  spec.count2 = 5;
+  spec.angle_min = 0.0;
+  spec.angle_max = 40.0;
+  spec.angle2_min = 0.0;
+  spec.angle2_max = 40.0;
+  const PreparedDatabase db(synthetic::slerp_database(f, spec), paper_prepare(), "grid");
+  CHECK(db.default_bandwidth() == Approx(20.0).epsilon(1e-12));
+  for (const auto model : {lwr::LocalModel::constant, lwr::LocalModel::linear}) {
+    GeneralizeOptions options;
+    options.local_model = model;
+    for (const Eigen::Vector2d& s : {Eigen::Vector2d(15, 15), Eigen::Vector2d(25, 15),
+                                     Eigen::Vector2d(15, 25), Eigen::Vector2d(20, 20)}) {
+      const Errors e = evaluate(db, f, s, options);
+      INFO("query " << s.transpose() << " model " << static_cast<int>(model));
+      CHECK(e.position <= 1e-3);
+      CHECK(e.rollout <= 1e-3);
+      CHECK(e.unit <= 1e-12);
+    }
+  }
+}
+
+TEST_CASE("demos of different durations and sample rates generalize at equal phase",
+          "[generalize]") {
+  Database demos;
+  synthetic::SlerpFamily f;
+  for (int i = 0; i < 7; ++i) {
+    synthetic::SlerpFamily fi = f;
+    fi.duration = 1.5 + 0.1 * i;
+    fi.rate_hz = i % 2 ? 1000.0 : 250.0;
+    demos.push_back(synthetic::slerp_trajectory(fi, q1(10.0 * i), "d" + std::to_string(i)));
+  }
+  const PreparedDatabase db(demos, paper_prepare(), "mixed");
+  GeneralizeOptions options;
+  options.local_model = lwr::LocalModel::linear;
+  const Eigen::VectorXd s = q1(35.0);
+  const CartesianDmp dmp = db.generalize(s, options);
+  CHECK(dmp.tau == Approx(1.5 + 0.35).epsilon(1e-12));  // durations are affine in the query
+  RunOptions run;
+  run.dt = 0.001;
+  const Trajectory r = rollout(dmp, run);
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < r.size(); ++j) {
+    worst = std::max(worst,
+                     distance(r.qs[static_cast<std::size_t>(j)], truth_q(f, s, dmp.tau, r.ts(j))));
+  }
+  CHECK(worst <= 1e-3);
+}
+
+TEST_CASE("the sign of stored quaternions does not matter (q ~ -q)", "[generalize]") {
+  const auto f = paper_family();
+  Database flipped = paper_database(f);
+  for (auto& q : flipped[5].qs) q.coeffs() = -q.coeffs();
+  const PreparedDatabase db(flipped, paper_prepare(), "flipped");
+  const auto& ref = paper_prepared();
+  GeneralizeOptions options;
+  const CartesianDmp a = db.generalize(q1(49.5), options);
+  const CartesianDmp b = ref.generalize(q1(49.5), options);
+  CHECK(distance(a.goal_o, b.goal_o) < 1e-12);
+  CHECK(distance(a.q0, b.q0) < 1e-12);
+  CHECK((a.weights_o - b.weights_o).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("errors say what to change", "[generalize]") {
+  const auto& db = paper_prepared();
+  GeneralizeOptions options;
+  CHECK_THROWS_WITH(
+      db.generalize(q1(500.0), options),
+      Catch::Contains("no demo lies within the bandwidth") && Catch::Contains("--bandwidth"));
+  CHECK_THROWS_AS(db.generalize(Eigen::Vector2d(1.0, 2.0), options), DataError);
+  GeneralizeOptions narrow;
+  narrow.local_model = lwr::LocalModel::linear;
+  narrow.bandwidth = 3.0;  // only the demo at 36 degrees
+  CHECK_THROWS_WITH(db.generalize(q1(38.0), narrow), Catch::Contains("needs at least 2 demos"));
+
+  // Start orientations that do not belong together.
+  const auto f = paper_family();
+  Database bad = paper_database(f);
+  const Quat turn = from_rotation_vector(Eigen::Vector3d(0.0, 170.0 * kDeg, 0.0));
+  for (auto& q : bad[3].qs) q = turn * q;
+  const PreparedDatabase prepared(bad, paper_prepare(), "bad");
+  CHECK_THROWS_WITH(prepared.generalize(q1(31.5), options),
+                    Catch::Contains("start orientation") && Catch::Contains("demo_03"));
+
+  // Queries of different dimension, a demo without a query.
+  Database mixed = paper_database(f);
+  mixed[2].query = Eigen::Vector2d(1.0, 2.0);
+  CHECK_THROWS_WITH(PreparedDatabase(mixed, paper_prepare(), "mixed.h5"),
+                    Catch::Contains("mixed.h5") && Catch::Contains("same dimension"));
+  mixed[2].query.resize(0);
+  CHECK_THROWS_WITH(PreparedDatabase(mixed, paper_prepare(), "mixed.h5"),
+                    Catch::Contains("has no query"));
+}
+
+TEST_CASE("leave-one-out reports every demo", "[generalize]") {
+  const auto f = paper_family();
+  const Database demos = paper_database(f);
+  const auto& db = paper_prepared();
+  GeneralizeOptions options;
+  options.bandwidth = 27.0;
+  options.local_model = lwr::LocalModel::linear;
+  const auto results = leave_one_out(db, demos, options);
+  REQUIRE(results.size() == 11);
+  for (std::size_t i = 1; i + 1 < results.size(); ++i) {
+    INFO(results[i].name << " " << results[i].error);
+    CHECK(results[i].ok);
+    // Leaving a demo out doubles the spacing around it; the error stays small.
+    CHECK(results[i].max_orientation_rad < 2e-3);
+  }
+  // The naive method also works end to end (unit quaternions, small errors in the interior).
+  GeneralizeOptions naive;
+  naive.method = GeneralizeMethod::naive;
+  const Errors e = evaluate(db, f, q1(40.5), naive);
+  CHECK(e.unit <= 1e-12);
+  CHECK(e.rollout <= 1e-2);
+}
+
+TEST_CASE("table: paper simulation errors per query, model, method and bandwidth", "[.table]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  std::printf(
+      "| method | model | h/spacing | query (deg) | Eq.26 sampled | blended (re-fit data) "
+      "| rollout 1 ms | max abs(norm-1) |\n|---|---|---|---|---|---|---|---|\n");
+  for (const auto method : {GeneralizeMethod::paper, GeneralizeMethod::naive}) {
+    for (const auto model : {lwr::LocalModel::constant, lwr::LocalModel::linear}) {
+      for (const double factor : {1.5, 2.0, 3.0}) {
+        GeneralizeOptions options;
+        options.method = method;
+        options.local_model = model;
+        options.bandwidth = factor * 9.0;
+        for (int i = 0; i < 10; ++i) {
+          const double s = 9.0 * i + 4.5;
+          const Errors e = evaluate(db, f, q1(s), options);
+          std::printf("| %s | %s | %.1f | %.1f | %.3e | %.3e | %.3e | %.1e |\n",
+                      method == GeneralizeMethod::paper ? "paper" : "naive",
+                      model == lwr::LocalModel::constant ? "constant" : "linear", factor, s,
+                      e.sampled, e.blended, e.rollout, e.unit);
+        }
+      }
+    }
+  }
+}
