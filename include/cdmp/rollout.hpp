@@ -63,6 +63,11 @@ class DmpRunner {
   // The right-hand sides dz/dt and d(eta)/dt at time t for position p, z, orientation q, eta.
   void accelerations(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& z, const Quat& q,
                      const Eigen::Vector3d& eta, Eigen::Vector3d& zdot, Eigen::Vector3d& etadot);
+  // Slopes of one Runge-Kutta stage: dy/dt, dz/dt, d(sigma)/dt, d(eta)/dt.
+  struct Slopes {
+    Eigen::Vector3d p, z, sigma, eta;
+  };
+  Slopes stage(double t, double h, const Slopes& previous);
   void step_euler(double dt);
   void step_rk4(double dt);
 

@@ -1,0 +1,239 @@
+#include "cdmp/rollout.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cdmp/error.hpp"
+
+namespace cdmp {
+
+namespace {
+
+// A remaining time below this share of dt is rounding from accumulating t, not a step to take.
+constexpr double kTimeRoundingShare = 1e-9;
+
+std::string num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+void check_positive(double value, const char* what) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw UsageError(std::string(what) + " must be a finite number > 0, got " + num(value));
+  }
+}
+
+Quat unit_or_throw(const Quat& q, const char* what) {
+  const double norm = q.norm();
+  if (!std::isfinite(norm) || !(norm > 0.0)) {
+    throw UsageError(std::string(what) + " is not a valid quaternion (norm " + num(norm) + ")");
+  }
+  return q.normalized();
+}
+
+// d(sigma)/dt for q = from_rotation_vector(sigma) * q_n and angular velocity omega_world: the
+// inverse of the right-trivialized dexp, omega - 1/2 sigma x omega + 1/12 sigma x (sigma x omega)
+// + O(|sigma|^4 |omega|); the truncation keeps the Munthe-Kaas scheme of order 4.
+Eigen::Vector3d dexp_inverse(const Eigen::Vector3d& sigma, const Eigen::Vector3d& omega) {
+  const Eigen::Vector3d cross = sigma.cross(omega);
+  return omega - 0.5 * cross + (1.0 / 12.0) * sigma.cross(cross);
+}
+
+}  // namespace
+
+DmpRunner::DmpRunner(CartesianDmp dmp, Integrator integrator)
+    : dmp_(std::move(dmp)), integrator_(integrator) {
+  check_positive(dmp_.tau, "tau");
+  const Eigen::Index n = dmp_.basis.size();
+  if (n < 2) throw UsageError("the DMP has no basis (fewer than 2 kernels)");
+  if (dmp_.weights_p.rows() != n || dmp_.weights_o.rows() != n) {
+    throw UsageError("the DMP has " + std::to_string(n) + " kernels but " +
+                     std::to_string(dmp_.weights_p.rows()) + " position and " +
+                     std::to_string(dmp_.weights_o.rows()) + " orientation weight rows");
+  }
+  phi_.resize(n);
+  reset();
+}
+
+void DmpRunner::reset() {
+  state_.t = 0.0;
+  state_.x = 1.0;  // Eq. 3: x(0) = 1
+  state_.p = dmp_.p0;
+  state_.z = dmp_.tau * dmp_.v0;
+  state_.q = dmp_.q0.normalized();
+  state_.eta = dmp_.tau * dmp_.omega0_world;
+  accelerations(state_.t, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
+}
+
+void DmpRunner::accelerations(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& z,
+                              const Quat& q, const Eigen::Vector3d& eta, Eigen::Vector3d& zdot,
+                              Eigen::Vector3d& etadot) {
+  const DmpConstants& k = dmp_.constants;
+  const double tau = dmp_.tau;
+  dmp_.basis.regressors(phase(t, tau, k.alpha_x), phi_);
+  // Eq. 4 for both forcing terms, f = W^T (psi x / sum psi).
+  zdot.noalias() = dmp_.weights_p.transpose() * phi_;
+  etadot.noalias() = dmp_.weights_o.transpose() * phi_;
+  // Position: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p.
+  zdot = (k.alpha_z * (k.beta_z * (dmp_.goal_p - p) - z) + zdot) / tau;
+  // Eq. 1: tau d(eta)/dt = alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - eta) + f_o.
+  const Eigen::Vector3d to_goal = 2.0 * log_difference(dmp_.goal_o, q);
+  etadot = (k.alpha_z * (k.beta_z * to_goal - eta) + etadot) / tau;
+}
+
+void DmpRunner::step(double dt) {
+  if (integrator_ == Integrator::rk4) {
+    step_rk4(dt);
+  } else {
+    step_euler(dt);
+  }
+  // qexp and the product are unit to rounding; renormalizing keeps a long run from drifting.
+  state_.q.normalize();
+  state_.x = phase(state_.t, dmp_.tau, dmp_.constants.alpha_x);
+  accelerations(state_.t, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
+}
+
+void DmpRunner::step_euler(double dt) {
+  // Explicit Euler from the old state; zdot_ and etadot_ hold the derivatives there.
+  const double tau = dmp_.tau;
+  state_.p += (dt / tau) * state_.z;  // tau dy/dt = z
+  state_.z += dt * zdot_;
+  state_.q = qmul(qexp((dt / (2.0 * tau)) * state_.eta), state_.q);  // Eq. 11
+  state_.eta += dt * etadot_;
+  state_.t += dt;
+}
+
+DmpRunner::Slopes DmpRunner::stage(double t, double h, const Slopes& previous) {
+  // The stage at time t reached from the step's start by h times the previous stage's slopes;
+  // its orientation lives in the chart q = from_rotation_vector(sigma) * q_n.
+  const DmpState& s = state_;
+  const double tau = dmp_.tau;
+  const Eigen::Vector3d z = s.z + h * previous.z;
+  const Eigen::Vector3d sigma = h * previous.sigma;
+  const Eigen::Vector3d eta = s.eta + h * previous.eta;
+  Slopes out;
+  accelerations(t, s.p + h * previous.p, z, qmul(from_rotation_vector(sigma), s.q), eta, out.z,
+                out.eta);
+  out.p = z / tau;
+  out.sigma = dexp_inverse(sigma, eta / tau);
+  return out;
+}
+
+void DmpRunner::step_rk4(double dt) {
+  // Classical RK4 on (y, z) and RKMK4 on (q, eta); the first stage's slopes are the cached
+  // derivatives at the current state (dexp^-1 at sigma = 0 is the identity).
+  const double tau = dmp_.tau;
+  const double half = 0.5 * dt;
+  const Slopes k1{state_.z / tau, zdot_, state_.eta / tau, etadot_};
+  const Slopes k2 = stage(state_.t + half, half, k1);
+  const Slopes k3 = stage(state_.t + half, half, k2);
+  const Slopes k4 = stage(state_.t + dt, dt, k3);
+  const auto combine = [dt](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                            const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+    return Eigen::Vector3d((dt / 6.0) * (a + 2.0 * b + 2.0 * c + d));
+  };
+  state_.p += combine(k1.p, k2.p, k3.p, k4.p);
+  state_.z += combine(k1.z, k2.z, k3.z, k4.z);
+  state_.q = qmul(from_rotation_vector(combine(k1.sigma, k2.sigma, k3.sigma, k4.sigma)), state_.q);
+  state_.eta += combine(k1.eta, k2.eta, k3.eta, k4.eta);
+  state_.t += dt;
+}
+
+CartesianDmp apply_overrides(const CartesianDmp& dmp, const Overrides& overrides) {
+  CartesianDmp out = dmp;
+  const auto finite = [](const Eigen::Vector3d& v, const char* what) {
+    if (!v.allFinite()) throw UsageError(std::string(what) + " is not finite");
+    return v;
+  };
+  if (overrides.goal_p) out.goal_p = finite(*overrides.goal_p, "new goal position");
+  if (overrides.p0) out.p0 = finite(*overrides.p0, "new start position");
+  if (overrides.q0) out.q0 = unit_or_throw(*overrides.q0, "new start orientation");
+  if (overrides.goal_o) out.goal_o = unit_or_throw(*overrides.goal_o, "new goal orientation");
+  if ((overrides.goal_o || overrides.q0) && qdot(out.goal_o, out.q0) < 0.0) {
+    out.goal_o.coeffs() = -out.goal_o.coeffs();  // same orientation, the start's hemisphere
+  }
+  if (overrides.tau) {
+    check_positive(*overrides.tau, "new tau");
+    // z(0) = tau v0 and eta(0) = tau omega0 stay the same, so the motion keeps its path and only
+    // its time scale changes.
+    const double ratio = dmp.tau / *overrides.tau;
+    out.v0 *= ratio;
+    out.omega0_world *= ratio;
+    out.tau = *overrides.tau;
+  }
+  return out;
+}
+
+Trajectory rollout(const CartesianDmp& dmp, const RunOptions& options, const Overrides& overrides) {
+  check_positive(options.dt, "dt");
+  DmpRunner runner(apply_overrides(dmp, overrides), options.integrator);
+  const CartesianDmp& run = runner.dmp();
+  const double end = options.end_time.value_or(run.tau);
+  check_positive(end, "end time");
+  const ConvergenceOptions& conv = options.convergence;
+  if (options.until_converged) check_positive(conv.max_time_factor, "max time factor");
+
+  std::vector<DmpState> states;
+  std::vector<Eigen::Vector3d> accelerations;
+  std::vector<Eigen::Vector3d> angular_accelerations;
+  const auto record = [&] {
+    states.push_back(runner.state());
+    accelerations.push_back(runner.acceleration());
+    angular_accelerations.push_back(runner.angular_acceleration_world());
+  };
+  const double dt = options.dt;
+  states.reserve(static_cast<std::size_t>(end / dt) + 2);
+  record();
+  for (;;) {
+    const double remaining = end - runner.state().t;
+    if (remaining <= kTimeRoundingShare * dt) break;
+    runner.step(remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt);
+    record();
+  }
+  if (options.until_converged) {
+    const auto converged = [&](const DmpState& s) {
+      return (run.goal_p - s.p).norm() <= conv.position_tol &&
+             distance(s.q, run.goal_o) <= conv.orientation_tol &&
+             s.z.norm() / run.tau <= conv.velocity_tol &&
+             s.eta.norm() / run.tau <= conv.angular_velocity_tol;
+    };
+    const double max_time = conv.max_time_factor * run.tau;
+    while (!converged(runner.state()) && runner.state().t + dt <= max_time) {
+      runner.step(dt);
+      record();
+    }
+  }
+
+  const auto count = static_cast<Eigen::Index>(states.size());
+  Trajectory out;
+  out.name = run.name;
+  out.query = run.query;
+  out.ts.resize(count);
+  out.ps.resize(count, 3);
+  out.qs.resize(states.size());
+  MatrixX3 vs(count, 3);
+  MatrixX3 as(count, 3);
+  MatrixX3 omegas(count, 3);
+  MatrixX3 domegas(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const DmpState& s = states[static_cast<std::size_t>(j)];
+    out.ts(j) = s.t;
+    out.ps.row(j) = s.p.transpose();
+    out.qs[static_cast<std::size_t>(j)] = s.q;
+    vs.row(j) = (s.z / run.tau).transpose();
+    as.row(j) = accelerations[static_cast<std::size_t>(j)].transpose();
+    omegas.row(j) = (s.eta / run.tau).transpose();
+    domegas.row(j) = angular_accelerations[static_cast<std::size_t>(j)].transpose();
+  }
+  out.vs = std::move(vs);
+  out.as = std::move(as);
+  out.omegas_world = std::move(omegas);
+  out.domegas_world = std::move(domegas);
+  return out;
+}
+
+}  // namespace cdmp
