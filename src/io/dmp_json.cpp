@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -368,6 +369,11 @@ DmpProvenance provenance_from_json(const Reader& r, const Json& j, const std::st
         p.settings[key] = value.get<bool>();
       } else if (value.is_string()) {
         p.settings[key] = value.get<std::string>();
+      } else if (value.is_number_integer() &&
+                 !(value.is_number_unsigned() &&
+                   value.get<std::uint64_t>() >
+                       static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))) {
+        p.settings[key] = value.get<std::int64_t>();
       } else if (value.is_number()) {
         p.settings[key] = r.number(value, vptr);
       } else {
@@ -430,6 +436,9 @@ void write_dmp_json(const std::string& path, const DmpFile& file) {
 }
 
 DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw DataError(name, "empty input; expected a DMP parameter file (JSON)");
+  }
   DuplicateKeyFinder duplicates;
   Json j;
   try {

@@ -97,6 +97,22 @@ Database select_demos(Database db, const std::vector<std::string>& names,
   return out;
 }
 
+// fit(), with the input file (and the demo, when it has a name) as the place of a DataError;
+// the library knows only the demo.
+CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, FitReport& report,
+                            const std::string& input) {
+  try {
+    return fit(demo, options, &report);
+  } catch (const DataError& e) {
+    std::string what = e.what();
+    if (!e.where().empty() && what.rfind(e.where() + ": ", 0) == 0) {
+      what = what.substr(e.where().size() + 2);
+    }
+    const std::string demo_part = demo.name.empty() ? "" : fmt::format("demo '{}': ", demo.name);
+    throw DataError(cli::display_name(input), demo_part + what);
+  }
+}
+
 void configure(CLI::App& app, FitArgs& a) {
   app.add_option("input", a.input,
                  "Demonstrations: a trajectory file (CSV or HDF5, detected from the content) "
@@ -174,7 +190,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   std::vector<std::string> lines;
   for (const Trajectory& demo : db) {
     FitReport report;
-    file.dmps.push_back(fit(demo, options, &report));
+    file.dmps.push_back(fit_with_place(demo, options, report, a.input));
     if (!want_residuals) continue;
     const Reproduction r = reproduction_error(file.dmps.back(), demo);
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", demo.name, demo.size(),
@@ -198,11 +214,11 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     p.command_line = inv.command_line;
     p.settings["input"] = cli::display_name(a.input);
     p.settings["position_scale"] = a.position_scale;
-    p.settings["basis"] = static_cast<double>(options.n_basis);
+    p.settings["basis"] = std::int64_t{options.n_basis};
     p.settings["ridge"] = options.ridge;
     p.settings["smoothing_sigma_s"] =
         options.smoothing.enabled ? options.smoothing.bandwidth_s : 0.0;
-    p.settings["smoothing_degree"] = static_cast<double>(options.smoothing.degree);
+    p.settings["smoothing_degree"] = std::int64_t{options.smoothing.degree};
     p.settings["recorded_derivatives"] = options.use_recorded_derivatives;
     file.provenance = p;
   }

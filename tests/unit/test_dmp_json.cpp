@@ -110,6 +110,7 @@ DmpFile sample_file() {
   p.settings["position_scale"] = 0.01;
   p.settings["input"] = std::string("demo.csv");
   p.settings["smoothing"] = true;
+  p.settings["basis"] = std::int64_t{7};
   file.provenance = p;
   return file;
 }
@@ -283,7 +284,8 @@ TEST_CASE("non-finite numbers, repeated keys and bad syntax are rejected", "[dmp
   // A syntax error names the line (the file ends on line 3 here).
   CHECK_THAT(error_for_text("{\n\"format\": \"cdmp-dmp\",\n"),
              StartsWith("new.json:3: invalid JSON"));
-  CHECK_THAT(error_for_text(""), StartsWith("new.json:1: invalid JSON"));
+  CHECK_THAT(error_for_text("{\"format\": \"cdmp-dmp\",}"), StartsWith("new.json:1: invalid JSON"));
+  CHECK_THAT(error_for_text(" \n"), StartsWith("new.json: empty input"));
   CHECK_THAT(error_for_text("[1, 2]"), StartsWith("new.json:/: expected a JSON object"));
 }
 

@@ -13,6 +13,7 @@
 // number or a newer version is a DataError naming the file and the JSON pointer of the value.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -36,8 +37,8 @@ struct DmpProvenance {
   std::string version;       ///< the project version of the tool
   std::string command_line;  ///< the whole command line
   /// Settings worth seeing without parsing the command line (e.g. "position_scale"): name ->
-  /// number, string or boolean.
-  std::map<std::string, std::variant<double, std::string, bool>> settings;
+  /// integer, number, string or boolean.
+  std::map<std::string, std::variant<std::int64_t, double, std::string, bool>> settings;
 };
 
 /// The content of a DMP parameter file.

@@ -1,0 +1,148 @@
+# cdmp-fit: by path and by pipe, the accuracy pipeline of the DMP issue, options, residuals, and
+# bad input (one-line error with the place, exit 1, no output file, an existing one untouched).
+source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
+
+# py EXPR FILE...: evaluate a Python expression with the JSON files loaded as j[0], j[1], ...
+py() {
+  local expr=$1; shift
+  python3 -c "import json,sys; j=[json.load(open(f)) for f in sys.argv[1:]]; print($expr)" "$@"
+}
+
+# The issue's synthetic demo: minimum-jerk SLERP, 2 s, 90 degrees about a tilted axis, 0.3 m,
+# 1 kHz, with analytic derivatives.
+make-synthetic slerp --count 1 --angle-min 90 --angle-max 90 --rate 1000 \
+  --translation 0.3,0,0 -o demo.csv
+# The same movement without recorded derivatives, so that they are estimated.
+make-synthetic slerp --count 1 --angle-min 90 --angle-max 90 --rate 1000 \
+  --translation 0.3,0,0 --no-derivatives -o demo_poses.csv
+
+# By path, by stdin and by pipe: the same DMP file (provenance aside, which names the input).
+expect_status 0 cdmp-fit demo.csv --no-provenance -o by_path.json
+[ ! -s last.out ] || fail "cdmp-fit -o wrote to stdout"
+expect_status 0 cdmp-fit - --no-provenance <demo.csv
+cp last.out by_stdin.json
+cat demo.csv | cdmp-fit --no-provenance >by_pipe.json
+cmp by_path.json by_stdin.json || fail "cdmp-fit by path and from stdin differ"
+cmp by_path.json by_pipe.json || fail "cdmp-fit by path and by pipe differ"
+
+# Provenance: tool, version, command line; none with --no-provenance.
+cdmp-fit demo.csv -N 30 -o prov.json
+[ "$(py 'j[0]["provenance"]["tool"]' prov.json)" = cdmp-fit ] || fail "provenance tool"
+py 'j[0]["provenance"]["command_line"]' prov.json | grep -q -- "-N 30" ||
+  fail "provenance lacks the command line"
+[ "$(py '"provenance" in j[0]' by_path.json)" = False ] || fail "--no-provenance kept provenance"
+
+# The constants and their defaults are in the file: N, alpha_z, beta_z = alpha_z / 4, alpha_x.
+[ "$(py '[j[0]["dmps"][0][k] for k in ("N","alpha_z","beta_z","alpha_x")]' by_path.json)" = \
+  "[50, 48.0, 12.0, 2.0]" ] || fail "default constants"
+cdmp-fit demo.csv -N 12 --alpha-z 20 --alpha-x 3 -o constants.json
+[ "$(py '[j[0]["dmps"][0][k] for k in ("N","alpha_z","beta_z","alpha_x")]' constants.json)" = \
+  "[12, 20.0, 5.0, 3.0]" ] || fail "beta_z does not default to alpha_z / 4"
+cdmp-fit demo.csv --alpha-z 20 --beta-z 7 -o beta.json
+[ "$(py 'j[0]["dmps"][0]["beta_z"]' beta.json)" = 7.0 ] || fail "--beta-z ignored"
+
+# The issue's accuracy target through the documented pipeline: N = 50, dt = 1 ms, max
+# orientation error <= 1e-3 rad and max position error <= 0.5 mm over [0, tau].
+cdmp-fit demo.csv -N 50 | cdmp-run - --dt 0.001 |
+  quat-diff - demo.csv --tolerance-rad 1e-3 --tolerance-m 5e-4 >pipe.txt ||
+  { cat pipe.txt >&2; fail "fitted DMP misses the synthetic demo"; }
+# With estimated derivatives (default smoothing) the same target holds.
+cdmp-fit demo_poses.csv -N 50 | cdmp-run - --dt 0.001 |
+  quat-diff - demo.csv --tolerance-rad 1e-3 --tolerance-m 5e-4 >pipe.txt ||
+  { cat pipe.txt >&2; fail "DMP fitted with estimated derivatives misses the demo"; }
+# --no-recorded-derivatives changes the fit of a demo with derivatives, not of one without.
+cdmp-fit demo.csv --no-recorded-derivatives --no-provenance -o estimated.json
+cdmp-fit demo_poses.csv --no-provenance -o poses.json
+cmp -s estimated.json by_path.json && fail "--no-recorded-derivatives changed nothing"
+cmp estimated.json poses.json || fail "--no-recorded-derivatives is not the poses-only fit"
+# Smoothing options reach the fit of estimated derivatives.
+cdmp-fit demo_poses.csv --no-smooth --no-provenance -o nosmooth.json
+cdmp-fit demo_poses.csv --smooth 0 --no-provenance -o smooth0.json
+cdmp-fit demo_poses.csv --smooth 0.2 --no-provenance -o smooth02.json
+cmp nosmooth.json smooth0.json || fail "--smooth 0 is not --no-smooth"
+cmp -s nosmooth.json poses.json && fail "default smoothing changed nothing"
+cmp -s smooth02.json poses.json && fail "--smooth 0.2 changed nothing"
+# Ridge shrinks the weights.
+cdmp-fit demo.csv --ridge 0.1 -o ridge.json
+py 'sum(w*w for r in j[0]["dmps"][0]["weights_o"] for w in r) < sum(w*w for r in j[1]["dmps"][0]["weights_o"] for w in r)' \
+  ridge.json by_path.json | grep -q True || fail "--ridge did not shrink the weights"
+
+# A database: every demo by default, --demo picks (in the order given), names and queries kept.
+make-synthetic slerp --count 3 --angle-min 30 --angle-max 90 --duration 1 --rate 200 -o db.csv
+cdmp-fit db.csv -o db.json
+[ "$(py '[(d["name"], d["query"]) for d in j[0]["dmps"]]' db.json)" = \
+  "[('demo_00', [30.0]), ('demo_01', [60.0]), ('demo_02', [90.0])]" ] || fail "database names"
+cdmp-fit db.csv --demo demo_02 --demo demo_00 -o two.json
+[ "$(py '[d["name"] for d in j[0]["dmps"]]' two.json)" = "['demo_02', 'demo_00']" ] ||
+  fail "--demo selection"
+make-synthetic slerp --count 3 --angle-min 30 --angle-max 90 --duration 1 --rate 200 -o db.h5
+cdmp-fit db.h5 --no-provenance -o db_h5.json
+cdmp-fit db.csv --no-provenance -o db_csv.json
+cmp db_h5.json db_csv.json || fail "HDF5 and CSV inputs give different DMPs"
+
+# --position-scale multiplies positions on input and is recorded.
+cdmp-fit demo.csv --position-scale 0.01 -o scaled.json
+py 'abs(j[0]["dmps"][0]["goal_p"][0] - 0.01 * j[1]["dmps"][0]["goal_p"][0]) < 1e-15' \
+  scaled.json by_path.json | grep -q True || fail "--position-scale"
+[ "$(py 'j[0]["provenance"]["settings"]["position_scale"]' scaled.json)" = 0.01 ] ||
+  fail "position scale not in the provenance"
+
+# --residuals: one line per demo on stderr; --residuals-file: CSV with a row per demo.
+expect_status 0 cdmp-fit db.csv --residuals --no-provenance -o res.json
+[ "$(grep -c '^cdmp-fit: demo demo_0[0-2]: ' last.err)" -eq 3 ] || fail "--residuals lines"
+expect_status 0 cdmp-fit db.csv --residuals-file res.csv --no-provenance -o res2.json
+[ ! -s last.err ] || fail "--residuals-file also printed to stderr"
+head -1 res.csv | grep -q '^demo,samples,tau,rms_position_m,' || fail "residuals CSV header"
+[ "$(wc -l <res.csv)" -eq 4 ] || fail "residuals CSV rows"
+cmp res.json res2.json || fail "residuals changed the DMP file"
+
+# Quaternion order of generic columns is never guessed.
+awk -F, 'BEGIN{OFS=","} /^demo,/{for(i=1;i<=NF;i++) if($i=="qw")$i="q0"; else if($i=="qx")$i="q1";
+  else if($i=="qy")$i="q2"; else if($i=="qz")$i="q3"} {print}' demo.csv >generic.csv
+expect_status 1 cdmp-fit generic.csv
+expect_err_match '^cdmp-fit: error: generic\.csv'
+expect_status 0 cdmp-fit generic.csv --quat-order wxyz --no-provenance -o generic.json
+cmp generic.json by_path.json || fail "--quat-order wxyz differs from named columns"
+
+# Bad input: one line naming the file and line, exit 1, no output file, an existing one kept.
+good_rows() {
+  echo "t,px,py,pz,qw,qx,qy,qz"
+  for i in 0 1 2 3 4 5 6 7; do echo "0.$i,0.$i,0,0,1,0,0,0"; done
+}
+good_rows >good.csv
+expect_status 0 cdmp-fit good.csv -N 3 -o good.json
+printf 't,px,py,pz,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.1,0.1,0,0,1,0,0,0\n' >few.csv
+good_rows | sed '5s/^0\.3,/0.2,/' >time.csv
+good_rows | sed '6s/^0\.4,0\.4,/0.4,nan,/' >nan.csv
+good_rows | sed '7s/1,0,0,0$/0,0,0,0/' >zeroq.csv
+for bad in few time nan zeroq; do
+  rm -f "$bad.json"
+  expect_status 1 cdmp-fit "$bad.csv" -N 3 -o "$bad.json"
+  expect_err_match "^cdmp-fit: error: $bad\.csv"
+  [ ! -e "$bad.json" ] || fail "$bad.csv: an output file was left behind"
+  ls | grep -q "^$bad\.json." && fail "$bad.csv: a temporary file was left behind"
+  cp good.json kept.json
+  expect_status 1 cdmp-fit "$bad.csv" -N 3 -o kept.json
+  cmp kept.json good.json || fail "$bad.csv: the existing output file was changed"
+done
+expect_status 1 cdmp-fit time.csv
+expect_err_match '^cdmp-fit: error: time\.csv:5'
+expect_status 1 cdmp-fit nan.csv
+expect_err_match '^cdmp-fit: error: nan\.csv:6'
+expect_status 1 cdmp-fit zeroq.csv
+expect_err_match '^cdmp-fit: error: zeroq\.csv:7'
+expect_status 1 cdmp-fit missing.csv
+expect_err_match '^cdmp-fit: error: .*missing\.csv'
+
+# Usage errors: exit 2, one line.
+expect_status 2 cdmp-fit demo.csv -N 1
+expect_status 2 cdmp-fit demo.csv --smooth -1
+expect_status 2 cdmp-fit demo.csv --position-scale 0
+expect_status 2 cdmp-fit demo.csv --bogus
+expect_status 2 cdmp-fit db.csv --demo demo_07 -o none.json
+expect_err_match "demo_07.*demo_00"
+[ ! -e none.json ] || fail "usage error left an output file"
+expect_status 0 cdmp-fit --help
+grep -q -- '--position-scale' last.out || fail "--help lacks --position-scale"
+expect_status 0 cdmp-fit --version
+echo "cdmp-fit: all checks passed"
