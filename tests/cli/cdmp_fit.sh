@@ -2,10 +2,29 @@
 # bad input (one-line error with the place, exit 1, no output file, an existing one untouched).
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-# py EXPR FILE...: evaluate a Python expression with the JSON files loaded as j[0], j[1], ...
-py() {
-  local expr=$1; shift
-  python3 -c "import json,sys; j=[json.load(open(f)) for f in sys.argv[1:]]; print($expr)" "$@"
+# Checks of the DMP files run in one Python process at the end (its start-up is slow on a loaded
+# machine): check EXPR MESSAGE queues one; doc(f) is the JSON document of file f, dmp(f, i) its
+# i-th DMP.
+cat >checks.py <<'EOF'
+import functools, json, sys
+@functools.lru_cache(maxsize=None)
+def doc(f):
+    return json.load(open(f))
+def dmp(f, i=0):
+    return doc(f)["dmps"][i]
+failed = []
+def check(ok, message):
+    try:
+        if not ok():
+            failed.append(message)
+    except Exception as e:
+        failed.append(message + ' (' + repr(e) + ')')
+EOF
+check() { printf 'check(lambda: %s, "%s")\n' "$1" "$2" >>checks.py; }
+run_checks() {
+  printf 'for m in failed: print("FAIL:", m, file=sys.stderr)\nsys.exit(1 if failed else 0)\n' \
+    >>checks.py
+  python3 checks.py || fail "checks of the DMP files"
 }
 
 # The issue's synthetic demo: minimum-jerk SLERP, 2 s, 90 degrees about a tilted axis, 0.3 m,
@@ -27,19 +46,18 @@ cmp by_path.json by_pipe.json || fail "cdmp-fit by path and by pipe differ"
 
 # Provenance: tool, version, command line; none with --no-provenance.
 cdmp-fit demo.csv -N 30 -o prov.json
-[ "$(py 'j[0]["provenance"]["tool"]' prov.json)" = cdmp-fit ] || fail "provenance tool"
-py 'j[0]["provenance"]["command_line"]' prov.json | grep -q -- "-N 30" ||
-  fail "provenance lacks the command line"
-[ "$(py '"provenance" in j[0]' by_path.json)" = False ] || fail "--no-provenance kept provenance"
+check 'doc("prov.json")["provenance"]["tool"] == "cdmp-fit"' "provenance names the tool"
+check '"-N 30" in doc("prov.json")["provenance"]["command_line"]' "provenance has the command line"
+check '"provenance" not in doc("by_path.json")' "--no-provenance kept provenance"
 
 # The constants and their defaults are in the file: N, alpha_z, beta_z = alpha_z / 4, alpha_x.
-[ "$(py '[j[0]["dmps"][0][k] for k in ("N","alpha_z","beta_z","alpha_x")]' by_path.json)" = \
-  "[50, 48.0, 12.0, 2.0]" ] || fail "default constants"
+check '[dmp("by_path.json")[k] for k in ("N", "alpha_z", "beta_z", "alpha_x")] == [50, 48, 12, 2]' \
+  "default constants"
 cdmp-fit demo.csv -N 12 --alpha-z 20 --alpha-x 3 -o constants.json
-[ "$(py '[j[0]["dmps"][0][k] for k in ("N","alpha_z","beta_z","alpha_x")]' constants.json)" = \
-  "[12, 20.0, 5.0, 3.0]" ] || fail "beta_z does not default to alpha_z / 4"
+check '[dmp("constants.json")[k] for k in ("N", "alpha_z", "beta_z", "alpha_x")] == [12, 20, 5, 3]' \
+  "beta_z does not default to alpha_z / 4"
 cdmp-fit demo.csv --alpha-z 20 --beta-z 7 -o beta.json
-[ "$(py 'j[0]["dmps"][0]["beta_z"]' beta.json)" = 7.0 ] || fail "--beta-z ignored"
+check 'dmp("beta.json")["beta_z"] == 7' "--beta-z ignored"
 
 # The issue's accuracy target through the documented pipeline: N = 50, dt = 1 ms, max
 # orientation error <= 1e-3 rad and max position error <= 0.5 mm over [0, tau].
@@ -64,17 +82,16 @@ cmp -s nosmooth.json poses.json && fail "default smoothing changed nothing"
 cmp -s smooth02.json poses.json && fail "--smooth 0.2 changed nothing"
 # Ridge shrinks the weights.
 cdmp-fit demo.csv --ridge 0.1 -o ridge.json
-py 'sum(w*w for r in j[0]["dmps"][0]["weights_o"] for w in r) < sum(w*w for r in j[1]["dmps"][0]["weights_o"] for w in r)' \
-  ridge.json by_path.json | grep -q True || fail "--ridge did not shrink the weights"
+check 'sum(w * w for r in dmp("ridge.json")["weights_o"] for w in r) < sum(w * w for r in dmp("by_path.json")["weights_o"] for w in r)' \
+  "--ridge did not shrink the weights"
 
 # A database: every demo by default, --demo picks (in the order given), names and queries kept.
 make-synthetic slerp --count 3 --angle-min 30 --angle-max 90 --duration 1 --rate 200 -o db.csv
 cdmp-fit db.csv -o db.json
-[ "$(py '[(d["name"], d["query"]) for d in j[0]["dmps"]]' db.json)" = \
-  "[('demo_00', [30.0]), ('demo_01', [60.0]), ('demo_02', [90.0])]" ] || fail "database names"
+check '[(d["name"], d["query"]) for d in doc("db.json")["dmps"]] == [("demo_00", [30]), ("demo_01", [60]), ("demo_02", [90])]' \
+  "database names and queries"
 cdmp-fit db.csv --demo demo_02 --demo demo_00 -o two.json
-[ "$(py '[d["name"] for d in j[0]["dmps"]]' two.json)" = "['demo_02', 'demo_00']" ] ||
-  fail "--demo selection"
+check '[d["name"] for d in doc("two.json")["dmps"]] == ["demo_02", "demo_00"]' "--demo selection"
 make-synthetic slerp --count 3 --angle-min 30 --angle-max 90 --duration 1 --rate 200 -o db.h5
 cdmp-fit db.h5 --no-provenance -o db_h5.json
 cdmp-fit db.csv --no-provenance -o db_csv.json
@@ -82,10 +99,10 @@ cmp db_h5.json db_csv.json || fail "HDF5 and CSV inputs give different DMPs"
 
 # --position-scale multiplies positions on input and is recorded.
 cdmp-fit demo.csv --position-scale 0.01 -o scaled.json
-py 'abs(j[0]["dmps"][0]["goal_p"][0] - 0.01 * j[1]["dmps"][0]["goal_p"][0]) < 1e-15' \
-  scaled.json by_path.json | grep -q True || fail "--position-scale"
-[ "$(py 'j[0]["provenance"]["settings"]["position_scale"]' scaled.json)" = 0.01 ] ||
-  fail "position scale not in the provenance"
+check 'abs(dmp("scaled.json")["goal_p"][0] - 0.01 * dmp("by_path.json")["goal_p"][0]) < 1e-15' \
+  "--position-scale does not scale the goal"
+check 'doc("scaled.json")["provenance"]["settings"]["position_scale"] == 0.01' \
+  "position scale not in the provenance"
 
 # --residuals: one line per demo on stderr; --residuals-file: CSV with a row per demo.
 expect_status 0 cdmp-fit db.csv --residuals --no-provenance -o res.json
@@ -145,4 +162,5 @@ expect_err_match "demo_07.*demo_00"
 expect_status 0 cdmp-fit --help
 grep -q -- '--position-scale' last.out || fail "--help lacks --position-scale"
 expect_status 0 cdmp-fit --version
+run_checks
 echo "cdmp-fit: all checks passed"
