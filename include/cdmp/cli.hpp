@@ -29,8 +29,10 @@ struct Invocation {
 /// exit status. Adds --version and --no-provenance. Maps errors to one line on stderr and a
 /// status: CLI11 parse errors and cdmp::UsageError give 2, cdmp::Error gives `failure_status`
 /// (1; quat-diff uses 2 for trouble, like diff), anything else 1. --help goes to stdout, exit 0.
-/// Checks that stdout was written and closed without error. Restores SIGPIPE's default so that
-/// `tool | head` ends quietly.
+/// Checks that stdout was written and closed without error (a failure is an error with
+/// `failure_status`); stdout is closed when it returns, so call it once, from main. Restores
+/// SIGPIPE's default so that `tool | head` ends quietly. Invocation::command_line starts with the
+/// file name of argv[0] (not the folder it ran from), so provenance does not name the machine.
 int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
@@ -47,7 +49,10 @@ std::string display_name(const std::string& path, bool output = false);
 /// An output file that appears only when everything was written: data goes to a temporary file
 /// in the target's folder, commit() checks the stream, closes and renames it over the target.
 /// Destroyed without commit() (an error was thrown), it removes the temporary and leaves any
-/// existing target untouched. With path "-" it writes to stdout and commit() flushes it.
+/// existing target untouched. With path "-" it writes to stdout and commit() flushes it. A target
+/// that exists and is not a regular file (a device such as /dev/null, a FIFO) is written in
+/// place: renaming over it would replace the device. The temporary file gets the permissions a
+/// newly created file would get (0666 & ~umask).
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string path);

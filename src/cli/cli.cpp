@@ -180,6 +180,14 @@ std::string display_name(const std::string& path, bool output) {
 
 AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
   if (path_ == "-") return;
+  struct stat info {};
+  if (::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) {
+    // A device, a FIFO, /dev/stdout: there is no file to replace, and renaming over it would
+    // replace the device itself. Write to it in place.
+    file_.open(path_, std::ios::binary);
+    if (!file_) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
+    return;
+  }
   const std::size_t slash = path_.find_last_of('/');
   const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
@@ -227,6 +235,10 @@ void AtomicOutput::commit() {
   file_.close();
   if (!written || file_.fail()) {
     throw IoError(fmt::format("cannot write {}: {}", path_, error_text(written ? errno : err)));
+  }
+  if (temp_path_.empty()) {  // written in place
+    committed_ = true;
+    return;
   }
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));

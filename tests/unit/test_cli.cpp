@@ -309,6 +309,23 @@ TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli
                     StartsWith("cannot create ") && Contains("No such file or directory"));
 }
 
+TEST_CASE("AtomicOutput writes a FIFO in place instead of renaming over it", "[cli]") {
+  Scratch scratch;
+  const std::string fifo = (scratch.dir / "pipe").string();
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // so that opening to write
+  REQUIRE(reader >= 0);                                            // does not block
+  cdmp::cli::write_file_atomically(fifo, "through the pipe\n");
+  char buffer[64] = {};
+  const ssize_t got = ::read(reader, buffer, sizeof buffer);
+  ::close(reader);
+  CHECK(std::string(buffer, got > 0 ? static_cast<std::size_t>(got) : 0) == "through the pipe\n");
+  struct stat info {};
+  REQUIRE(::stat(fifo.c_str(), &info) == 0);
+  CHECK(S_ISFIFO(info.st_mode));
+  CHECK(scratch.entries() == std::vector<std::string>{"pipe"});
+}
+
 TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   Scratch scratch;
   const fs::path path = scratch.dir / "in.bin";
