@@ -36,12 +36,13 @@ struct DiffArgs {
 };
 
 void configure(CLI::App& app, DiffArgs& d) {
-  app.add_option("A", d.a, "first trajectory file (CSV or HDF5); its time stamps are used")
+  app.add_option("A", d.a,
+                 "first trajectory file (CSV or HDF5; - is stdin); its time stamps are used")
       ->required()
-      ->type_name("A");
+      ->type_name("FILE");
   app.add_option("B", d.b, "second trajectory file, evaluated on A's time stamps; - is stdin")
       ->required()
-      ->type_name("B");
+      ->type_name("FILE");
   app.add_flag("--json", d.json, "print the summary as one JSON object instead of text");
   app.add_option("--per-sample", d.per_sample,
                  "write the distances per sample as CSV t,d_rad,d_m (demo,t,d_rad,d_m for several "
@@ -60,6 +61,7 @@ void configure(CLI::App& app, DiffArgs& d) {
                "not cover A's time span");
   app.add_option("--time-tolerance", d.time_tolerance,
                  "seconds by which B may fall short of A's time span and still cover it")
+      ->type_name("SECONDS")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--demo", d.demo,
@@ -160,13 +162,13 @@ std::string text_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
       cs.size() > 1 ? fmt::format(" in {}", pooled.name_at_max_rad) : std::string();
   const std::string where_p =
       cs.size() > 1 ? fmt::format(" in {}", pooled.name_at_max_m) : std::string();
-  text += fmt::format("orientation (Eq. 9): max {:.6g} rad ({:.6g} deg) at t = {} s{}\n", o.max,
+  text += fmt::format("orientation (Eq. 9): max {:.6g} rad ({:.6g} deg) at t = {:.6g} s{}\n", o.max,
                       o.max * kDegPerRad, o.t_at_max, where_o);
   text += fmt::format(
       "  rms {:.6g} rad ({:.6g} deg), mean {:.6g} rad ({:.6g} deg), final {:.6g} "
       "rad ({:.6g} deg)\n",
       o.rms, o.rms * kDegPerRad, o.mean, o.mean * kDegPerRad, o.final, o.final * kDegPerRad);
-  text += fmt::format("position: max {:.6g} m at t = {} s{}\n", p.max, p.t_at_max, where_p);
+  text += fmt::format("position: max {:.6g} m at t = {:.6g} s{}\n", p.max, p.t_at_max, where_p);
   text += fmt::format("  rms {:.6g} m, mean {:.6g} m, final {:.6g} m\n", p.rms, p.mean, p.final);
   if (cs.size() > 1) {
     for (const Comparison& c : cs) {
