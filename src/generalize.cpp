@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cdmp/compare.hpp"
 #include "cdmp/differentiate.hpp"
@@ -353,6 +354,27 @@ std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, c
     LeaveOneOutResult res;
     res.name = demo.name;
     res.query = demo.query;
+    // The baseline first: it exists whenever there is another demo.
+    Eigen::Index nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < db.size(); ++k) {
+      const double d = (db[k].query - demo.query).cwiseQuotient(prepared.index().scale()).norm();
+      if (k != i && d < best) {
+        best = d;
+        nearest = static_cast<Eigen::Index>(k);
+      }
+    }
+    if (nearest >= 0) {
+      const Trajectory& other = db[static_cast<std::size_t>(nearest)];
+      Trajectory scaled = demo;
+      scaled.ts = (demo.ts.array() - demo.ts(0)) * (other.duration() / demo.duration());
+      Trajectory from_zero = other;
+      from_zero.ts = other.ts.array() - other.ts(0);
+      const Comparison cmp = compare_trajectories(scaled, from_zero);
+      res.nearest = other.name;
+      res.nearest_max_orientation_rad = cmp.orientation.max;
+      res.nearest_max_position_m = cmp.position.max;
+    }
     try {
       const CartesianDmp dmp =
           prepared.generalize(demo.query, options, demo.name, static_cast<Eigen::Index>(i));

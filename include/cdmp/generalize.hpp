@@ -136,11 +136,16 @@ struct LeaveOneOutResult {
   std::string error;                 ///< why not, when !ok
   double max_orientation_rad = 0.0;  ///< max Eq. 9 distance, rollout vs recording
   double max_position_m = 0.0;       ///< max position distance
+  /// The baseline: simply taking the nearest other demo's recording (at equal phase).
+  std::string nearest;
+  double nearest_max_orientation_rad = 0.0;
+  double nearest_max_position_m = 0.0;
 };
 
 /// For every demo of `db` (the same database `prepared` was built from): generalize its query
 /// from the others, integrate the result at options.servo_dt and compare with the recording at
-/// equal phase (the recording's time stamps scaled by tau / tau_i).
+/// equal phase (the recording's time stamps scaled by tau / tau_i); and, as the baseline, compare
+/// it with the recording of the nearest other demo (Eq. 15) at equal phase.
 std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, const Database& db,
                                              const GeneralizeOptions& options);
 

@@ -19,4 +19,8 @@ int make_synthetic_main(int argc, char** argv);
 /// (man/quat-diff.1).
 int quat_diff_main(int argc, char** argv);
 
+/// lwr-generalize: DMP parameters for unseen queries from a database of demonstrations
+/// (Kramberger 2016, Sec. IV) (man/lwr-generalize.1).
+int lwr_generalize_main(int argc, char** argv);
+
 }  // namespace cdmp::tools
