@@ -14,7 +14,10 @@
 #include <random>
 
 #include "cdmp/error.hpp"
+#include "cdmp/fit.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/rollout.hpp"
+#include "cdmp/synthetic.hpp"
 
 namespace {
 
@@ -310,5 +313,38 @@ TEST_CASE("find_dmp picks a DMP by name and lists the names it has", "[dmp_json]
   } catch (const cdmp::UsageError& e) {
     CHECK_THAT(e.what(), Catch::Matchers::Contains("f.json: no DMP named \"demo_01\"") &&
                              Catch::Matchers::Contains("\"demo_00\""));
+  }
+}
+
+TEST_CASE("a fitted DMP written and read back runs to identical numbers", "[dmp_json]") {
+  // A minimum-jerk SLERP demo (Sec. V-A, 70 degrees) with a translation, fitted, written to text
+  // and read back: the rollouts of the fitted and the read DMP agree bit for bit, for both
+  // integrators.
+  cdmp::synthetic::SlerpFamily family;
+  family.start = cdmp::quat_wxyz(0.8, 0.2, -0.4, 0.4).normalized();
+  family.axis = Eigen::Vector3d(1.0, 2.0, 2.0);
+  family.rate_hz = 200.0;
+  family.translation = Eigen::Vector3d(0.3, -0.1, 0.05);
+  const cdmp::Trajectory demo =
+      cdmp::synthetic::slerp_trajectory(family, Eigen::VectorXd::Constant(1, 70.0), "demo");
+  DmpFile file;
+  cdmp::FitOptions fit_options;
+  fit_options.n_basis = 20;
+  file.dmps.push_back(cdmp::fit(demo, fit_options));
+  const DmpFile back = cdmp::io::parse_dmp_json(cdmp::io::format_dmp_json(file), "fit.json");
+  for (const cdmp::Integrator integrator : {cdmp::Integrator::euler, cdmp::Integrator::rk4}) {
+    cdmp::RunOptions run;
+    run.dt = 0.002;
+    run.integrator = integrator;
+    const cdmp::Trajectory a = cdmp::rollout(file.dmps[0], run);
+    const cdmp::Trajectory b = cdmp::rollout(back.dmps[0], run);
+    REQUIRE(a.size() == b.size());
+    CHECK(same_bits(a.ts, b.ts));
+    CHECK(same_bits(a.ps, b.ps));
+    bool qs_same = true;
+    for (std::size_t j = 0; j < a.qs.size(); ++j) qs_same = qs_same && same_bits(a.qs[j], b.qs[j]);
+    CHECK(qs_same);
+    // And the run is a real movement, not two empty trajectories agreeing.
+    CHECK(cdmp::distance(a.qs.front(), a.qs.back()) > 1.0);
   }
 }
