@@ -152,7 +152,8 @@ void configure(CLI::App& app, FitArgs& a) {
                "records them");
   app.add_option("--demo", a.demos,
                  "Fit only this demo (repeatable; default: every demo of the input)")
-      ->allow_extra_args(false);
+      ->allow_extra_args(false)
+      ->type_name("NAME");
   app.add_option("--position-scale", a.position_scale,
                  "Multiply positions (and recorded linear velocities and accelerations) by this "
                  "on input, e.g. 0.01 for a file in centimetres; DMPs are in metres")
@@ -164,7 +165,8 @@ void configure(CLI::App& app, FitArgs& a) {
                "start (RK4, steps <= 1 ms) against the recording, and the forcing-term "
                "residuals");
   app.add_option("--residuals-file", a.residuals_file,
-                 "Write the per-demo residuals as CSV to this file instead of stderr");
+                 "Write the per-demo residuals as CSV to this file instead of stderr")
+      ->type_name("FILE");
 }
 
 int run(const FitArgs& a, const cli::Invocation& inv) {
@@ -174,6 +176,9 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   if (options.smoothing.enabled) options.smoothing.bandwidth_s = a.smooth_sigma;
   options.use_recorded_derivatives = !a.no_recorded_derivatives;
 
+  if (a.residuals_file == "-" && a.output == "-") {
+    throw UsageError("--residuals-file - and the DMP file cannot both go to stdout; use -o");
+  }
   io::ReadOptions read;
   read.quat_order = a.quat_order;
   Database db = select_demos(io::read_trajectories(a.input, read), a.demos, a.input);

@@ -86,17 +86,22 @@ void configure(CLI::App& app, RunArgs& a) {
   app.add_flag("--until-converged", a.until_converged,
                "After the duration, keep stepping until position, orientation and their "
                "velocities have converged to the goal (1e-6 m, rad, m/s, rad/s), at most 10 tau");
-  app.add_option("--goal-position", a.goal_position, "New goal position x,y,z in metres");
+  app.add_option("--goal-position", a.goal_position, "New goal position x,y,z in metres")
+      ->type_name("X,Y,Z");
   app.add_option("--goal-orientation", a.goal_orientation,
-                 "New goal orientation w,x,y,z (normalized)");
-  app.add_option("--start-position", a.start_position, "New start position x,y,z in metres");
+                 "New goal orientation w,x,y,z (normalized)")
+      ->type_name("W,X,Y,Z");
+  app.add_option("--start-position", a.start_position, "New start position x,y,z in metres")
+      ->type_name("X,Y,Z");
   app.add_option("--start-orientation", a.start_orientation,
-                 "New start orientation w,x,y,z (normalized)");
+                 "New start orientation w,x,y,z (normalized)")
+      ->type_name("W,X,Y,Z");
   a.tau_option = app.add_option("--tau", a.tau, "New duration tau in seconds (stretches in time)")
                      ->check(CLI::PositiveNumber);
   app.add_option("--demo", a.demos,
                  "Run only the DMP of this name (repeatable; default: every DMP of the file)")
-      ->allow_extra_args(false);
+      ->allow_extra_args(false)
+      ->type_name("NAME");
   app.add_option("--position-scale", a.position_scale,
                  "Multiply output positions, velocities and accelerations by this, e.g. 100 to "
                  "write centimetres")

@@ -162,5 +162,11 @@ expect_err_match "demo_07.*demo_00"
 expect_status 0 cdmp-fit --help
 grep -q -- '--position-scale' last.out || fail "--help lacks --position-scale"
 expect_status 0 cdmp-fit --version
+# The man page documents every option of --help and passes mandoc's lint.
+man="$CDMP_SOURCE_DIR/man/cdmp-fit.1"
+for option in $(cdmp-fit --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
+  grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
+done
+mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
 run_checks
 echo "cdmp-fit: all checks passed"

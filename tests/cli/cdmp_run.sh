@@ -166,5 +166,11 @@ expect_status 2 cdmp-run db.json --demo nope
 expect_err_match "nope.*demo_00"
 expect_status 0 cdmp-run --help
 grep -q -- '--until-converged' last.out || fail "--help lacks --until-converged"
+# The man page documents every option of --help and passes mandoc's lint.
+man="$CDMP_SOURCE_DIR/man/cdmp-run.1"
+for option in $(cdmp-run --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
+  grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
+done
+mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
 run_checks
 echo "cdmp-run: all checks passed"
