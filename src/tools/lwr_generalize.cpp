@@ -332,7 +332,10 @@ int run(const Args& a, const cli::Invocation& inv) {
     options.bandwidth = h(0);
     how = "given";
   }
-  if (!a.quiet) fmt::print(stderr, "{}: bandwidth {:g} ({})\n", kTool, options.bandwidth, how);
+  // Printed once the work succeeded, so that a failure is a single line on stderr.
+  const auto print_bandwidth = [&] {
+    if (!a.quiet) fmt::print(stderr, "{}: bandwidth {:g} ({})\n", kTool, options.bandwidth, how);
+  };
 
   if (a.leave_one_out) {
     std::string csv = "demo";
@@ -347,13 +350,14 @@ int run(const Args& a, const cli::Invocation& inv) {
                          r.max_position_m, r.nearest, r.nearest_max_orientation_rad,
                          r.nearest_max_position_m, r.ok ? "" : csv_quote(r.error));
     }
+    print_bandwidth();
     cli::write_file_atomically(a.output, csv);
     return cli::kExitOk;
   }
 
   std::vector<NamedQuery> queries;
   if (!a.query.empty()) {
-    queries.push_back(NamedQuery{"query", parse_numbers(a.query, "--query", false)});
+    queries.push_back(NamedQuery{"query", parse_numbers(a.query, "--query")});
   } else {
     queries = read_queries(a.queries_file);
   }
@@ -386,6 +390,7 @@ int run(const Args& a, const cli::Invocation& inv) {
     p.settings["position_scale"] = a.position_scale;
     file.provenance = p;
   }
+  print_bandwidth();
   if (!a.trajectory.empty()) {
     io::WriteOptions w;
     w.format = cli::resolve_format(a.format, a.trajectory);
