@@ -283,6 +283,12 @@ TEST_CASE("non-finite numbers, repeated keys and bad syntax are rejected", "[dmp
   std::string twice = text;
   twice.insert(twice.find("\"tau\": "), "\"tau\": 1.5,\n");
   CHECK_THAT(error_for_text(twice), StartsWith("new.json:/dmps/0/tau: key appears twice"));
+  // In the second DMP, after nested arrays (centers, weights rows): the path is still right.
+  std::string second = text;
+  const auto second_weights = second.find("\"weights_o\": ", second.rfind("\"name\": "));
+  REQUIRE(second_weights != std::string::npos);
+  second.insert(second_weights, "\"N\": 3,\n");
+  CHECK_THAT(error_for_text(second), StartsWith("new.json:/dmps/1/N: key appears twice"));
 
   // A syntax error names the line (the file ends on line 3 here).
   CHECK_THAT(error_for_text("{\n\"format\": \"cdmp-dmp\",\n"),
