@@ -1,6 +1,7 @@
 // Trajectory CSV (man/cdmp-formats.5): reader, writer and the query table. The reader takes the
 // whole text at once and parses it in place: fields are views into the text, numbers go through
 // std::from_chars, and each sample keeps its line number so that validation errors name it.
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -407,7 +408,14 @@ bool needs_quotes(const std::string& name) {
          trim(name).size() != name.size();
 }
 
-void append_name(fmt::memory_buffer& out, const std::string& name) {
+/// The shortest text that reads back as the same double (fmt's "{}"): bit-exact round trips.
+void append_number(std::string& out, double value) {
+  char buffer[32];  // the longest such text, "-2.2250738585072014e-308", has 24 characters
+  char* const end = fmt::format_to(buffer, FMT_COMPILE("{}"), value);
+  out.append(buffer, static_cast<std::size_t>(end - buffer));
+}
+
+void append_name(std::string& out, const std::string& name) {
   if (!needs_quotes(name)) {
     out.append(name);
     return;
@@ -563,7 +571,18 @@ std::string format_csv(const Database& db, const WriteOptions& options) {
     }
   }
 
-  fmt::memory_buffer out;
+  std::size_t columns = kSlotsFixed + static_cast<std::size_t>(query_dims) + (demo_column ? 1 : 0);
+  std::size_t rows = 0;
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) columns += write_group[g] ? 3 : 0;
+  std::size_t names = 0;  // a quoted name doubles its quotes at most
+  for (const Trajectory& traj : db) {
+    rows += static_cast<std::size_t>(traj.size());
+    if (demo_column) names += static_cast<std::size_t>(traj.size()) * (2 * traj.name.size() + 3);
+  }
+  std::string out;
+  // At most 24 characters and a separator a number: the text never grows by copying. Pages that
+  // stay unused are never touched.
+  out.reserve(rows * columns * 25 + names + 4096);
   auto it = std::back_inserter(out);
   for (const std::string& text : options.provenance) {
     std::size_t pos = 0;
@@ -573,34 +592,42 @@ std::string format_csv(const Database& db, const WriteOptions& options) {
       pos = end == std::string::npos ? end : end + 1;
     } while (pos != std::string::npos);
   }
-  out.append(
-      std::string_view(demo_column ? "demo,t,px,py,pz,qw,qx,qy,qz" : "t,px,py,pz,qw,qx,qy,qz"));
+  out += demo_column ? "demo,t,px,py,pz,qw,qx,qy,qz" : "t,px,py,pz,qw,qx,qy,qz";
   for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
     if (write_group[g]) fmt::format_to(it, ",{0}x,{0}y,{0}z", kDerivatives[g].prefix);
   }
   for (Eigen::Index d = 0; d < query_dims; ++d) fmt::format_to(it, ",s{}", d);
-  out.push_back('\n');
+  out += '\n';
 
-  // "{}" is the shortest text that reads back as the same double (round trip bit-exact).
   for (const Trajectory& traj : db) {
     for (Eigen::Index j = 0; j < traj.size(); ++j) {
       if (demo_column) {
         append_name(out, traj.name);
-        out.push_back(',');
+        out += ',';
       }
       const Quat& q = traj.qs[static_cast<std::size_t>(j)];
-      fmt::format_to(it, "{},{},{},{},{},{},{},{}", traj.ts(j), traj.ps(j, 0), traj.ps(j, 1),
-                     traj.ps(j, 2), q.w(), q.x(), q.y(), q.z());
+      const double fixed[kSlotsFixed] = {traj.ts(j), traj.ps(j, 0), traj.ps(j, 1), traj.ps(j, 2),
+                                         q.w(),      q.x(),         q.y(),         q.z()};
+      for (int k = 0; k < kSlotsFixed; ++k) {
+        if (k > 0) out += ',';
+        append_number(out, fixed[k]);
+      }
       for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
         if (!write_group[g]) continue;
         const MatrixX3& values = *(traj.*kDerivatives[g].values);
-        fmt::format_to(it, ",{},{},{}", values(j, 0), values(j, 1), values(j, 2));
+        for (int k = 0; k < 3; ++k) {
+          out += ',';
+          append_number(out, values(j, k));
+        }
       }
-      for (Eigen::Index d = 0; d < query_dims; ++d) fmt::format_to(it, ",{}", traj.query(d));
-      out.push_back('\n');
+      for (Eigen::Index d = 0; d < query_dims; ++d) {
+        out += ',';
+        append_number(out, traj.query(d));
+      }
+      out += '\n';
     }
   }
-  return fmt::to_string(out);
+  return out;
 }
 
 QueryTable read_query_table(const std::string& path) {

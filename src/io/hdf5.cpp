@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cstring>
 #include <functional>
 #include <string_view>
 
@@ -73,6 +74,25 @@ void quiet_hdf5() {
   }();
   static_cast<void>(quiet);
 }
+
+// File image callbacks that hand HDF5 the caller's bytes instead of copies: the property list
+// and the core driver would otherwise each copy the whole image (HDF5 User Guide, "File Image
+// Operations"). The file is opened read-only, so HDF5 never writes to or resizes the buffer.
+struct BorrowedImage {
+  const std::string* bytes;
+};
+void* borrowed_malloc(std::size_t size, H5FD_file_image_op_t, void* udata) {
+  const std::string& bytes = *static_cast<BorrowedImage*>(udata)->bytes;
+  return size == bytes.size() ? const_cast<char*>(bytes.data()) : nullptr;
+}
+void* borrowed_memcpy(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t, void*) {
+  if (dest != src) std::memcpy(dest, src, size);
+  return dest;
+}
+void* borrowed_realloc(void*, std::size_t, H5FD_file_image_op_t, void*) { return nullptr; }
+herr_t borrowed_free(void*, H5FD_file_image_op_t, void*) { return 0; }
+void* borrowed_udata_copy(void* udata) { return udata; }
+herr_t borrowed_udata_free(void*) { return 0; }
 
 /// A name for an in-memory file that no other open file has: the core driver and HDF5's open-file
 /// table go by name.
@@ -330,11 +350,16 @@ void write_demo(const H5::H5File& file, const Trajectory& traj, const std::strin
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options) {
   quiet_hdf5();
   Database db;
+  if (bytes.empty()) throw DataError(name, "not a readable HDF5 file (empty)");
+  BorrowedImage borrowed{&bytes};  // outlives `file` and every object opened from it
   H5::H5File file;
   try {
     H5::FileAccPropList fapl;
-    // The image is copied into the driver's buffer; HDF5 does not write to it.
+    H5FD_file_image_callbacks_t callbacks = {
+        borrowed_malloc,     borrowed_memcpy,     borrowed_realloc, borrowed_free,
+        borrowed_udata_copy, borrowed_udata_free, &borrowed};
     if (H5Pset_fapl_core(fapl.getId(), 64 * 1024, false) < 0 ||
+        H5Pset_file_image_callbacks(fapl.getId(), &callbacks) < 0 ||
         H5Pset_file_image(fapl.getId(), const_cast<char*>(bytes.data()), bytes.size()) < 0) {
       throw IoError("cannot set up the HDF5 in-memory driver");
     }
@@ -395,9 +420,17 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
     }
   }
   try {
+    // The core driver grows its buffer by `increment` with a copy each time: start it at about
+    // the size of the data so that it grows once or twice, not once per MiB.
+    std::size_t doubles = 0;
+    for (const Trajectory& traj : db) {
+      doubles += static_cast<std::size_t>(traj.size()) * (1 + 3 + 4 + 4 * 3) +
+                 static_cast<std::size_t>(traj.query.size());
+    }
+    const std::size_t increment = doubles * sizeof(double) + (std::size_t{1} << 20);
     H5::FileAccPropList fapl;
-    // 1 MiB growth steps; no backing store: the file exists only as the image taken below.
-    H5Pset_fapl_core(fapl.getId(), 1 << 20, false);
+    // No backing store: the file exists only as the image taken below.
+    H5Pset_fapl_core(fapl.getId(), increment, false);
     H5::FileCreatPropList fcpl;
     H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
     H5::H5File file(image_name(), H5F_ACC_EXCL, fcpl, fapl);
