@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cdmp/error.hpp"
@@ -35,13 +36,38 @@ Quat rotation_about(const Eigen::Vector3d& axis, double deg, const char* what) {
   return from_rotation_vector((deg * kRadPerDeg / n) * axis);
 }
 
-// The start orientation, normalized; any finite non-zero quaternion is accepted.
-Quat unit_start(const SlerpFamily& family) {
-  const double n = family.start.norm();
-  if (!(n > 0.0) || !std::isfinite(n)) {
-    throw UsageError("the start orientation must be a finite non-zero quaternion");
+// Samples of a movement of `duration` s at `rate_hz`: round(duration * rate) + 1, at least 2.
+Eigen::Index sample_count(double duration, double rate_hz) {
+  if (!(duration > 0.0) || !std::isfinite(duration)) {
+    throw UsageError(fmt::format("the duration must be positive, got {}", duration));
   }
-  return family.start.normalized();
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
+    throw UsageError(fmt::format("the sampling rate must be positive, got {}", rate_hz));
+  }
+  const double intervals = std::round(duration * rate_hz);
+  if (intervals < 1.0 || intervals > 1e8) {
+    throw UsageError(fmt::format("{} s at {} Hz gives {} samples; need 2 to 1e8", duration, rate_hz,
+                                 intervals + 1.0));
+  }
+  return static_cast<Eigen::Index>(intervals) + 1;
+}
+
+// A quaternion given by the user, normalized; any finite non-zero one is accepted.
+Quat unit_or_throw(const Quat& q, const char* what) {
+  const double n = q.norm();
+  if (!(n > 0.0) || !std::isfinite(n)) {
+    throw UsageError(fmt::format("the {} must be a finite non-zero quaternion", what));
+  }
+  return q.normalized();
+}
+
+Quat unit_start(const SlerpFamily& family) {
+  return unit_or_throw(family.start, "start orientation");
+}
+
+// The time stamp of sample j of n over `duration`: the last one is exactly `duration`.
+double stamp(double duration, Eigen::Index j, Eigen::Index n) {
+  return duration * static_cast<double>(j) / static_cast<double>(n - 1);
 }
 
 void drop_derivatives(Trajectory& traj) {
@@ -49,6 +75,69 @@ void drop_derivatives(Trajectory& traj) {
   traj.as.reset();
   traj.omegas_world.reset();
   traj.domegas_world.reset();
+}
+
+constexpr double kTwoPi = 2.0 * kPi;
+// The time warp keeps w' = 1 + a cos(2 pi u) > 0 (time runs forward) for |a| < 1; 0.5 keeps the
+// speed within a factor 3 of the nominal one.
+constexpr double kMaxSpeedWarp = 0.5;
+// A demo's duration is kept above this fraction of the nominal one, whatever the draw.
+constexpr double kMinDurationFactor = 0.5;
+
+// The valve movement from `start_deg` over `duration` s with time warp amplitude `warp`, and its
+// analytic derivatives: theta(t) = s + (end - s) m(w(t/T)), w(u) = u + warp sin(2 pi u)/(2 pi).
+Trajectory valve_motion(const ValveFamily& family, double start_deg, double duration, double warp,
+                        const std::string& name) {
+  if (!(family.radius >= 0.0) || !std::isfinite(family.radius) || !family.center.allFinite() ||
+      !std::isfinite(family.end_angle)) {
+    throw UsageError("the valve needs a finite centre, end angle and radius >= 0");
+  }
+  const Eigen::Index n = sample_count(duration, family.rate_hz);
+  const Quat plane = unit_or_throw(family.plane, "valve plane");
+  const Quat grasp = unit_or_throw(family.grasp, "grasp orientation");
+  const Eigen::Matrix3d r_plane = plane.toRotationMatrix();
+  const Eigen::Vector3d axis_world = r_plane.col(2);  // the valve's axis
+  const double delta = (family.end_angle - start_deg) * kRadPerDeg;
+  const double big_t = duration, r = family.radius;
+  Trajectory traj;
+  traj.name = name;
+  traj.query = Eigen::VectorXd::Constant(1, start_deg);
+  traj.ts.resize(n);
+  traj.ps.resize(n, 3);
+  traj.qs.resize(static_cast<std::size_t>(n));
+  MatrixX3 vs(n, 3), as(n, 3), omegas_world(n, 3), domegas_world(n, 3);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double u = static_cast<double>(j) / static_cast<double>(n - 1);
+    const double w = std::clamp(u + warp * std::sin(kTwoPi * u) / kTwoPi, 0.0, 1.0);
+    const double w1 = 1.0 + warp * std::cos(kTwoPi * u), w2 = -kTwoPi * warp * std::sin(kTwoPi * u);
+    const double theta = start_deg * kRadPerDeg + delta * min_jerk(w);
+    const double theta1 = delta * min_jerk_d1(w) * w1 / big_t;  // rad/s, chain rule
+    const double theta2 =
+        delta * (min_jerk_d2(w) * w1 * w1 + min_jerk_d1(w) * w2) / (big_t * big_t);
+    const Eigen::Vector3d radial(std::cos(theta), std::sin(theta), 0.0);
+    const Eigen::Vector3d tangent(-std::sin(theta), std::cos(theta), 0.0);
+    traj.ts(j) = stamp(big_t, j, n);
+    traj.ps.row(j) = (family.center + r * (r_plane * radial)).transpose();
+    vs.row(j) = (r * theta1 * (r_plane * tangent)).transpose();
+    as.row(j) = (r * (r_plane * (theta2 * tangent - theta1 * theta1 * radial))).transpose();
+    // q = plane * Rz(theta) * grasp: a rotation about the valve's axis, in the world frame
+    // omega_world = theta' (plane z) (Eq. 6 with the rotation on the left).
+    const Quat turn = from_rotation_vector(theta * Eigen::Vector3d::UnitZ());
+    traj.qs[static_cast<std::size_t>(j)] = qmul(qmul(plane, turn), grasp);
+    omegas_world.row(j) = (theta1 * axis_world).transpose();
+    domegas_world.row(j) = (theta2 * axis_world).transpose();
+  }
+  traj.vs = std::move(vs);
+  traj.as = std::move(as);
+  traj.omegas_world = std::move(omegas_world);
+  traj.domegas_world = std::move(domegas_world);
+  return traj;
+}
+
+Eigen::Vector3d random_unit(Gaussian& gaussian) {
+  Eigen::Vector3d e(gaussian(), gaussian(), gaussian());
+  while (e.norm() == 0.0) e = Eigen::Vector3d(gaussian(), gaussian(), gaussian());
+  return e.normalized();
 }
 
 }  // namespace
@@ -85,17 +174,7 @@ Eigen::Vector3d slerp_goal_position(const SlerpFamily& family, const Eigen::Vect
 
 Trajectory slerp_trajectory(const SlerpFamily& family, const Eigen::VectorXd& query,
                             const std::string& name) {
-  if (!(family.duration > 0.0) || !std::isfinite(family.duration)) {
-    throw UsageError(fmt::format("the duration must be positive, got {}", family.duration));
-  }
-  if (!(family.rate_hz > 0.0) || !std::isfinite(family.rate_hz)) {
-    throw UsageError(fmt::format("the sampling rate must be positive, got {}", family.rate_hz));
-  }
-  const double intervals = std::round(family.duration * family.rate_hz);
-  if (intervals < 1.0 || intervals > 1e8) {
-    throw UsageError(fmt::format("{} s at {} Hz gives {} samples; need 2 to 1e8", family.duration,
-                                 family.rate_hz, intervals + 1.0));
-  }
+  const Eigen::Index n = sample_count(family.duration, family.rate_hz);
   const Quat q0 = unit_start(family);
   const Quat goal = slerp_goal_orientation(family, query);
   const Eigen::Vector3d p_goal = slerp_goal_position(family, query);
@@ -103,7 +182,6 @@ Trajectory slerp_trajectory(const SlerpFamily& family, const Eigen::VectorXd& qu
   const Eigen::Vector3d v = log_difference(goal, q0);
   const Eigen::Vector3d dp = p_goal - family.p_start;
 
-  const auto n = static_cast<Eigen::Index>(intervals) + 1;
   const double big_t = family.duration;
   Trajectory traj;
   traj.name = name;
@@ -113,7 +191,7 @@ Trajectory slerp_trajectory(const SlerpFamily& family, const Eigen::VectorXd& qu
   traj.qs.resize(static_cast<std::size_t>(n));
   MatrixX3 vs(n, 3), as(n, 3), omegas_world(n, 3), domegas_world(n, 3);
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double t = big_t * static_cast<double>(j) / static_cast<double>(n - 1);
+    const double t = stamp(big_t, j, n);
     const double u = static_cast<double>(j) / static_cast<double>(n - 1);
     const double m = min_jerk(u), m1 = min_jerk_d1(u), m2 = min_jerk_d2(u);
     traj.ts(j) = t;
@@ -211,6 +289,51 @@ Database slerp_database(const SlerpFamily& family, const DatabaseSpec& spec) {
     Trajectory demo = slerp_trajectory(family, queries[i], demo_name(i, queries.size()));
     add_noise(demo, spec.noise, gaussian);
     if (!spec.derivatives) drop_derivatives(demo);
+    db.push_back(std::move(demo));
+  }
+  return db;
+}
+
+Trajectory valve_trajectory(const ValveFamily& family, const Eigen::VectorXd& query,
+                            const std::string& name) {
+  if (query.size() != 1 || !query.allFinite()) {
+    throw UsageError(
+        fmt::format("a query of the valve family is one finite start angle in "
+                    "degrees, got {} values",
+                    query.size()));
+  }
+  return valve_motion(family, query(0), family.duration, 0.0, name);
+}
+
+Database valve_database(const ValveFamily& family, const ValveSpec& spec) {
+  const HumanVariation& v = spec.variation;
+  for (double x : {v.duration_rel, v.speed_warp, v.tremor_rad, v.tremor_m, v.tremor_hz}) {
+    if (!(x >= 0.0) || !std::isfinite(x)) {
+      throw UsageError("the human variation parameters must be finite and not negative");
+    }
+  }
+  if (spec.angles.empty()) throw UsageError("a valve database needs at least one angle");
+  const bool varied =
+      v.duration_rel > 0.0 || v.speed_warp > 0.0 || v.tremor_rad > 0.0 || v.tremor_m > 0.0;
+  Gaussian gaussian(spec.seed);
+  Database db;
+  for (std::size_t i = 0; i < spec.angles.size(); ++i) {
+    // The draws of a demo come in a fixed order, whichever parts are switched off.
+    const double duration =
+        family.duration * std::max(kMinDurationFactor, 1.0 + v.duration_rel * gaussian());
+    const double warp = std::clamp(v.speed_warp * gaussian(), -kMaxSpeedWarp, kMaxSpeedWarp);
+    const Eigen::Vector3d tremor_axis = random_unit(gaussian), tremor_dir = random_unit(gaussian);
+    const double phase_q = kTwoPi * gaussian(), phase_p = kTwoPi * gaussian();
+    Trajectory demo =
+        valve_motion(family, spec.angles[i], duration, warp, demo_name(i, spec.angles.size()));
+    for (Eigen::Index j = 0; j < demo.size(); ++j) {
+      const double arg = kTwoPi * v.tremor_hz * demo.ts(j);
+      Quat& q = demo.qs[static_cast<std::size_t>(j)];
+      q = qmul(from_rotation_vector(v.tremor_rad * std::sin(arg + phase_q) * tremor_axis), q);
+      demo.ps.row(j) += (v.tremor_m * std::sin(arg + phase_p) * tremor_dir).transpose();
+    }
+    if (varied) drop_derivatives(demo);
+    add_noise(demo, spec.noise, gaussian);
     db.push_back(std::move(demo));
   }
   return db;

@@ -119,4 +119,52 @@ std::vector<Eigen::VectorXd> database_queries(const DatabaseSpec& spec);
 /// slerp_trajectory(family, query).
 Database slerp_database(const SlerpFamily& family, const DatabaseSpec& spec);
 
+/// A valve-turning family modelled on the paper's real-robot experiment (Sec. V-B): the hand
+/// holds the handle of a valve at `radius` from its centre and turns it from the query angle
+/// (degrees, in the valve's plane) to `end_angle`, so every movement ends in the same pose. The
+/// valve frame is `plane` (its z axis is the valve's axis, tilted towards the robot); the hand's
+/// orientation is q(theta) = plane * Rz(theta) * grasp and its position
+/// p(theta) = center + plane * (r cos theta, r sin theta, 0), with theta following the
+/// minimum-jerk profile from the query angle to end_angle in `duration` seconds.
+struct ValveFamily {
+  Eigen::Vector3d center = Eigen::Vector3d(0.55, 0.1, 0.35);  ///< valve centre, m
+  Quat plane = quat_wxyz(0.9, 0.3, -0.3, 0.1);  ///< valve frame in the world (normalized on use)
+  Quat grasp = quat_wxyz(0.5, -0.5, 0.5, 0.5);  ///< hand in the handle frame (normalized on use)
+  double radius = 0.12;                         ///< m
+  double end_angle = 90.0;                      ///< degrees, common to every movement
+  double duration = 3.0;                        ///< nominal seconds
+  double rate_hz = 500.0;                       ///< samples per second
+};
+
+/// The variation of human demonstrations added to each valve demo (0 switches a part off).
+struct HumanVariation {
+  double duration_rel = 0.1;  ///< standard deviation of the relative change of the duration
+  /// Standard deviation of the amplitude a of the time warp w(u) = u + a sin(2 pi u)/(2 pi)
+  /// (uneven speed); |a| is clipped to 0.5 so that time keeps running forward.
+  double speed_warp = 0.2;
+  double tremor_rad = 0.003;  ///< amplitude of the orientation tremor, rad (full angle)
+  double tremor_m = 0.0005;   ///< amplitude of the position tremor, m
+  double tremor_hz = 9.0;     ///< tremor frequency, Hz (physiological tremor is 8-12 Hz)
+};
+
+/// A valve database: the query angles, the human variation and the sensor noise.
+struct ValveSpec {
+  std::vector<double> angles = {-45.0, -22.5, 0.0, 22.5, 45.0};  ///< degrees, one demo each
+  HumanVariation variation;
+  NoiseSpec noise = {0.002, 0.0003};  ///< sensor noise on every sample
+  std::uint64_t seed = 20160101;
+};
+
+/// The exact, noise-free valve movement for query s (size 1, the start angle in degrees), with
+/// analytic derivatives: omega_world = theta' (plane * z), positions on the handle's circle.
+/// Throws UsageError for a bad query, duration, rate or radius.
+Trajectory valve_trajectory(const ValveFamily& family, const Eigen::VectorXd& query,
+                            const std::string& name = "truth");
+
+/// The valve database: one demo per angle of `spec`, named demo_00, ..., each with its query,
+/// varied as `spec.variation` says (its own duration, uneven speed, tremor) and with sensor
+/// noise; derivatives are omitted whenever anything was varied or noised (a human recording
+/// has none). The noise-free truth of a query is valve_trajectory(family, query).
+Database valve_database(const ValveFamily& family, const ValveSpec& spec);
+
 }  // namespace cdmp::synthetic

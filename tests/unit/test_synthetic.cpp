@@ -320,3 +320,101 @@ TEST_CASE("Gaussian: standard normal moments and repeatable", "[synthetic]") {
   Trajectory t = slerp_trajectory(SlerpFamily{}, q1(1.0));
   CHECK_THROWS_AS(add_noise(t, bad, g), UsageError);
 }
+
+TEST_CASE("valve_trajectory: starts at the query angle, ends in the common pose", "[synthetic]") {
+  ValveFamily family;
+  family.rate_hz = 100.0;
+  const Quat plane = family.plane.normalized();
+  const Eigen::Vector3d axis = plane * Eigen::Vector3d::UnitZ();
+  auto pose_at = [&](double angle_deg) {  // independent: Eigen's AngleAxis in the valve frame
+    const Quat q = plane * Quat(Eigen::AngleAxisd(deg(angle_deg), Eigen::Vector3d::UnitZ())) *
+                   family.grasp.normalized();
+    const Eigen::Vector3d p =
+        family.center + family.radius * (plane * Eigen::Vector3d(std::cos(deg(angle_deg)),
+                                                                 std::sin(deg(angle_deg)), 0));
+    return std::make_pair(q, p);
+  };
+  const auto [q_end, p_end] = pose_at(family.end_angle);
+  for (double s : {-45.0, 0.0, 22.5}) {
+    CAPTURE(s);
+    const Trajectory traj = valve_trajectory(family, q1(s));
+    REQUIRE(traj.size() == 301);
+    CHECK(traj.ts(300) == 3.0);
+    const auto [q_start, p_start] = pose_at(s);
+    CHECK(distance(traj.qs.front(), q_start) < 1e-14);
+    CHECK((traj.ps.row(0).transpose() - p_start).norm() < 1e-14);
+    CHECK(distance(traj.qs.back(), q_end) < 1e-14);
+    CHECK((traj.ps.row(300).transpose() - p_end).norm() < 1e-14);
+    // The hand turns about the valve's axis by end - start, and stays on the handle's circle.
+    CHECK(distance(traj.qs.front(), traj.qs.back()) == Approx(deg(family.end_angle - s)));
+    for (Eigen::Index j = 0; j < traj.size(); ++j) {
+      const Eigen::Vector3d d = traj.ps.row(j).transpose() - family.center;
+      REQUIRE(d.norm() == Approx(family.radius));
+      REQUIRE(std::abs(d.dot(axis)) < 1e-14);
+    }
+    // Derivatives against finite differences of the samples themselves (step 1/100 s).
+    const double h = traj.ts(1) - traj.ts(0);
+    for (Eigen::Index j = 1; j + 1 < traj.size(); ++j) {
+      const auto jj = static_cast<std::size_t>(j);
+      const Eigen::Vector3d omega_fd =
+          eigen_rotvec(traj.qs[jj + 1] * traj.qs[jj - 1].conjugate()) / (2 * h);
+      const Eigen::Vector3d omega = traj.omegas_world->row(j).transpose();
+      REQUIRE((omega - omega_fd).norm() < 2e-3 * (1.0 + omega.norm()));
+      const Eigen::Vector3d v_fd = (traj.ps.row(j + 1) - traj.ps.row(j - 1)).transpose() / (2 * h);
+      REQUIRE((traj.vs->row(j).transpose() - v_fd).norm() < 1e-3);
+      const Eigen::Vector3d a_fd =
+          (traj.ps.row(j + 1) - 2 * traj.ps.row(j) + traj.ps.row(j - 1)).transpose() / (h * h);
+      REQUIRE((traj.as->row(j).transpose() - a_fd).norm() < 1e-2);
+    }
+  }
+  CHECK_THROWS_AS(valve_trajectory(family, Eigen::Vector2d(1, 2)), UsageError);
+}
+
+TEST_CASE("valve_database: human variation, seeded; without it the demos are the truth",
+          "[synthetic]") {
+  ValveFamily family;
+  family.rate_hz = 100.0;
+  ValveSpec spec;
+  const Database a = valve_database(family, spec);
+  const Database b = valve_database(family, spec);
+  spec.seed = 3;
+  const Database c = valve_database(family, spec);
+  REQUIRE(a.size() == 5);
+  bool durations_differ = false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CAPTURE(i);
+    CHECK(a[i].name == demo_name(i, 5));
+    CHECK(a[i].query(0) == spec.angles[i]);
+    CHECK_FALSE(a[i].omegas_world);
+    REQUIRE(a[i].size() == b[i].size());
+    CHECK(a[i].ps == b[i].ps);
+    CHECK(a[i].duration() != c[i].duration());
+    CHECK(a[i].duration() > 0.5 * family.duration);
+    durations_differ = durations_differ || a[i].duration() != a[0].duration();
+    // Close to the truth (tremor, noise, other timing), but not equal to it.
+    const Trajectory truth = valve_trajectory(family, a[i].query);
+    CHECK(distance(a[i].qs.front(), truth.qs.front()) < 0.05);
+    CHECK(distance(a[i].qs.back(), truth.qs.back()) < 0.05);
+    CHECK(distance(a[i].qs.back(), truth.qs.back()) > 0.0);
+  }
+  CHECK(durations_differ);
+
+  ValveSpec none;
+  none.variation = HumanVariation{0.0, 0.0, 0.0, 0.0, 9.0};
+  none.noise = NoiseSpec{};
+  const Database exact = valve_database(family, none);
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    const Trajectory truth = valve_trajectory(family, exact[i].query);
+    REQUIRE(exact[i].size() == truth.size());
+    REQUIRE(exact[i].omegas_world);
+    double worst = 0.0;
+    for (std::size_t j = 0; j < truth.qs.size(); ++j) {
+      worst = std::max(worst, distance(exact[i].qs[j], truth.qs[j]));
+    }
+    CHECK(worst < 1e-14);
+    CHECK(exact[i].ps == truth.ps);
+  }
+  ValveSpec bad;
+  bad.variation.tremor_hz = -1.0;
+  CHECK_THROWS_AS(valve_database(family, bad), UsageError);
+}
