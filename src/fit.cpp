@@ -184,11 +184,17 @@ MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
         exponents(i) = 0.0;
       }
     }
-    const Eigen::Index len = hi - lo + 1;
-    auto row = exponents.segment(lo, len);
-    row *= x / sum;  // Eq. 25: psi_i(x) x / sum_k psi_k(x)
-    normal.block(lo, lo, len, len).noalias() += s * row * row.transpose();
-    rhs.middleRows(lo, len).noalias() += s * row * targets.row(j);
+    // Eq. 25: psi_i(x) x / sum_k psi_k(x); accumulate the lower triangle of the band only (the
+    // Cholesky factorization reads no more).
+    const double scale = x / sum;
+    for (Eigen::Index a = lo; a <= hi; ++a) exponents(a) *= scale;
+    for (Eigen::Index a = lo; a <= hi; ++a) {
+      const double sa = s * exponents(a);
+      if (sa == 0.0) continue;
+      double* column = normal.col(a).data();
+      for (Eigen::Index b = a; b <= hi; ++b) column[b] += sa * exponents(b);
+      for (int c = 0; c < 3; ++c) rhs(a, c) += sa * targets(j, c);
+    }
   }
   if (ridge > 0.0) {
     normal.diagonal().array() += ridge * normal.trace() / static_cast<double>(n);

@@ -35,8 +35,10 @@ namespace {
 void count_malloc(const volatile void*, std::size_t) {
   if (g_counting) ++g_mallocs;
 }
+void ignore_free(const volatile void*) {}
 void start_counting() {
-  static const int installed = __sanitizer_install_malloc_and_free_hooks(count_malloc, nullptr);
+  // The sanitizer refuses a null hook (returns 0); the positive control test would then fail.
+  static const int installed = __sanitizer_install_malloc_and_free_hooks(count_malloc, ignore_free);
   (void)installed;
   g_mallocs = 0;
   g_counting = true;
