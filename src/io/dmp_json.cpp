@@ -10,6 +10,7 @@
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {
 
@@ -438,6 +439,15 @@ void write_dmp_json(const std::string& path, const DmpFile& file) {
 DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw DataError(name, "empty input; expected a DMP parameter file (JSON)");
+  }
+  if (detect_format(text) == TrajectoryFormat::hdf5) {
+    throw DataError(name, "an HDF5 file, not a DMP parameter file (JSON)");
+  }
+  const char first = text[text.find_first_not_of(" \t\r\n")];
+  if (first != '{' && first != '[') {
+    throw DataError(name + ":1",
+                    "not JSON; a DMP parameter file is a JSON object (a trajectory "
+                    "file given in its place?)");
   }
   DuplicateKeyFinder duplicates;
   Json j;

@@ -84,6 +84,9 @@ Database select_demos(Database db, const std::vector<std::string>& names,
   if (names.empty()) return db;
   Database out;
   for (const std::string& name : names) {
+    if (std::count(names.begin(), names.end(), name) > 1) {
+      throw UsageError(fmt::format("--demo {} is given more than once", name));
+    }
     const auto it =
         std::find_if(db.begin(), db.end(), [&](const Trajectory& t) { return t.name == name; });
     if (it == db.end()) {

@@ -295,6 +295,10 @@ TEST_CASE("non-finite numbers, repeated keys and bad syntax are rejected", "[dmp
              StartsWith("new.json:3: invalid JSON"));
   CHECK_THAT(error_for_text("{\"format\": \"cdmp-dmp\",}"), StartsWith("new.json:1: invalid JSON"));
   CHECK_THAT(error_for_text(" \n"), StartsWith("new.json: empty input"));
+  CHECK_THAT(error_for_text("t,px,py,pz,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n"),
+             StartsWith("new.json:1: not JSON"));
+  CHECK_THAT(error_for_text(std::string("\x89HDF\r\n\x1a\n", 8) + std::string(100, '\0')),
+             StartsWith("new.json: an HDF5 file"));
   CHECK_THAT(error_for_text("[1, 2]"), StartsWith("new.json:/: expected a JSON object"));
 }
 
