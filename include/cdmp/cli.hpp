@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cdmp/io/trajectory_io.hpp"
@@ -75,6 +76,26 @@ class AtomicOutput {
 void write_file_atomically(const std::string& path, const std::string& data);
 
 // Options shared by several tools, spelled and meaning the same in each.
+
+/// An option `name` whose value is one of `choices` (its name on the command line, the value it
+/// sets): help shows the names, and another value is a usage error that lists them.
+template <typename Value>
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& value,
+                               std::vector<std::pair<std::string, Value>> choices,
+                               const std::string& description) {
+  std::vector<std::string> names;
+  for (const auto& choice : choices) names.push_back(choice.first);
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&value, choices](const std::string& given) {
+            for (const auto& choice : choices) {
+              if (given == choice.first) value = choice.second;
+            }
+          },
+          description)
+      ->check(CLI::IsMember(names));
+}
 
 /// -o/--output FILE, default "-" (stdout).
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what);

@@ -261,37 +261,19 @@ CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::stri
 
 namespace {
 // Names of choices, in the order help and errors list them.
-constexpr std::pair<const char*, io::TrajectoryFormat> kFormats[] = {
+const std::vector<std::pair<std::string, io::TrajectoryFormat>> kFormats = {
     {"auto", io::TrajectoryFormat::automatic},
     {"csv", io::TrajectoryFormat::csv},
     {"hdf5", io::TrajectoryFormat::hdf5}};
-constexpr std::pair<const char*, io::QuatOrder> kQuatOrders[] = {{"wxyz", io::QuatOrder::wxyz},
-                                                                 {"xyzw", io::QuatOrder::xyzw}};
-
-/// An option whose value is one of `choices`; CLI11 lists them when another is given.
-template <typename Value, std::size_t N>
-CLI::Option* add_choice(CLI::App& app, const std::string& name, Value& value,
-                        const std::pair<const char*, Value> (&choices)[N],
-                        const std::string& description) {
-  std::vector<std::string> names;
-  for (const auto& choice : choices) names.emplace_back(choice.first);
-  return app
-      .add_option_function<std::string>(
-          name,
-          [&value, &choices](const std::string& given) {
-            for (const auto& choice : choices) {
-              if (given == choice.first) value = choice.second;
-            }
-          },
-          description)
-      ->check(CLI::IsMember(names));
-}
+const std::vector<std::pair<std::string, io::QuatOrder>> kQuatOrders = {
+    {"wxyz", io::QuatOrder::wxyz}, {"xyzw", io::QuatOrder::xyzw}};
 }  // namespace
 
 CLI::Option* add_format_option(CLI::App& app, io::TrajectoryFormat& format) {
-  return add_choice(app, "--format", format, kFormats,
-                    "output format: auto (HDF5 for an output name ending in .h5 or .hdf5, else "
-                    "CSV), csv or hdf5")
+  return add_choice_option(
+             app, "--format", format, kFormats,
+             "output format: auto (HDF5 for an output name ending in .h5 or .hdf5, else "
+             "CSV), csv or hdf5")
       ->type_name("FORMAT")
       ->default_str("auto");
 }
@@ -311,9 +293,10 @@ io::TrajectoryFormat resolve_format(io::TrajectoryFormat format, const std::stri
 }
 
 CLI::Option* add_quat_order_option(CLI::App& app, io::QuatOrder& order) {
-  return add_choice(app, "--quat-order", order, kQuatOrders,
-                    "order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw "
-                    "(never guessed; columns qw,qx,qy,qz need no order)")
+  return add_choice_option(
+             app, "--quat-order", order, kQuatOrders,
+             "order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw "
+             "(never guessed; columns qw,qx,qy,qz need no order)")
       ->type_name("ORDER");
 }
 
