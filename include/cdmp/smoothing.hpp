@@ -20,9 +20,14 @@ namespace cdmp {
 ///
 /// The defaults suit the Franka RoboTasks recordings (1000 samples at a nominal 60 Hz, orientation
 /// stair-stepped by a zero-order hold in 8-18 % of the samples): sigma = 0.05 s is three nominal
-/// sample periods, enough to average out a held sample while keeping the movement's shape; see the
-/// measured errors in the DMP issue's note. On a movement whose shape changes on a time scale T_s,
-/// the bias of the degree-2 filter is of order (sigma / T_s)^4.
+/// sample periods, enough to average out a held sample in the estimated angular velocity while
+/// keeping the movement's shape. Measured on the 36 demos (fit with N = 50, rerun, compared with
+/// the recording; tests/unit/test_accuracy.cpp): worst RMS 0.39 degree and 0.071 mm. The
+/// least-squares fit averages the noisy forcing targets too, so those RMS figures barely change
+/// without smoothing (the N = 50 basis is what limits them: N = 100 gives 0.17 degree); the
+/// smoothing is what makes the estimated start velocities (v0, omega0_world) and the forcing
+/// targets themselves meaningful. On a movement whose shape changes on a time scale T_s, the bias
+/// of the degree-2 filter is of order (sigma / T_s)^4.
 struct SmoothingOptions {
   bool enabled = true;        ///< false: poses pass unchanged (fit.hpp: no smoothing at all)
   double bandwidth_s = 0.05;  ///< sigma of the Gaussian weights in time, seconds, > 0
