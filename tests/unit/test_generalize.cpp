@@ -91,6 +91,29 @@ const PreparedDatabase& paper_prepared() {
   return db;
 }
 
+// A 2-D family with positions: goals rotate about two axes and move with the query.
+synthetic::SlerpFamily grid_family() {
+  synthetic::SlerpFamily f;
+  f.translation = Eigen::Vector3d(0.3, -0.1, 0.2);
+  f.position_per_query.col(0) = Eigen::Vector3d(0.004, 0.001, 0.0);  // m per degree
+  f.position_per_query.col(1) = Eigen::Vector3d(-0.001, 0.003, 0.002);
+  return f;
+}
+
+// Its database: a 5 x 5 grid of queries 0..40 degrees in both dimensions.
+const PreparedDatabase& grid_prepared() {
+  static const PreparedDatabase db = [] {
+    synthetic::DatabaseSpec spec;
+    spec.count = 5;
+    spec.count2 = 5;
+    spec.angle_max = 40.0;
+    spec.angle2_max = 40.0;
+    return PreparedDatabase(synthetic::slerp_database(grid_family(), spec), paper_prepare(),
+                            "grid");
+  }();
+  return db;
+}
+
 Eigen::VectorXd q1(double v) { return Eigen::VectorXd::Constant(1, v); }
 
 }  // namespace
@@ -199,18 +222,8 @@ TEST_CASE("at a demo's own query with only that demo in the kernel, the demo com
 
 TEST_CASE("2-D query family with positions: position within 1 mm at interior queries",
           "[generalize]") {
-  synthetic::SlerpFamily f;
-  f.translation = Eigen::Vector3d(0.3, -0.1, 0.2);
-  f.position_per_query.col(0) = Eigen::Vector3d(0.004, 0.001, 0.0);  // m per degree
-  f.position_per_query.col(1) = Eigen::Vector3d(-0.001, 0.003, 0.002);
-  synthetic::DatabaseSpec spec;
-  spec.count = 5;
-  spec.count2 = 5;
-  spec.angle_min = 0.0;
-  spec.angle_max = 40.0;
-  spec.angle2_min = 0.0;
-  spec.angle2_max = 40.0;
-  const PreparedDatabase db(synthetic::slerp_database(f, spec), paper_prepare(), "grid");
+  const synthetic::SlerpFamily f = grid_family();
+  const PreparedDatabase& db = grid_prepared();
   CHECK(db.default_bandwidth() == Approx(20.0).epsilon(1e-12));
   for (const auto model : {lwr::LocalModel::constant, lwr::LocalModel::linear}) {
     GeneralizeOptions options;
@@ -342,6 +355,26 @@ TEST_CASE("table: paper simulation errors per query, model, method and bandwidth
                       model == lwr::LocalModel::constant ? "constant" : "linear", factor, s,
                       e.sampled, e.blended, e.rollout, e.unit);
         }
+      }
+    }
+  }
+}
+
+TEST_CASE("table: 2-D family with positions", "[.table]") {
+  const auto& db = grid_prepared();
+  const auto f = grid_family();
+  std::printf(
+      "\n| model | query (deg) | Eq.26 sampled | blended | rollout 1 ms (rad) | position "
+      "(mm) |\n|---|---|---|---|---|---|\n");
+  for (const auto model : {lwr::LocalModel::constant, lwr::LocalModel::linear}) {
+    GeneralizeOptions options;
+    options.local_model = model;
+    for (const double a : {5.0, 15.0, 25.0, 35.0}) {
+      for (const double b : {5.0, 15.0, 25.0, 35.0}) {
+        const Errors e = evaluate(db, f, Eigen::Vector2d(a, b), options);
+        std::printf("| %s | %.0f,%.0f | %.3e | %.3e | %.3e | %.4f |\n",
+                    model == lwr::LocalModel::constant ? "constant" : "linear", a, b, e.sampled,
+                    e.blended, e.rollout, 1e3 * e.position);
       }
     }
   }
