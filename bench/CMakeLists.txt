@@ -1,0 +1,13 @@
+# Benchmarks (Google Benchmark): one program per part of the library, all sharing the synthetic
+# inputs of bench_common. scripts/bench.sh runs them and writes the table; tests/cli/bench_quick.sh
+# runs them for a minimal time to prove they still work.
+find_package(benchmark REQUIRED)
+
+add_library(cdmp_bench_common STATIC bench_common.cpp)
+target_link_libraries(cdmp_bench_common PUBLIC cdmp::core benchmark::benchmark
+                      PRIVATE cdmp_warnings)
+
+foreach(part core fit io generalize)
+  add_executable(cdmp_bench_${part} bench_${part}.cpp)
+  target_link_libraries(cdmp_bench_${part} PRIVATE cdmp_bench_common cdmp_warnings)
+endforeach()
