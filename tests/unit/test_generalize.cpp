@@ -379,3 +379,40 @@ TEST_CASE("table: 2-D family with positions", "[.table]") {
     }
   }
 }
+
+TEST_CASE("a demo's weight in Eq. 22 does not depend on its sample rate (duration weighting)",
+          "[generalize]") {
+  // Two databases that differ only in the sample rate of one demo. With duration weighting the
+  // generalized movements agree far better than with the literal per-sample Eq. 22, where the
+  // densely sampled demo outweighs its neighbour.
+  synthetic::SlerpFamily f;
+  const auto make = [&](double rate_of_demo_3) {
+    Database demos;
+    for (int i = 0; i < 7; ++i) {
+      synthetic::SlerpFamily fi = f;
+      fi.rate_hz = i == 3 ? rate_of_demo_3 : 250.0;
+      demos.push_back(synthetic::slerp_trajectory(fi, q1(10.0 * i), "d" + std::to_string(i)));
+    }
+    return demos;
+  };
+  const Database sparse = make(250.0), dense = make(2000.0);
+  const auto spread = [&](SampleWeighting weighting) {
+    PrepareOptions p = paper_prepare();
+    p.weighting = weighting;
+    const PreparedDatabase a(sparse, p, "sparse"), b(dense, p, "dense");
+    GeneralizeOptions options;
+    options.bandwidth = 15.0;
+    RunOptions run;
+    const Trajectory ra = rollout(a.generalize(q1(36.0), options), run);
+    const Trajectory rb = rollout(b.generalize(q1(36.0), options), run);
+    REQUIRE(ra.size() == rb.size());
+    double worst = 0.0;
+    for (std::size_t j = 0; j < ra.qs.size(); ++j)
+      worst = std::max(worst, distance(ra.qs[j], rb.qs[j]));
+    return worst;
+  };
+  const double by_duration = spread(SampleWeighting::duration);
+  const double per_sample = spread(SampleWeighting::per_sample);
+  INFO("duration " << by_duration << " per sample " << per_sample);
+  CHECK(by_duration < 0.1 * per_sample);
+}
