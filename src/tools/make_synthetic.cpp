@@ -41,6 +41,16 @@ struct SlerpArgs {
   std::vector<std::string> position_per_query;
 };
 
+struct ValveArgs {
+  synthetic::ValveFamily family;
+  synthetic::ValveSpec spec;
+  std::string angles = "-45,-22.5,0,22.5,45";
+  std::vector<double> center = {0.55, 0.1, 0.35};
+  std::vector<double> plane = {0.9, 0.3, -0.3, 0.1};  // w, x, y, z
+  std::vector<double> grasp = {0.5, -0.5, 0.5, 0.5};  // w, x, y, z
+  bool no_variation = false;
+};
+
 // A comma-separated list of finite numbers; `what` names the option for messages.
 std::vector<double> parse_list(const std::string& text, const std::string& what) {
   std::vector<double> values;
@@ -179,6 +189,70 @@ void add_slerp_options(CLI::App& sub, SlerpArgs& a) {
       ->allow_extra_args(false);
 }
 
+void add_valve_options(CLI::App& sub, ValveArgs& a) {
+  synthetic::HumanVariation& v = a.spec.variation;
+  sub.add_option("--angles", a.angles, "start angles of the valve, one demo each, degrees")
+      ->type_name("DEG,...")
+      ->capture_default_str();
+  sub.add_option("--end-angle", a.family.end_angle, "valve angle every movement ends at, degrees")
+      ->type_name("DEG")
+      ->capture_default_str();
+  sub.add_option("--duration", a.family.duration, "nominal duration of a movement, s")
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--rate", a.family.rate_hz, "sampling rate, Hz")
+      ->type_name("HZ")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--radius", a.family.radius, "distance of the handle from the valve's centre, m")
+      ->type_name("M")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--center", a.center, "valve centre X,Y,Z, m")
+      ->delimiter(',')
+      ->expected(3)
+      ->type_name("X,Y,Z")
+      ->default_str("0.55,0.1,0.35");
+  sub.add_option("--plane", a.plane,
+                 "valve frame W,X,Y,Z in the world (its z axis is the valve's axis; normalized)")
+      ->delimiter(',')
+      ->expected(4)
+      ->type_name("W,X,Y,Z")
+      ->default_str("0.9,0.3,-0.3,0.1");
+  sub.add_option("--grasp", a.grasp, "hand orientation W,X,Y,Z in the handle frame (normalized)")
+      ->delimiter(',')
+      ->expected(4)
+      ->type_name("W,X,Y,Z")
+      ->default_str("0.5,-0.5,0.5,0.5");
+  sub.add_option("--duration-spread", v.duration_rel,
+                 "standard deviation of each demo's relative change of duration")
+      ->type_name("REL")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--speed-warp", v.speed_warp,
+                 "standard deviation of the amplitude of each demo's time warp (uneven speed; "
+                 "clipped to 0.5)")
+      ->type_name("A")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--tremor-rad", v.tremor_rad, "amplitude of the orientation tremor, rad")
+      ->type_name("RAD")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--tremor-m", v.tremor_m, "amplitude of the position tremor, m")
+      ->type_name("M")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--tremor-hz", v.tremor_hz, "tremor frequency, Hz")
+      ->type_name("HZ")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_flag("--no-variation", a.no_variation,
+               "no human variation: nominal durations and speed, no tremor (noise stays as "
+               "--noise-rad/--noise-m say)");
+}
+
 // The query of --truth: one or two finite numbers.
 Eigen::VectorXd parse_truth_query(const std::string& text) {
   const std::vector<double> v = parse_list(text, "--truth");
@@ -236,6 +310,10 @@ std::string format_query_table(const Database& db, const std::vector<std::string
   return text;
 }
 
+std::vector<std::string> tool_provenance(const cli::Invocation& inv) {
+  return {fmt::format("{} {}", kTool, kVersion), fmt::format("command: {}", inv.command_line)};
+}
+
 std::string describe_slerp(const synthetic::SlerpFamily& f, Eigen::Index dims) {
   const Eigen::Vector3d n = f.axis.normalized(), n2 = f.axis2.normalized();
   std::string text = fmt::format(
@@ -282,8 +360,8 @@ int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
   const Eigen::Index dims = db.front().query.size();
   std::vector<std::string> provenance;
   if (inv.provenance) {
-    provenance = {fmt::format("{} {}", kTool, kVersion),
-                  fmt::format("command: {}", inv.command_line), describe_slerp(a.family, dims)};
+    provenance = tool_provenance(inv);
+    provenance.push_back(describe_slerp(a.family, dims));
   }
   std::vector<std::string> columns = {"angle_deg"};
   if (dims == 2) columns.push_back("angle2_deg");
@@ -291,11 +369,43 @@ int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
   return cli::kExitOk;
 }
 
+int run_valve(ValveArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
+  const Eigen::VectorXd truth_query =
+      o.truth.empty() ? Eigen::VectorXd() : parse_truth_query(o.truth);
+  if (truth_query.size() > 1) throw UsageError("--truth: a valve query is one start angle");
+  a.spec.angles = parse_list(a.angles, "--angles");
+  a.family.center = to_vector3(a.center);
+  a.family.plane = quat_wxyz(a.plane.at(0), a.plane.at(1), a.plane.at(2), a.plane.at(3));
+  a.family.grasp = quat_wxyz(a.grasp.at(0), a.grasp.at(1), a.grasp.at(2), a.grasp.at(3));
+  if (a.no_variation) a.spec.variation = {0.0, 0.0, 0.0, 0.0, a.spec.variation.tremor_hz};
+  a.spec.noise.orientation_rad = o.noise_rad;
+  a.spec.noise.position_m = o.noise_m;
+  a.spec.seed = o.seed;
+  const Database db = truth_query.size() > 0
+                          ? Database{synthetic::valve_trajectory(a.family, truth_query, "truth")}
+                          : synthetic::valve_database(a.family, a.spec);
+  std::vector<std::string> provenance;
+  if (inv.provenance) {
+    provenance = tool_provenance(inv);
+    provenance.push_back(fmt::format(
+        "family valve: hand on a valve handle {} m from the centre, turned from the query angle "
+        "s0 (degrees) to {} degrees in a nominal {} s at {} Hz{}",
+        a.family.radius, a.family.end_angle, a.family.duration, a.family.rate_hz,
+        truth_query.size() > 0 ? "; the exact, noise-free movement"
+                               : "; with seeded human variation and sensor noise"));
+  }
+  write_outputs(db, o, {"angle_deg"}, provenance);
+  return cli::kExitOk;
+}
+
 }  // namespace
 
 int make_synthetic_main(int argc, char** argv) {
-  OutputArgs out;
+  OutputArgs out, valve_out;
+  valve_out.noise_rad = synthetic::ValveSpec{}.noise.orientation_rad;
+  valve_out.noise_m = synthetic::ValveSpec{}.noise.position_m;
   SlerpArgs slerp;
+  ValveArgs valve;
   CLI::App* slerp_cmd = nullptr;
   return cli::run_main(
       kTool,
@@ -311,8 +421,16 @@ int make_synthetic_main(int argc, char** argv) {
             "query angle(s) about fixed world axes (the paper's simulation, Sec. V-A)");
         add_slerp_options(*slerp_cmd, slerp);
         add_output_options(*slerp_cmd, out);
+        CLI::App* valve_cmd = app.add_subcommand(
+            "valve",
+            "a hand turning a valve from the query angle to a common end angle, with the "
+            "variation of human demonstrations (a stand-in for the paper's Sec. V-B)");
+        add_valve_options(*valve_cmd, valve);
+        add_output_options(*valve_cmd, valve_out);
       },
-      [&](const cli::Invocation& inv) { return run_slerp(slerp, out, inv); });
+      [&](const cli::Invocation& inv) {
+        return slerp_cmd->parsed() ? run_slerp(slerp, out, inv) : run_valve(valve, valve_out, inv);
+      });
 }
 
 }  // namespace cdmp::tools

@@ -116,6 +116,19 @@ EOF
 expect_status 0 make-synthetic slerp --rate 50 --noise-rad 0.01 --truth 45 -o tn.csv
 header_of tn.csv | grep -q ',wx,' || fail "--truth with noise options is not the exact one"
 
+# --- the valve family: 5 demos by default, truth exact, variation seeded -----------------------
+expect_status 0 make-synthetic valve --rate 100 -o valve.h5 --query-table vq.csv
+[ "$(csv_rows vq.csv)" -eq 5 ] || fail "valve: expected 5 demos"
+grep -qx 'demo_00,-45' vq.csv && grep -qx 'demo_04,45' vq.csv || fail "valve: query angles"
+expect_status 0 make-synthetic valve --rate 100 -o valve2.h5
+expect_status 0 quat-diff --tolerance-rad 0 --tolerance-m 0 valve.h5 valve2.h5
+expect_status 0 make-synthetic valve --rate 100 --truth 0 -o vt0.csv
+expect_status 0 make-synthetic valve --rate 100 --no-variation --noise-rad 0 --noise-m 0 -o vexact.csv
+expect_status 0 quat-diff --demo demo_02 --tolerance-rad 1e-12 --tolerance-m 1e-12 vt0.csv vexact.csv
+expect_status 1 quat-diff --demo demo_02 --overlap --tolerance-rad 1e-3 vt0.csv valve.h5
+expect_status 2 make-synthetic valve --truth 1,2
+expect_err_match '^make-synthetic: error: --truth: a valve query is one start angle'
+
 # --- errors: one line naming the problem, no output left behind ---------------------------------
 expect_status 2 make-synthetic slerp --truth 1,2,3 -o bad.csv
 expect_err_match "^make-synthetic: error: --truth '1,2,3': a query has 1 or 2 values"
