@@ -24,7 +24,7 @@ struct RunArgs {
   std::string output = "-";
   io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
   double dt = RunOptions{}.dt;
-  std::string integrator = "euler";
+  Integrator integrator = Integrator::euler;
   double duration = 0.0;
   CLI::Option* duration_option = nullptr;
   bool until_converged = false;
@@ -75,11 +75,12 @@ void configure(CLI::App& app, RunArgs& a) {
   app.add_option("--dt", a.dt, "Time step in seconds; the last step ends exactly at the duration")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--integrator", a.integrator,
-                 "euler: the paper's scheme (Eq. 11), order 1; rk4: Runge-Kutta(-Munthe-Kaas), "
-                 "order 4")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"euler", "rk4"}));
+  cli::add_choice_option(app, "--integrator", a.integrator,
+                         {{"euler", Integrator::euler}, {"rk4", Integrator::rk4}},
+                         "euler: the paper's scheme (Eq. 11), order 1; rk4: "
+                         "Runge-Kutta(-Munthe-Kaas), order 4")
+      ->type_name("INTEGRATOR")
+      ->default_str("euler");
   a.duration_option = app.add_option("--duration", a.duration,
                                      "Run for this many seconds (default: tau, after --tau)")
                           ->check(CLI::PositiveNumber);
@@ -129,7 +130,7 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
   if (*a.tau_option) overrides.tau = a.tau;
   RunOptions options;
   options.dt = a.dt;
-  options.integrator = a.integrator == "rk4" ? Integrator::rk4 : Integrator::euler;
+  options.integrator = a.integrator;
   if (*a.duration_option) options.end_time = a.duration;
   options.until_converged = a.until_converged;
 
