@@ -2,29 +2,12 @@
 # bad input (one-line error with the place, exit 1, no output file, an existing one untouched).
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-# Checks of the DMP files run in one Python process at the end (its start-up is slow on a loaded
-# machine): check EXPR MESSAGE queues one; doc(f) is the JSON document of file f, dmp(f, i) its
-# i-th DMP.
-cat >checks.py <<'EOF'
-import functools, json, sys
-@functools.lru_cache(maxsize=None)
-def doc(f):
-    return json.load(open(f))
-def dmp(f, i=0):
-    return doc(f)["dmps"][i]
-failed = []
-def check(ok, message):
-    try:
-        if not ok():
-            failed.append(message)
-    except Exception as e:
-        failed.append(message + ' (' + repr(e) + ')')
-EOF
-check() { printf 'check(lambda: %s, "%s")\n' "$1" "$2" >>checks.py; }
+# Numeric checks are queued by check EXPR MESSAGE and run together at the end (see
+# numeric_checks.py for the helpers EXPR can use).
+: >checks.txt
+check() { printf '%s\t%s\n' "$1" "$2" >>checks.txt; }
 run_checks() {
-  printf 'for m in failed: print("FAIL:", m, file=sys.stderr)\nsys.exit(1 if failed else 0)\n' \
-    >>checks.py
-  python3 checks.py || fail "checks of the DMP files"
+  python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
 }
 
 # The issue's synthetic demo: minimum-jerk SLERP, 2 s, 90 degrees about a tilted axis, 0.3 m,

@@ -3,36 +3,12 @@
 # no output file, an existing one untouched).
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-# Numeric checks run in one Python process at the end (its start-up is slow on a loaded
-# machine): check EXPR MESSAGE queues one. Helpers: rows(f) -> the samples of a trajectory CSV as
-# dicts of floats (demo kept as a string), quat(r) -> (w, x, y, z), dist(q1, q2) -> Eq. 9 in rad.
-cat >checks.py <<'EOF'
-import csv, functools, math, sys
-@functools.lru_cache(maxsize=None)
-def rows(f):
-    out = []
-    for r in csv.DictReader(l for l in open(f) if not l.startswith('#')):
-        out.append({k: (v if k == 'demo' else float(v)) for k, v in r.items()})
-    return out
-def quat(r):
-    return (r['qw'], r['qx'], r['qy'], r['qz'])
-def dist(a, b):
-    d = abs(sum(x * y for x, y in zip(a, b)))
-    d /= math.sqrt(sum(x * x for x in a) * sum(y * y for y in b))
-    return 2 * math.acos(min(1.0, d))
-failed = []
-def check(ok, message):
-    try:
-        if not ok():
-            failed.append(message)
-    except Exception as e:
-        failed.append(message + ' (' + repr(e) + ')')
-EOF
-check() { printf 'check(lambda: %s, "%s")\n' "$1" "$2" >>checks.py; }
+# Numeric checks are queued by check EXPR MESSAGE and run together at the end (see
+# numeric_checks.py for the helpers EXPR can use).
+: >checks.txt
+check() { printf '%s\t%s\n' "$1" "$2" >>checks.txt; }
 run_checks() {
-  printf 'for m in failed: print("FAIL:", m, file=sys.stderr)\nsys.exit(1 if failed else 0)\n' \
-    >>checks.py
-  python3 checks.py || fail "numeric checks"
+  python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
 }
 
 make-synthetic slerp --count 1 --angle-min 90 --angle-max 90 --rate 1000 \
