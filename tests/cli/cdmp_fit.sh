@@ -2,13 +2,8 @@
 # bad input (one-line error with the place, exit 1, no output file, an existing one untouched).
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-# Numeric checks are queued by check EXPR MESSAGE and run together at the end (see
-# numeric_checks.py for the helpers EXPR can use).
-: >checks.txt
+# check EXPR MESSAGE queues a numeric check; numeric_checks.py runs them all at the end.
 check() { printf '%s\t%s\n' "$1" "$2" >>checks.txt; }
-run_checks() {
-  python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
-}
 
 # The synthetic demo: minimum-jerk SLERP, 2 s, 90 degrees about a tilted axis, 0.3 m,
 # 1 kHz, with analytic derivatives.
@@ -145,11 +140,14 @@ expect_err_match "demo_07.*demo_00"
 expect_status 0 cdmp-fit --help
 grep -q -- '--position-scale' last.out || fail "--help lacks --position-scale"
 expect_status 0 cdmp-fit --version
-# The man page documents every option of --help and passes mandoc's lint.
-man="$CDMP_SOURCE_DIR/man/cdmp-fit.1"
-for option in $(cdmp-fit --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
-  grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
+# The man pages of cdmp-fit and cdmp-run (both here, one loop) document every option of --help
+# and pass mandoc's lint.
+for tool in cdmp-fit cdmp-run; do
+  man="$CDMP_SOURCE_DIR/man/$tool.1"
+  for option in $("$tool" --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
+    grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
+  done
+  mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
 done
-mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
-run_checks
+python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
 echo "cdmp-fit: all checks passed"

@@ -3,13 +3,8 @@
 # no output file, an existing one untouched).
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-# Numeric checks are queued by check EXPR MESSAGE and run together at the end (see
-# numeric_checks.py for the helpers EXPR can use).
-: >checks.txt
+# check EXPR MESSAGE queues a numeric check; numeric_checks.py runs them all at the end.
 check() { printf '%s\t%s\n' "$1" "$2" >>checks.txt; }
-run_checks() {
-  python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
-}
 
 make-synthetic slerp --count 1 --angle-min 90 --angle-max 90 --rate 1000 \
   --translation 0.3,0,0 -o demo.csv
@@ -142,11 +137,5 @@ expect_status 2 cdmp-run db.json --demo nope
 expect_err_match "nope.*demo_00"
 expect_status 0 cdmp-run --help
 grep -q -- '--until-converged' last.out || fail "--help lacks --until-converged"
-# The man page documents every option of --help and passes mandoc's lint.
-man="$CDMP_SOURCE_DIR/man/cdmp-run.1"
-for option in $(cdmp-run --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
-  grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
-done
-mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
-run_checks
+python3 "$CDMP_SOURCE_DIR/tests/cli/numeric_checks.py" checks.txt || fail "numeric checks"
 echo "cdmp-run: all checks passed"
