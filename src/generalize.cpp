@@ -97,8 +97,13 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
     const Trajectory& raw = db[i];
     queries_.col(static_cast<Eigen::Index>(i)) = raw.query;
     Demo d;
-    d.dmp = fit(raw, options.fit);
+    // Smoothing and derivative estimation once: the prepared demo records every derivative, so
+    // fitting it with them kept gives the DMP that fit(raw) would give.
     const Trajectory prepared = prepare_demo(raw, options.fit);
+    FitOptions again = options.fit;
+    again.smoothing.enabled = false;
+    again.use_recorded_derivatives = true;
+    d.dmp = fit(prepared, again);
     d.ts = prepared.ts.array() - prepared.ts(0);
     d.qs = prepared.qs;
     d.xs = sample_phases(prepared.ts, d.dmp.tau, constants.alpha_x);  // Eq. 20
