@@ -97,6 +97,30 @@ Eigen::Vector3d parse_axis(const std::string& text, const std::string& what) {
 
 Eigen::Vector3d to_vector3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
+// An option of a fixed number of comma-separated numbers (as many as `values` holds now).
+CLI::Option* add_numbers(CLI::App& sub, const std::string& name, std::vector<double>& values,
+                         const std::string& type, const std::string& what) {
+  std::string defaults;
+  for (double v : values) defaults += fmt::format("{}{}", defaults.empty() ? "" : ",", v);
+  return sub.add_option(name, values, what)
+      ->delimiter(',')
+      ->expected(static_cast<int>(values.size()))
+      ->type_name(type)
+      ->default_str(defaults);
+}
+
+// --duration and --rate, which every family has.
+void add_timing(CLI::App& sub, double& duration, double& rate_hz, const std::string& what) {
+  sub.add_option("--duration", duration, what)
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--rate", rate_hz, "sampling rate, Hz")
+      ->type_name("HZ")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
 // Options every family has: outputs, truth, noise, derivatives.
 void add_output_options(CLI::App& sub, OutputArgs& o) {
   cli::add_output_option(sub, o.output, "trajectories (CSV, or HDF5 by --format/the name)");
@@ -157,24 +181,9 @@ void add_slerp_options(CLI::App& sub, SlerpArgs& a) {
   sub.add_option("--angle2-max", a.spec.angle2_max, "last angle about axis2, degrees")
       ->type_name("DEG")
       ->capture_default_str();
-  sub.add_option("--duration", a.family.duration, "duration of every movement, s")
-      ->type_name("SECONDS")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub.add_option("--rate", a.family.rate_hz, "sampling rate, Hz")
-      ->type_name("HZ")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub.add_option("--start", a.start, "start orientation W,X,Y,Z (normalized)")
-      ->delimiter(',')
-      ->expected(4)
-      ->type_name("W,X,Y,Z")
-      ->default_str("0.8,0.2,-0.4,0.4");
-  sub.add_option("--start-position", a.start_position, "start position X,Y,Z, m")
-      ->delimiter(',')
-      ->expected(3)
-      ->type_name("X,Y,Z")
-      ->default_str("0,0,0");
+  add_timing(sub, a.family.duration, a.family.rate_hz, "duration of every movement, s");
+  add_numbers(sub, "--start", a.start, "W,X,Y,Z", "start orientation W,X,Y,Z (normalized)");
+  add_numbers(sub, "--start-position", a.start_position, "X,Y,Z", "start position X,Y,Z, m");
   sub.add_option("--translation", a.translation,
                  "goal position minus start position at query 0, X,Y,Z, m")
       ->delimiter(',')
@@ -197,34 +206,20 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
   sub.add_option("--end-angle", a.family.end_angle, "valve angle every movement ends at, degrees")
       ->type_name("DEG")
       ->capture_default_str();
-  sub.add_option("--duration", a.family.duration, "nominal duration of a movement, s")
-      ->type_name("SECONDS")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub.add_option("--rate", a.family.rate_hz, "sampling rate, Hz")
-      ->type_name("HZ")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  add_timing(sub, a.family.duration, a.family.rate_hz, "nominal duration of a movement, s");
   sub.add_option("--radius", a.family.radius, "distance of the handle from the valve's centre, m")
       ->type_name("M")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  sub.add_option("--center", a.center, "valve centre X,Y,Z, m")
-      ->delimiter(',')
-      ->expected(3)
-      ->type_name("X,Y,Z")
-      ->default_str("0.55,0.1,0.35");
+  add_numbers(sub, "--center", a.center, "X,Y,Z", "valve centre X,Y,Z, m");
   sub.add_option("--plane", a.plane,
                  "valve frame W,X,Y,Z in the world (its z axis is the valve's axis; normalized)")
       ->delimiter(',')
       ->expected(4)
       ->type_name("W,X,Y,Z")
       ->default_str("0.9,0.3,-0.3,0.1");
-  sub.add_option("--grasp", a.grasp, "hand orientation W,X,Y,Z in the handle frame (normalized)")
-      ->delimiter(',')
-      ->expected(4)
-      ->type_name("W,X,Y,Z")
-      ->default_str("0.5,-0.5,0.5,0.5");
+  add_numbers(sub, "--grasp", a.grasp, "W,X,Y,Z",
+              "hand orientation W,X,Y,Z in the handle frame (normalized)");
   sub.add_option("--duration-spread", v.duration_rel,
                  "standard deviation of each demo's relative change of duration")
       ->type_name("REL")
