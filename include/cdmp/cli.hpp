@@ -3,9 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <fstream>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,7 +50,9 @@ std::string display_name(const std::string& path, bool output = false);
 /// An output file that appears only when everything was written: data goes to a temporary file
 /// in the target's folder, commit() checks the stream, closes and renames it over the target.
 /// Destroyed without commit() (an error was thrown), it removes the temporary and leaves any
-/// existing target untouched. With path "-" it writes to stdout and commit() flushes it. A target
+/// existing target untouched. With path "-" it writes to stdout's file descriptor (std::cout is
+/// flushed first) and commit() flushes it. Write failures keep their reason ("No space left on
+/// device") for the error commit() throws. A target
 /// that exists and is not a regular file (a device such as /dev/null, a FIFO) is written in
 /// place: renaming over it would replace the device. The temporary file gets the permissions a
 /// newly created file would get (0666 & ~umask).
@@ -66,9 +68,12 @@ class AtomicOutput {
   const std::string& path() const { return path_; }
 
  private:
+  class FdBuffer;  // a stream buffer over a file descriptor that keeps the errno of a failure
   std::string path_;
   std::string temp_path_;
-  std::ofstream file_;
+  int fd_ = -1;
+  std::unique_ptr<FdBuffer> buffer_;
+  std::unique_ptr<std::ostream> stream_;
   bool committed_ = false;
 };
 

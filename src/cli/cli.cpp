@@ -28,6 +28,22 @@ namespace {
 
 std::string error_text(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
 
+/// "cannot write <what>: <reason>", the reason left out when the system gave none.
+std::string write_failure(const std::string& what, int err) {
+  return err != 0 ? fmt::format("cannot write {}: {}", what, std::strerror(err))
+                  : fmt::format("cannot write {}", what);
+}
+
+/// Pushes what `stream` holds to the system, bypassing the stream's state (a stream that failed
+/// earlier would skip the flush, and with it the reason). Returns 0 or the errno of the failure.
+int push(std::ostream& stream) {
+  errno = 0;
+  const bool synced = stream.rdbuf()->pubsync() == 0;
+  const int err = errno;
+  if (synced && stream) return 0;
+  return err != 0 ? err : -1;
+}
+
 // Characters that need no quoting in a POSIX shell word.
 constexpr const char* kShellSafe =
     "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789@%+=:,./-_";
@@ -78,18 +94,16 @@ int report_usage(const std::string& tool, const std::string& message) {
   return report(tool, kExitUsage, fmt::format("{}; see '{} --help'", one_line(message), tool));
 }
 
-/// Flushes and closes stdout; a failure (a full disk, /dev/full) is an error of the tool.
-int finish_stdout(const std::string& tool, int status, int failure_status) {
+/// Flushes and closes stdout; a failure (a full disk, /dev/full) is an error of the tool, reported
+/// unless an error line was already printed (`reported`): one line on stderr.
+int finish_stdout(const std::string& tool, int status, int failure_status, bool reported) {
+  int err = push(std::cout);
+  if (err == 0 && std::ferror(stdout)) err = -1;
   errno = 0;
-  std::cout.flush();
-  bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
-  int err = errno;
-  if (std::fclose(stdout) != 0 && !failed) {
-    failed = true;
-    err = errno;
-  }
-  if (!failed) return status;
-  std::cerr << tool << ": error: cannot write to <stdout>: " << error_text(err) << '\n';
+  if (std::fclose(stdout) != 0 && err == 0) err = errno != 0 ? errno : -1;
+  if (err == 0) return status;
+  if (reported) return status;
+  std::cerr << tool << ": error: " << write_failure("<stdout>", err > 0 ? err : 0) << '\n';
   return failure_status;
 }
 
@@ -110,6 +124,7 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
              const std::function<int(const Invocation&)>& run, int failure_status) {
   std::signal(SIGPIPE, SIG_DFL);
   int status = kExitOk;
+  bool reported = false;  // an error line is on stderr
   try {
     Invocation invocation;
     invocation.tool = tool;
@@ -125,8 +140,9 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
       app.parse(argc, argv);
       parsed = true;
     } catch (const CLI::ParseError& e) {
-      if (e.get_exit_code() != 0)
-        return finish_stdout(tool, report_usage(tool, e.what()), failure_status);
+      if (e.get_exit_code() != 0) {
+        return finish_stdout(tool, report_usage(tool, e.what()), failure_status, true);
+      }
       app.exit(e, std::cout, std::cerr);  // --help, --version: to stdout, status 0
     }
     if (parsed) {
@@ -135,14 +151,18 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
     }
   } catch (const UsageError& e) {
     status = report_usage(tool, e.what());
+    reported = true;
   } catch (const Error& e) {
     status = report(tool, failure_status, e.what());
+    reported = true;
   } catch (const std::bad_alloc&) {
     status = report(tool, kExitFailure, "out of memory");
+    reported = true;
   } catch (const std::exception& e) {
     status = report(tool, kExitFailure, e.what());
+    reported = true;
   }
-  return finish_stdout(tool, status, failure_status);
+  return finish_stdout(tool, status, failure_status, reported);
 }
 
 std::string read_all(const std::string& path) {
@@ -178,69 +198,109 @@ std::string display_name(const std::string& path, bool output) {
   return path;
 }
 
+/// Buffers output to a file descriptor and writes it with write(2), keeping the errno of the first
+/// failure: std::ofstream and stdio lose it by the time a stream's state is checked.
+class AtomicOutput::FdBuffer : public std::streambuf {
+ public:
+  explicit FdBuffer(int fd) : fd_(fd), buffer_(kSize) {
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+  /// The errno of the first failed write, or 0.
+  int error() const { return error_; }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+  std::streamsize xsputn(const char* data, std::streamsize n) override {
+    if (n < static_cast<std::streamsize>(kSize)) return std::streambuf::xsputn(data, n);
+    // Large blocks (a whole formatted file) go out directly, without a copy into the buffer.
+    if (!drain() || !write_all(data, static_cast<std::size_t>(n))) return 0;
+    return n;
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 16;
+
+  bool drain() {
+    const bool ok = write_all(pbase(), static_cast<std::size_t>(pptr() - pbase()));
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return ok;
+  }
+  bool write_all(const char* data, std::size_t n) {
+    while (n > 0 && error_ == 0) {
+      const ssize_t written = ::write(fd_, data, n);
+      if (written < 0) {
+        if (errno != EINTR) error_ = errno;
+        continue;
+      }
+      data += written;
+      n -= static_cast<std::size_t>(written);
+    }
+    return error_ == 0;
+  }
+
+  int fd_;
+  std::vector<char> buffer_;
+  int error_ = 0;
+};
+
 AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
-  if (path_ == "-") return;
   struct stat info {};
-  if (::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) {
+  if (path_ == "-") {
+    std::cout.flush();  // what the tool wrote to std::cout comes first
+    fd_ = STDOUT_FILENO;
+  } else if (::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) {
     // A device, a FIFO, /dev/stdout: there is no file to replace, and renaming over it would
     // replace the device itself. Write to it in place.
-    file_.open(path_, std::ios::binary);
-    if (!file_) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
-    return;
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
+  } else {
+    const std::size_t slash = path_.find_last_of('/');
+    const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+    const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+    std::string name = folder + "." + base + ".tmp.XXXXXX";
+    fd_ = ::mkostemp(name.data(), O_CLOEXEC);
+    if (fd_ < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+    temp_path_ = name;
+    // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    if (::fchmod(fd_, 0666 & ~mask) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      ::unlink(temp_path_.c_str());
+      throw IoError(fmt::format("cannot create {}: {}", path_, error_text(err)));
+    }
   }
-  const std::size_t slash = path_.find_last_of('/');
-  const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
-  std::string name = folder + "." + base + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
-  temp_path_ = name;
-  // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  const int chmod_status = ::fchmod(fd, 0666 & ~mask);
-  const int chmod_errno = errno;
-  ::close(fd);
-  if (chmod_status != 0) {
-    ::unlink(temp_path_.c_str());
-    throw IoError(fmt::format("cannot create {}: {}", path_, error_text(chmod_errno)));
-  }
-  file_.open(temp_path_, std::ios::binary | std::ios::trunc);
-  if (!file_) {
-    ::unlink(temp_path_.c_str());
-    throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
-  }
+  buffer_ = std::make_unique<FdBuffer>(fd_);
+  stream_ = std::make_unique<std::ostream>(buffer_.get());
 }
 
 AtomicOutput::~AtomicOutput() {
-  if (committed_ || temp_path_.empty()) return;
-  file_.close();
-  ::unlink(temp_path_.c_str());
+  if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
+  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
 }
 
-std::ostream& AtomicOutput::stream() { return path_ == "-" ? std::cout : file_; }
+std::ostream& AtomicOutput::stream() { return *stream_; }
 
 void AtomicOutput::commit() {
   if (committed_) throw IoError(fmt::format("{}: committed twice", display_name(path_, true)));
-  errno = 0;
-  if (path_ == "-") {
-    if (!std::cout.flush()) {
-      throw IoError(fmt::format("cannot write to <stdout>: {}", error_text(errno)));
-    }
-    committed_ = true;
-    return;
+  stream_->flush();
+  int err = buffer_->error();
+  if (err == 0 && !*stream_) err = -1;  // a failure of the stream itself (badbit set by a caller)
+  if (fd_ != STDOUT_FILENO) {
+    if (::close(fd_) != 0 && err == 0) err = errno;
+    fd_ = -1;
   }
-  const bool written = static_cast<bool>(file_.flush());
-  const int err = errno;
-  file_.close();
-  if (!written || file_.fail()) {
-    throw IoError(fmt::format("cannot write {}: {}", path_, error_text(written ? errno : err)));
-  }
-  if (temp_path_.empty()) {  // written in place
-    committed_ = true;
-    return;
-  }
-  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+  if (err != 0) throw IoError(write_failure(display_name(path_, true), err > 0 ? err : 0));
+  if (!temp_path_.empty() && std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
   }
   committed_ = true;

@@ -195,9 +195,35 @@ TEST_CASE("run_main: a failed write of stdout is an error", "[cli]") {
   };
   const Outcome full = run_tool({}, kNoOptions, hello, 1, "/dev/full");
   CHECK(full.status == 1);
-  CHECK(full.err == "tool: error: cannot write to <stdout>: No space left on device\n");
+  CHECK(full.err == "tool: error: cannot write <stdout>: No space left on device\n");
   const Outcome trouble = run_tool({}, kNoOptions, hello, 2, "/dev/full");
   CHECK(trouble.status == 2);
+}
+
+TEST_CASE("AtomicOutput keeps the reason of a failed write, one line from run_main", "[cli]") {
+  const Run big = [](const Invocation&) {
+    cdmp::cli::write_file_atomically("-", std::string(1 << 20, 'x'));  // more than any buffer
+    return 0;
+  };
+  const Outcome full = run_tool({}, kNoOptions, big, 1, "/dev/full");
+  CHECK(full.status == 1);
+  CHECK(full.err == "tool: error: cannot write <stdout>: No space left on device\n");
+
+  // A FIFO whose reader went away: EPIPE (SIGPIPE ignored here, as a tool's caller may).
+  Scratch scratch;
+  const std::string fifo = (scratch.dir / "pipe").string();
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  REQUIRE(reader >= 0);
+  const auto old_handler = std::signal(SIGPIPE, SIG_IGN);
+  {
+    cdmp::cli::AtomicOutput output(fifo);
+    ::close(reader);
+    output.stream() << std::string(1 << 17, 'y');
+    CHECK_THROWS_WITH(output.commit(), Equals("cannot write " + fifo + ": Broken pipe"));
+  }
+  std::signal(SIGPIPE, old_handler);
+  CHECK(scratch.entries() == std::vector<std::string>{"pipe"});
 }
 
 TEST_CASE("run_main: a closed pipe ends the tool quietly by SIGPIPE", "[cli]") {
