@@ -145,27 +145,6 @@ std::vector<NamedQuery> read_queries(const std::string& path) {
   return out;
 }
 
-// A choice among named values: help shows the names, errors list them.
-template <typename E>
-CLI::Option* add_choice(CLI::App& app, const std::string& flag, E& value,
-                        const std::vector<std::pair<std::string, E>>& choices,
-                        const std::string& help) {
-  std::vector<std::string> names;
-  for (const auto& c : choices) names.push_back(c.first);
-  return app
-      .add_option_function<std::string>(
-          flag,
-          [&value, choices](const std::string& name) {
-            for (const auto& c : choices) {
-              if (c.first == name) value = c.second;
-            }
-          },
-          help)
-      ->check(CLI::IsMember(names))
-      ->type_name("CHOICE")
-      ->default_str(names.front());
-}
-
 void configure(CLI::App& app, Args& a) {
   app.add_option("database", a.database,
                  "Demonstrations with a query each: HDF5 with a query attribute per demo, or CSV "
@@ -193,17 +172,17 @@ void configure(CLI::App& app, Args& a) {
   app.add_option("--dt", a.dt, "Time step of --trajectory and of the leave-one-out rollouts, s")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  add_choice<GeneralizeMethod>(
+  cli::add_choice_option<GeneralizeMethod>(
       app, "--method", a.method,
       {{"paper", GeneralizeMethod::paper}, {"naive", GeneralizeMethod::naive}},
       "Orientation shape: paper (difference vectors to the nearest demo, Eqs. 18-26) or "
       "naive (weighted quaternion components, normalized)");
-  add_choice<lwr::LocalModel>(
+  cli::add_choice_option<lwr::LocalModel>(
       app, "--local-model", a.model,
       {{"constant", lwr::LocalModel::constant}, {"linear", lwr::LocalModel::linear}},
       "Local model of every regression in the query: constant (the paper, Eqs. 28-29) or "
       "linear (needs dim+1 demos in the kernel; no bias at the edges)");
-  add_choice<lwr::SphereMean>(
+  cli::add_choice_option<lwr::SphereMean>(
       app, "--mean", a.mean,
       {{"karcher", lwr::SphereMean::karcher}, {"median", lwr::SphereMean::median}},
       "Mean on S^3 of start and goal orientations: karcher (squared Eq. 9 distance) or "
@@ -216,7 +195,7 @@ void configure(CLI::App& app, Args& a) {
                  "Per-dimension query scale, comma separated: distances are |(s - s_i) / scale| "
                  "(e.g. 10,0.05 for degrees and metres); default 1 for every dimension")
       ->type_name("S0[,S1...]");
-  add_choice<SampleWeighting>(
+  cli::add_choice_option<SampleWeighting>(
       app, "--weighting", a.weighting,
       {{"duration", SampleWeighting::duration}, {"per-sample", SampleWeighting::per_sample}},
       "Sample weights in Eq. 22: duration (each demo weighs its kernel weight whatever its "
