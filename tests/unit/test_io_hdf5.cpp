@@ -11,11 +11,7 @@
 
 // HDF5's macros (H5P_DEFAULT, ...) expand to C casts.
 #pragma GCC diagnostic ignored "-Wold-style-cast"
-#if __has_include(<hdf5.h>)
 #include <hdf5.h>
-#else
-#include <hdf5/serial/hdf5.h>
-#endif
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
