@@ -68,7 +68,7 @@ TEST_CASE("compare: identical trajectories are at distance 0", "[compare]") {
   CHECK(c.name == "m");
 }
 
-TEST_CASE("compare: a constant rotation offset gives that angle; a sign flip gives 0",
+TEST_CASE("compare: a constant rotation offset gives that angle, a sign flip gives 0",
           "[compare]") {
   const Trajectory a = uniform_motion(uniform_ts(0.0, 1.0, 51));
   const Eigen::Vector3d axis = Eigen::Vector3d(-0.2, 0.9, 0.4).normalized();

@@ -370,7 +370,7 @@ TEST_CASE("valve_trajectory: starts at the query angle, ends in the common pose"
   CHECK_THROWS_AS(valve_trajectory(family, Eigen::Vector2d(1, 2)), UsageError);
 }
 
-TEST_CASE("valve_database: human variation, seeded; without it the demos are the truth",
+TEST_CASE("valve_database: human variation, seeded, and without it the demos are the truth",
           "[synthetic]") {
   ValveFamily family;
   family.rate_hz = 100.0;
