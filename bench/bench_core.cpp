@@ -4,7 +4,9 @@
 // figures are read as ratios on a shared, noisy machine.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -170,13 +172,19 @@ BENCHMARK(BM_basis_regressors)->ArgName("N")->Arg(10)->Arg(50)->Arg(200);
 constexpr int kStepsPerRun = 2000;
 constexpr double kServoDt = 0.001;
 
+// Kernels below this fraction of the largest one are left out by the banded reference step:
+// exp(-27.6) = 1e-12, so the forcing term changes by at most 1e-12 of its size (relative).
+constexpr double kLogKernelCutoff = -27.631021115928547;
+
 // A straightforward Euler step of the same Cartesian DMP (rollout.hpp, Integrator::euler),
-// written for clarity with plain loops: every kernel evaluated, the paper's Eq. 11 update.
-// The baseline of DmpRunner::step: a ratio near 1 means the library adds no overhead.
+// written for clarity with plain loops, the paper's Eq. 11 update. full: every kernel evaluated,
+// the baseline of DmpRunner::step (a ratio near 1 means the library adds no overhead). banded:
+// only the kernels within kLogKernelCutoff of the nearest one (bisection on the decreasing
+// centers, then outwards), which is what a step exploiting the local basis would cost.
 class ReferenceStep {
  public:
-  explicit ReferenceStep(const cdmp::CartesianDmp& dmp)
-      : dmp_(dmp), psi_(static_cast<std::size_t>(dmp.basis.size())) {
+  ReferenceStep(const cdmp::CartesianDmp& dmp, bool banded)
+      : dmp_(dmp), banded_(banded), psi_(static_cast<std::size_t>(dmp.basis.size())) {
     reset();
   }
   void reset() {
@@ -190,16 +198,33 @@ class ReferenceStep {
     const auto& c = dmp_.constants;
     const double tau = dmp_.tau;
     const double x = std::exp(-c.alpha_x * t_ / tau);
+    const Eigen::VectorXd& centers = dmp_.basis.centers();
+    const Eigen::VectorXd& widths = dmp_.basis.widths();
+    const auto exponent = [&](Eigen::Index i) {
+      const double d = x - centers(i);
+      return -widths(i) * d * d;
+    };
     const Eigen::Index n = dmp_.basis.size();
+    Eigen::Index lo = 0;
+    Eigen::Index hi = n - 1;
+    double top = 0.0;
+    if (banded_) {
+      const double* first = centers.data();
+      Eigen::Index k = std::lower_bound(first, first + n, x, std::greater<double>()) - first;
+      if (k == n || (k > 0 && exponent(k - 1) > exponent(k))) --k;
+      top = exponent(k);
+      lo = hi = k;
+      while (lo > 0 && exponent(lo - 1) - top > kLogKernelCutoff) --lo;
+      while (hi + 1 < n && exponent(hi + 1) - top > kLogKernelCutoff) ++hi;
+    }
     double sum = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double d = x - dmp_.basis.centers()(i);
-      psi_[static_cast<std::size_t>(i)] = std::exp(-dmp_.basis.widths()(i) * d * d);
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      psi_[static_cast<std::size_t>(i)] = std::exp(exponent(i) - top);
       sum += psi_[static_cast<std::size_t>(i)];
     }
     Eigen::Vector3d fp = Eigen::Vector3d::Zero();
     Eigen::Vector3d fo = Eigen::Vector3d::Zero();
-    for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index i = lo; i <= hi; ++i) {
       const double phi = psi_[static_cast<std::size_t>(i)] * x / sum;
       fp += phi * dmp_.weights_p.row(i).transpose();
       fo += phi * dmp_.weights_o.row(i).transpose();
@@ -214,17 +239,34 @@ class ReferenceStep {
     t_ += dt;
   }
   const Eigen::Vector3d& p() const { return p_; }
+  const Quat& q() const { return q_; }
 
  private:
   cdmp::CartesianDmp dmp_;
+  bool banded_;
   std::vector<double> psi_;
   double t_ = 0.0;
   Eigen::Vector3d p_, z_, eta_;
   Quat q_;
 };
 
+// Args: N, banded (0/1). Before timing, 2000 steps of the reference are checked against
+// DmpRunner::step, so the baseline computes the same thing.
 void BM_baseline_reference_step(benchmark::State& state) {
-  ReferenceStep ref(cdmp::bench::fitted_dmp(static_cast<int>(state.range(0))));
+  const cdmp::CartesianDmp dmp = cdmp::bench::fitted_dmp(static_cast<int>(state.range(0)));
+  ReferenceStep ref(dmp, state.range(1) != 0);
+  cdmp::DmpRunner runner(dmp);
+  for (int k = 0; k < kStepsPerRun; ++k) {
+    ref.step(kServoDt);
+    runner.step(kServoDt);
+  }
+  const double gap =
+      (ref.p() - runner.state().p).norm() + cdmp::distance(ref.q(), runner.state().q);
+  if (!(gap < 1e-9)) {
+    state.SkipWithError("the reference step does not follow DmpRunner::step");
+    return;
+  }
+  ref.reset();
   int k = 0;
   for (auto _ : state) {
     ref.step(kServoDt);
@@ -235,7 +277,7 @@ void BM_baseline_reference_step(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_baseline_reference_step)->ArgName("N")->Arg(50);
+BENCHMARK(BM_baseline_reference_step)->ArgNames({"N", "banded"})->Args({50, 0})->Args({50, 1});
 
 // DmpRunner::step of a Cartesian DMP (3 position + 3 orientation DOF); reset every 2000 steps
 // (the reset is inside the timing, 1/2000 of it).

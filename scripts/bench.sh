@@ -189,8 +189,10 @@ def ratio_rate(what, a, b, key, note):
     if va is not None and vb:
         ratios.append((what, a, b, va / vb, note))
 
-ratio("step() vs reference step", "BM_step/euler/N:50", "BM_baseline_reference_step/N:50",
-      "1 = no library overhead over the plain loop")
+ratio("step() vs reference step", "BM_step/euler/N:50",
+      "BM_baseline_reference_step/N:50/banded:0", "1 = no library overhead over the plain loop")
+ratio("banded reference step vs step()", "BM_baseline_reference_step/N:50/banded:1",
+      "BM_step/euler/N:50", "what evaluating only the active kernels saves")
 ratio("step() in std::exp calls", "BM_step/euler/N:50", "BM_baseline_exp",
       "step cost in units of one exp")
 ratio("step() vs trivial loop", "BM_step/euler/N:50", "BM_baseline_trivial_loop", "")
