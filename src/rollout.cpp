@@ -1,6 +1,8 @@
 #include "cdmp/rollout.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -24,6 +26,34 @@ std::string num(double value) {
 void check_positive(double value, const char* what) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw UsageError(std::string(what) + " must be a finite number > 0, got " + num(value));
+  }
+}
+
+// A rollout longer than this many samples is a mistake in dt or the end time, not a movement.
+constexpr double kMaxSamples = 1e8;
+
+// Throws UsageError when dt makes the integrator unstable on the linear part of the
+// transformation system, tau dz/dt = -alpha_z beta_z e - alpha_z z, tau de/dt = z (e = y - g).
+// Its eigenvalues lambda = (-alpha_z +- sqrt(alpha_z^2 - 4 alpha_z beta_z)) / (2 tau); a step is
+// stable when the amplification |R(dt lambda)| < 1, with R(h) = 1 + h for Euler and the degree-4
+// Taylor polynomial for RK4. Beyond it the rollout grows without bound instead of converging.
+void check_stable_step(double dt, const CartesianDmp& dmp, Integrator integrator) {
+  const double a = dmp.constants.alpha_z;
+  const double b = dmp.constants.beta_z;
+  const std::complex<double> root = std::sqrt(std::complex<double>(a * a - 4.0 * a * b, 0.0));
+  for (const std::complex<double> lambda :
+       {(-a + root) / (2.0 * dmp.tau), (-a - root) / (2.0 * dmp.tau)}) {
+    const std::complex<double> h = dt * lambda;
+    const std::complex<double> r =
+        integrator == Integrator::euler
+            ? 1.0 + h
+            : 1.0 + h * (1.0 + h / 2.0 * (1.0 + h / 3.0 * (1.0 + h / 4.0)));
+    if (!(std::abs(r) < 1.0)) {
+      throw UsageError("dt " + num(dt) + " s is too large for a stable " +
+                       (integrator == Integrator::euler ? "euler" : "rk4") +
+                       " integration of this DMP (tau " + num(dmp.tau) + " s, alpha_z " + num(a) +
+                       "); use a smaller dt");
+    }
   }
 }
 
@@ -174,6 +204,13 @@ Trajectory rollout(const CartesianDmp& dmp, const RunOptions& options, const Ove
   const CartesianDmp& run = runner.dmp();
   const double end = options.end_time.value_or(run.tau);
   check_positive(end, "end time");
+  check_stable_step(options.dt, run, options.integrator);
+  const double horizon =
+      options.until_converged ? std::max(end, options.convergence.max_time_factor * run.tau) : end;
+  if (horizon / options.dt > kMaxSamples) {
+    throw UsageError("dt " + num(options.dt) + " s over " + num(horizon) +
+                     " s would give more than " + num(kMaxSamples) + " samples; use a larger dt");
+  }
   const ConvergenceOptions& conv = options.convergence;
   if (options.until_converged) check_positive(conv.max_time_factor, "max time factor");
 

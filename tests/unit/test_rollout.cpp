@@ -248,3 +248,29 @@ TEST_CASE("running until converged stops once every tolerance holds", "[rollout]
       out.vs->row(before).norm() <= 1e-5 && out.omegas_world->row(before).norm() <= 1e-5;
   CHECK_FALSE(all_before);
 }
+
+TEST_CASE("rollout refuses a dt beyond the integrator's stability limit", "[rollout]") {
+  // Critically damped (beta_z = alpha_z / 4): a double eigenvalue -alpha_z / (2 tau). Explicit
+  // Euler is stable for dt < 4 tau / alpha_z, classical RK4 for dt < 2.785 * 2 tau / alpha_z.
+  cdmp::CartesianDmp dmp = test_dmp(10);
+  const double euler_limit = 4.0 * dmp.tau / dmp.constants.alpha_z;
+  const double rk4_limit = 2.785 * 2.0 * dmp.tau / dmp.constants.alpha_z;
+  cdmp::RunOptions options;
+  options.integrator = cdmp::Integrator::euler;
+  options.dt = 0.98 * euler_limit;
+  CHECK_NOTHROW(cdmp::rollout(dmp, options));
+  options.dt = 1.02 * euler_limit;
+  CHECK_THROWS_AS(cdmp::rollout(dmp, options), cdmp::UsageError);
+  options.integrator = cdmp::Integrator::rk4;
+  CHECK_NOTHROW(cdmp::rollout(dmp, options));
+  options.dt = 0.99 * rk4_limit;
+  CHECK_NOTHROW(cdmp::rollout(dmp, options));
+  options.dt = 1.02 * rk4_limit;
+  CHECK_THROWS_AS(cdmp::rollout(dmp, options), cdmp::UsageError);
+}
+
+TEST_CASE("rollout refuses a dt that would make an absurd number of samples", "[rollout]") {
+  cdmp::RunOptions options;
+  options.dt = 1e-12;
+  CHECK_THROWS_AS(cdmp::rollout(test_dmp(10), options), cdmp::UsageError);
+}
