@@ -47,6 +47,10 @@ target_link_libraries(cdmp_core PUBLIC cdmp_sanitizers)
 # Version header: the project version and the library versions, for --version.
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/cdmp/version.hpp @ONLY)
 
+# Man pages: section 1 per tool, section 5 for the file formats.
+file(GLOB CDMP_MAN1 CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.1)
+file(GLOB CDMP_MAN5 CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.5)
+
 # One thin executable per tool: tools/<name>/main.cpp.
 set(CDMP_TOOLS cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
 foreach(tool IN LISTS CDMP_TOOLS)
@@ -57,8 +61,36 @@ foreach(tool IN LISTS CDMP_TOOLS)
   endif()
 endforeach()
 
-install(DIRECTORY man/ DESTINATION ${CMAKE_INSTALL_MANDIR}
-        FILES_MATCHING PATTERN "*.1" PATTERN "*.5")
+install(FILES ${CDMP_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${CDMP_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
+
+# Shell completions (generated from the tools' option tables, committed under completions/), in
+# the folders bash-completion, zsh and fish search. bash-completion loads completions/<tool>.
+foreach(tool IN LISTS CDMP_TOOLS)
+  if(TARGET ${tool})
+    install(FILES completions/${tool}.bash RENAME ${tool}
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+    install(FILES completions/_${tool} DESTINATION ${CMAKE_INSTALL_DATADIR}/zsh/site-functions)
+    install(FILES completions/${tool}.fish
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/fish/vendor_completions.d)
+  endif()
+endforeach()
+
+# `cmake --build <build> --target completions` regenerates completions/ from the built tools.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  set(CDMP_TOOL_FILES)
+  foreach(tool IN LISTS CDMP_TOOLS)
+    if(TARGET ${tool})
+      list(APPEND CDMP_TOOL_FILES $<TARGET_FILE:${tool}>)
+    endif()
+  endforeach()
+  add_custom_target(completions
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/gen-completions.py
+            --out ${PROJECT_SOURCE_DIR}/completions ${CDMP_TOOL_FILES}
+    DEPENDS ${CDMP_TOOLS}
+    COMMENT "Regenerating completions/ from the tools' option tables" VERBATIM)
+endif()
 
 if(CDMP_BUILD_TESTS)
   enable_testing()

@@ -34,9 +34,22 @@ struct Invocation {
 /// `failure_status`); stdout is closed when it returns, so call it once, from main. Restores
 /// SIGPIPE's default so that `tool | head` ends quietly. Invocation::command_line starts with the
 /// file name of argv[0] (not the folder it ran from), so provenance does not name the machine.
+/// `tool --cdmp-options-json` (the only argument; not in --help) prints the configured app as
+/// JSON (options_json) and exits 0: scripts/gen-completions.py makes the shell completions
+/// from it, so they follow the tools' own option tables.
 int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
+
+/// The options, positionals and subcommands of a configured app as JSON (one object: name,
+/// description, options [{short, long, value, choices, description}], positionals
+/// [{name, value, choices, description}], subcommands [same shape]). `value` is the option's value
+/// name
+/// ("FILE") or null for a flag; `choices` the names of an add_choice_option, else empty.
+std::string options_json(CLI::App& app);
+
+/// Name of the validator add_choice_option attaches; options_json reads the choices from it.
+inline constexpr const char* kChoicesValidator = "cdmp-choices";
 
 /// The text of --version: the project version and the versions of the libraries it uses.
 std::string version_text(const std::string& tool);
@@ -99,7 +112,7 @@ CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& va
             }
           },
           description)
-      ->check(CLI::IsMember(names));
+      ->check(CLI::IsMember(names).name(kChoicesValidator));
 }
 
 /// -o/--output FILE, default "-" (stdout).

@@ -107,7 +107,64 @@ int finish_stdout(const std::string& tool, int status, int failure_status, bool 
   return failure_status;
 }
 
+/// The value name of an option without the validator descriptions CLI11 appends ("FORMAT", not
+/// "FORMAT:{auto,csv,hdf5}").
+std::string value_name(const CLI::Option& option) {
+  const std::string full = option.get_type_name();
+  return full.substr(0, full.find(':'));
+}
+
+/// The choices of an option made by add_choice_option: its validator describes them as "{a,b}".
+std::vector<std::string> choices_of(CLI::Option& option) {
+  std::vector<std::string> out;
+  CLI::Validator* validator = nullptr;
+  try {
+    validator = option.get_validator(kChoicesValidator);
+  } catch (const CLI::OptionNotFound&) {
+    return out;
+  }
+  std::string set = validator->get_description();
+  if (set.size() < 2 || set.front() != '{' || set.back() != '}') return out;
+  set = set.substr(1, set.size() - 2);
+  std::size_t start = 0;
+  while (start <= set.size()) {
+    const std::size_t comma = std::min(set.find(',', start), set.size());
+    out.push_back(set.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
+nlohmann::json app_json(CLI::App& app) {
+  nlohmann::json out{{"name", app.get_name()},
+                     {"description", app.get_description()},
+                     {"options", nlohmann::json::array()},
+                     {"positionals", nlohmann::json::array()},
+                     {"subcommands", nlohmann::json::array()}};
+  for (CLI::Option* option : app.get_options()) {
+    const bool flag = option->get_items_expected_max() == 0;
+    nlohmann::json entry{
+        {"value", flag ? nlohmann::json(nullptr) : nlohmann::json(value_name(*option))},
+        {"choices", choices_of(*option)},
+        {"description", option->get_description()}};
+    if (option->nonpositional()) {
+      entry["short"] = option->get_snames();
+      entry["long"] = option->get_lnames();
+      out["options"].push_back(entry);
+    } else if (option->get_positional()) {
+      entry["name"] = option->get_name(true);
+      out["positionals"].push_back(entry);
+    }
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    out["subcommands"].push_back(app_json(*sub));
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string options_json(CLI::App& app) { return app_json(app).dump(2) + "\n"; }
 
 std::string version_text(const std::string& tool) {
   unsigned h5_major = 0, h5_minor = 0, h5_release = 0;
@@ -135,6 +192,10 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
     app.add_flag("--no-provenance", no_provenance,
                  "write outputs without the tool, version and command line that made them");
     configure(app, invocation);
+    if (argc == 2 && std::strcmp(argv[1], "--cdmp-options-json") == 0) {
+      std::cout << options_json(app);
+      return finish_stdout(tool, kExitOk, failure_status, false);
+    }
     bool parsed = false;
     try {
       app.parse(argc, argv);
