@@ -75,10 +75,5 @@ expect_status 1 lwr-generalize db_noq.csv --query 40.5 -o bad.json
 expect_err_match 'has no query'
 [ ! -e bad.json ] || fail "an output file was left after an error"
 
-# The man page documents every option of --help and passes mandoc's lint.
-man="$CDMP_SOURCE_DIR/man/lwr-generalize.1"
-for option in $(lwr-generalize --help | grep -oE -- '--[a-z][a-z0-9-]+' | sort -u); do
-  grep -qF -- "Fl \\${option#-}" "$man" || fail "$man does not document $option"
-done
-mandoc -Tlint -Wwarning "$man" || fail "$man does not pass mandoc -Tlint"
+# The man page is checked with all others in tests/cli/man.sh.
 echo "lwr-generalize: all checks passed"
