@@ -48,6 +48,31 @@ if [ "$targets" = all ]; then
   done
 fi
 
+# The valve experiment at a coarser rate. results.csv: method,query,angle_deg,nearest,tau_s,
+# max_ori_rad,max_pos_m,start_ori_rad,start_pos_m,norm_dev
+make -s -C "$exp/valve" -j2 BIN="$CDMP_BIN" OUT="$CDMP_TMP/valve" RATE=100 \
+  $targets >valve.out 2>valve.err || { cat valve.err >&2; fail "valve experiment failed"; }
+vres="$CDMP_TMP/valve/results.csv"
+grep -q '^Valve turning' valve.out || fail "the valve experiment printed no table"
+rows=$(awk 'NR > 1' "$vres" | wc -l)
+[ "$rows" -eq 32 ] || fail "expected 32 valve rows (3 methods and the nearest demo x 8 queries), got $rows"
+awk -F, 'NR > 1 && !($10 <= 1e-12) { print; bad = 1 } END { exit bad }' "$vres" ||
+  fail "a valve rollout is off unit norm by more than 1e-12"
+vworst() { awk -F, -v m="$1" -v c="$2" 'NR > 1 && $1 == m && $c > x { x = $c } END { print x + 0 }' "$vres"; }
+# The start pose decides where the hand grasps the handle: locally linear regression finds it to
+# the level of the demos' noise and tremor (a few mrad), far better than the locally constant
+# model (biased where the neighbours are not symmetric about the query) or the nearest demo.
+ls=$(vworst linear 8); cs=$(vworst constant 8); ns=$(vworst nearest 8)
+le "$ls" 0.01 || fail "valve, locally linear: start orientation error $ls > 0.01 rad"
+le "$(awk -v a="$ls" 'BEGIN { print 5 * a }')" "$cs" || fail "valve: linear start error $ls not well below constant $cs"
+le "$(awk -v a="$ls" 'BEGIN { print 5 * a }')" "$ns" || fail "valve: linear start error $ls not well below nearest demo $ns"
+if [ "$targets" = all ]; then
+  for f in fig6-orientation fig8-difference-vectors fig9-positions fig-errors; do
+    head -c 8 "$CDMP_TMP/valve/$f.png" | od -An -c | grep -q 'P   N   G' || fail "$f.png is not a PNG"
+    grep -q '<svg' "$CDMP_TMP/valve/$f.svg" || fail "$f.svg is not an SVG"
+  done
+fi
+
 # Nothing was written into the source tree.
 new=$(find "$exp" -newer stamp -type f | head -5)
 [ -z "$new" ] || fail "the experiments wrote into the source tree: $new"
