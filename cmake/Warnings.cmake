@@ -1,9 +1,10 @@
 # Warnings and sanitizers as INTERFACE targets, linked by every target of the project.
+# No -Wnull-dereference: at -O3 it fires inside Eigen on dynamic-size vectors (false positives).
 add_library(cdmp_warnings INTERFACE)
 target_compile_options(cdmp_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 if(CDMP_WARNINGS_AS_ERRORS)
   target_compile_options(cdmp_warnings INTERFACE -Werror)
 endif()
