@@ -1,11 +1,21 @@
 #include "cdmp/dmp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 #include "cdmp/error.hpp"
 
 namespace cdmp {
+
+namespace {
+
+// std::exp of an argument below this is exactly 0 in double (the smallest subnormal is
+// exp(-744.44)), so it is not called: glibc's underflow path is slow.
+constexpr double kExpUnderflow = -745.2;
+
+}  // namespace
 
 double phase(double t, double tau, double alpha_x) {
   return std::exp(-alpha_x * t / tau);  // Eq. 3 solved with x(0) = 1 (Eq. 20)
@@ -26,6 +36,7 @@ Basis::Basis(int n, double alpha_x) {
     widths_(i) = 1.0 / (gap * gap);  // Eq. 5: h_i = 1/(c_{i+1} - c_i)^2
   }
   widths_(n - 1) = widths_(n - 2);  // Eq. 5: h_N = h_{N-1}
+  init_bounds();
 }
 
 Basis::Basis(Eigen::VectorXd centers, Eigen::VectorXd widths)
@@ -45,6 +56,22 @@ Basis::Basis(Eigen::VectorXd centers, Eigen::VectorXd widths)
                               std::to_string(widths_(i)));
     }
   }
+  init_bounds();
+}
+
+void Basis::init_bounds() {
+  const Eigen::Index n = centers_.size();
+  decreasing_ = true;
+  for (Eigen::Index i = 0; i + 1 < n; ++i)
+    decreasing_ = decreasing_ && centers_(i + 1) < centers_(i);
+  min_below_.resize(n);
+  min_above_.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    min_below_(i) = i == 0 ? widths_(i) : std::min(min_below_(i - 1), widths_(i));
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    min_above_(i) = i == n - 1 ? widths_(i) : std::min(min_above_(i + 1), widths_(i));
+  }
 }
 
 void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
@@ -59,10 +86,64 @@ void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
   }
   double sum = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    out(i) = std::exp(out(i) - top);
+    // exp of anything below kExpUnderflow is exactly 0, but glibc takes a slow path to say so.
+    const double e = out(i) - top;
+    out(i) = e < kExpUnderflow ? 0.0 : std::exp(e);
     sum += out(i);
   }
   out *= x / sum;  // Eq. 4 / Eq. 25: psi_i(x) x / sum_j psi_j(x)
+}
+
+Basis::KernelRange Basis::active_regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
+  const Eigen::Index n = centers_.size();
+  const auto exponent = [&](Eigen::Index i) {  // Eq. 5: -h_i (x - c_i)^2
+    const double d = x - centers_(i);
+    return -widths_(i) * d * d;
+  };
+  Eigen::Index lo = 0;
+  Eigen::Index hi = n - 1;
+  double top = -INFINITY;
+  if (decreasing_ && std::isfinite(x)) {
+    // k: the first center <= x (c_{k-1} > x >= c_k); start from the kernels on both sides.
+    const double* first = centers_.data();
+    const Eigen::Index k = std::lower_bound(first, first + n, x, std::greater<double>()) - first;
+    lo = std::max<Eigen::Index>(k - 1, 0);
+    hi = std::min(k, n - 1);
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      out(i) = exponent(i);
+      top = std::max(top, out(i));
+    }
+    // Outwards: every kernel j < lo has c_j > c_lo >= x... so -h_j (x - c_j)^2 <=
+    // -min_below(lo - 1) (x - c_{lo-1})^2, and likewise above hi; stop when that bound is past
+    // the cutoff of the largest exponent so far (the true largest is only larger).
+    while (lo > 0) {
+      const double d = x - centers_(lo - 1);
+      if (-min_below_(lo - 1) * d * d - top <= kLogKernelCutoff) break;
+      --lo;
+      out(lo) = exponent(lo);
+      top = std::max(top, out(lo));
+    }
+    while (hi + 1 < n) {
+      const double d = x - centers_(hi + 1);
+      if (-min_above_(hi + 1) * d * d - top <= kLogKernelCutoff) break;
+      ++hi;
+      out(hi) = exponent(hi);
+      top = std::max(top, out(hi));
+    }
+  } else {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      out(i) = exponent(i);
+      top = std::max(top, out(i));
+    }
+  }
+  double sum = 0.0;
+  for (Eigen::Index i = lo; i <= hi; ++i) {
+    const double e = out(i) - top;
+    out(i) = e > kLogKernelCutoff ? std::exp(e) : 0.0;
+    sum += out(i);
+  }
+  out.segment(lo, hi - lo + 1) *= x / sum;  // Eq. 4 / Eq. 25: psi_i(x) x / sum_j psi_j(x)
+  return {lo, hi - lo + 1};
 }
 
 }  // namespace cdmp

@@ -104,10 +104,12 @@ void DmpRunner::accelerations(double t, const Eigen::Vector3d& p, const Eigen::V
                               Eigen::Vector3d& etadot) {
   const DmpConstants& k = dmp_.constants;
   const double tau = dmp_.tau;
-  dmp_.basis.regressors(phase(t, tau, k.alpha_x), phi_);
-  // Eq. 4 for both forcing terms, f = W^T (psi x / sum psi).
-  zdot.noalias() = dmp_.weights_p.transpose() * phi_;
-  etadot.noalias() = dmp_.weights_o.transpose() * phi_;
+  // Eq. 4 for both forcing terms, f = W^T (psi x / sum psi), over the kernels within 1e-12 of
+  // the largest only (the others change f by less than N * 1e-12 relative).
+  const Basis::KernelRange active = dmp_.basis.active_regressors(phase(t, tau, k.alpha_x), phi_);
+  const auto phi = phi_.segment(active.first, active.count);
+  zdot.noalias() = dmp_.weights_p.middleRows(active.first, active.count).transpose() * phi;
+  etadot.noalias() = dmp_.weights_o.middleRows(active.first, active.count).transpose() * phi;
   // Position: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p.
   zdot = (k.alpha_z * (k.beta_z * (dmp_.goal_p - p) - z) + zdot) / tau;
   // Eq. 1: tau d(eta)/dt = alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - eta) + f_o.

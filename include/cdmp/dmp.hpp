@@ -46,9 +46,33 @@ class Basis {
   /// for phases far outside the centers (x -> 0 long after tau), where every psi_i underflows.
   void regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const;
 
+  /// The kernels [first, first + count) that active_regressors() wrote.
+  struct KernelRange {
+    Eigen::Index first = 0;
+    Eigen::Index count = 0;
+  };
+
+  /// The regressors of regressors() with the kernels whose exponent of Eq. 5 is more than
+  /// kLogKernelCutoff below the largest one left out (psi_i < 1e-12 max psi, as fit.cpp does):
+  /// each row differs from regressors() by less than N * 1e-12 relative. Writes out(i) for the
+  /// returned range only (zeros for the left-out kernels inside it) and leaves the rest of `out`
+  /// untouched, so f(x) = out.segment(first, count) . w.middleRows(first, count). For a basis with
+  /// strictly decreasing centers (every Eq. 5 basis) only the kernels near x are looked at
+  /// (bisection, then outwards while a bound says a kernel further out may still count); otherwise
+  /// every kernel. `out` must have size N; no allocation.
+  KernelRange active_regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const;
+
+  /// log(1e-12): kernels this far below the largest exponent are left out by active_regressors.
+  static constexpr double kLogKernelCutoff = -27.631021115928547;
+
  private:
+  void init_bounds();
+
   Eigen::VectorXd centers_;
   Eigen::VectorXd widths_;
+  bool decreasing_ = false;    // centers strictly decreasing: active_regressors can bisect
+  Eigen::VectorXd min_below_;  // (N) min_{j <= i} h_j: bounds the exponents of kernels 0..i
+  Eigen::VectorXd min_above_;  // (N) min_{j >= i} h_j: bounds the exponents of kernels i..N-1
 };
 
 /// A Cartesian DMP. Position per axis: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x),

@@ -1,6 +1,8 @@
 // Phase (Eq. 3) and basis (Eqs. 4, 5, 25).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "cdmp/dmp.hpp"
 #include "cdmp/error.hpp"
@@ -77,4 +79,88 @@ TEST_CASE("basis construction rejects bad sizes and widths", "[dmp]") {
   CHECK_THROWS_AS(cdmp::Basis(Eigen::VectorXd::Ones(3), widths), cdmp::DataError);
   const cdmp::Basis from_file(cdmp::Basis(5, 2.0).centers(), cdmp::Basis(5, 2.0).widths());
   CHECK(from_file.size() == 5);
+}
+
+namespace {
+
+// The regressors of Eq. 25 with the 1e-12 cutoff evaluated over every kernel: the reference of
+// Basis::active_regressors (exponents of Eq. 5, kernels more than kLogKernelCutoff below the
+// largest set to 0).
+Eigen::VectorXd cutoff_regressors_everywhere(const cdmp::Basis& basis, double x) {
+  const Eigen::Index n = basis.size();
+  Eigen::VectorXd e(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double d = x - basis.centers()(i);
+    e(i) = -basis.widths()(i) * d * d;
+  }
+  const double top = e.maxCoeff();
+  Eigen::VectorXd psi(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    psi(i) = e(i) - top > cdmp::Basis::kLogKernelCutoff ? std::exp(e(i) - top) : 0.0;
+  }
+  return psi * x / psi.sum();
+}
+
+// active_regressors on `basis` at `x`: the full row (NaN outside the returned range, which must
+// not be read) and checks against the reference and against regressors().
+void check_active(const cdmp::Basis& basis, double x) {
+  const Eigen::Index n = basis.size();
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(n, NAN);
+  const cdmp::Basis::KernelRange range = basis.active_regressors(x, out);
+  REQUIRE(range.first >= 0);
+  REQUIRE(range.count >= 1);
+  REQUIRE(range.first + range.count <= n);
+  Eigen::VectorXd row = Eigen::VectorXd::Zero(n);
+  row.segment(range.first, range.count) = out.segment(range.first, range.count);
+  const Eigen::VectorXd reference = cutoff_regressors_everywhere(basis, x);
+  INFO("N " << n << ", x " << x);
+  // The same kernels are kept: every kernel the reference keeps lies inside the range.
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (reference(i) != 0.0) CHECK((i >= range.first && i < range.first + range.count));
+  }
+  CHECK((row - reference).norm() <= 1e-15 * reference.norm());
+  Eigen::VectorXd full(n);
+  basis.regressors(x, full);
+  // Each left-out entry is below 1e-12 of the largest, and leaving them out raises the kept
+  // ones through the normalization by as little: 1e-12 relative to the largest entry, with the
+  // two sides' kernels just below the cutoff both counted.
+  CHECK((row - full).cwiseAbs().maxCoeff() <= 2e-12 * full.cwiseAbs().maxCoeff());
+  CHECK(row.sum() == Approx(x).epsilon(1e-14));
+}
+
+}  // namespace
+
+TEST_CASE("active_regressors equal the full regressors to 1e-12 relative", "[dmp]") {
+  for (const int n : {2, 3, 10, 50, 200}) {
+    for (const double alpha_x : {0.5, 2.0, 8.0}) {
+      const cdmp::Basis basis(n, alpha_x);
+      // Inside the centers, on them, just beside them, and far outside (x > 1, x -> 0).
+      std::vector<double> xs = {1.5, 1.0, 1e-3, 1e-6, 0.0};
+      for (int k = 0; k <= 400; ++k) xs.push_back(1.0 - (1.0 - std::exp(-alpha_x)) * k / 400.0);
+      for (int i = 0; i < n; ++i) {
+        const double c = basis.centers()(i);
+        xs.insert(xs.end(), {c, std::nextafter(c, 0.0), std::nextafter(c, 2.0)});
+      }
+      for (const double x : xs) check_active(basis, x);
+    }
+  }
+}
+
+TEST_CASE("active_regressors keep the cutoff's kernels for any widths and for unsorted centers",
+          "[dmp]") {
+  // Decreasing centers with irregular widths: a wide kernel far from x can still count, which
+  // the walk's width bound must not miss.
+  Eigen::VectorXd centers(12);
+  Eigen::VectorXd widths(12);
+  for (int i = 0; i < 12; ++i) {
+    centers(i) = 1.0 - 0.08 * i;
+    widths(i) = (i % 4 == 0) ? 3.0 : 4e4 * (1 + i % 3);
+  }
+  const cdmp::Basis irregular(centers, widths);
+  for (int k = 0; k <= 300; ++k) check_active(irregular, 1.2 - 1.4 * k / 300.0);
+  // Centers out of order (a file may hold them so): every kernel is looked at.
+  Eigen::VectorXd shuffled = cdmp::Basis(9, 2.0).centers();
+  std::swap(shuffled(2), shuffled(6));
+  const cdmp::Basis unsorted(shuffled, cdmp::Basis(9, 2.0).widths());
+  for (int k = 0; k <= 300; ++k) check_active(unsorted, 1.1 - 1.1 * k / 300.0);
 }
