@@ -2,9 +2,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <map>
+#include <optional>
+#include <thread>
+#include <vector>
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
@@ -25,6 +30,9 @@ constexpr const char* kTool = "cdmp-fit";
 // this: its integration error (order dt^4) is then far below any fit error worth reporting.
 constexpr double kResidualMaxStep = 1e-3;
 
+// More threads than this is a typo, not a machine.
+constexpr int kMaxJobs = 1024;
+
 struct FitArgs {
   std::string input = "-";
   std::string output = "-";
@@ -38,6 +46,7 @@ struct FitArgs {
   io::QuatOrder quat_order = io::QuatOrder::unstated;
   bool residuals = false;
   std::string residuals_file;
+  int jobs = 1;
 };
 
 /// How far the DMP's own path is from the demonstration at its time stamps.
@@ -170,6 +179,11 @@ void configure(CLI::App& app, FitArgs& a) {
   app.add_option("--residuals-file", a.residuals_file,
                  "Write the per-demo residuals as CSV to this file instead of stderr")
       ->type_name("FILE");
+  app.add_option("-j,--jobs", a.jobs,
+                 "Fit this many demos at the same time (threads); the output does not depend on "
+                 "it")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxJobs));
 }
 
 int run(const FitArgs& a, const cli::Invocation& inv) {
@@ -195,12 +209,60 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
       "demo,samples,tau,rms_position_m,max_position_m,rms_orientation_rad,max_orientation_rad,"
       "rms_forcing_position,max_forcing_position,rms_forcing_orientation,"
       "max_forcing_orientation\n";
-  std::vector<std::string> lines;
-  for (const Trajectory& demo : db) {
+  // Each demo is fitted on its own (fit() shares nothing), by `jobs` threads taking the next
+  // index; results are stored by index, so the file is the same for any number of jobs. After a
+  // failure no new demo is started, but the ones already taken (all before it) finish, so the
+  // error reported is the first failing demo's in input order, as with one job.
+  struct Fitted {
+    std::optional<CartesianDmp> dmp;
     FitReport report;
-    file.dmps.push_back(fit_with_place(demo, options, report, a.input));
+    Reproduction reproduction;
+    std::exception_ptr error;
+  };
+  std::vector<Fitted> fitted(db.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  const auto work = [&] {
+    for (;;) {
+      if (failed.load()) return;
+      const std::size_t i = next.fetch_add(1);
+      if (i >= db.size()) return;
+      Fitted& out = fitted[i];
+      try {
+        out.dmp = fit_with_place(db[i], options, out.report, a.input);
+        if (want_residuals) out.reproduction = reproduction_error(*out.dmp, db[i]);
+      } catch (...) {
+        out.error = std::current_exception();
+        failed.store(true);
+      }
+    }
+  };
+  const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(a.jobs), db.size());
+  if (threads <= 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(threads);
+    try {
+      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);
+    } catch (...) {  // no thread could be made: stop the running ones before reporting it
+      failed.store(true);
+      for (std::thread& thread : pool) thread.join();
+      throw;
+    }
+    for (std::thread& thread : pool) thread.join();
+  }
+  for (const Fitted& f : fitted) {
+    if (f.error) std::rethrow_exception(f.error);
+  }
+
+  std::vector<std::string> lines;
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    const Trajectory& demo = db[i];
+    const FitReport& report = fitted[i].report;
+    file.dmps.push_back(std::move(*fitted[i].dmp));
     if (!want_residuals) continue;
-    const Reproduction r = reproduction_error(file.dmps.back(), demo);
+    const Reproduction& r = fitted[i].reproduction;
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", demo.name, demo.size(),
                        file.dmps.back().tau, r.rms_position, r.max_position, r.rms_orientation,
                        r.max_orientation, report.rms_position, report.max_position,

@@ -74,6 +74,21 @@ make-synthetic slerp --count 3 --angle-min 30 --angle-max 90 --duration 1 --rate
 cdmp-fit db.h5 --no-provenance -o db_h5.json
 cdmp-fit db.csv --no-provenance -o db_csv.json
 cmp db_h5.json db_csv.json || fail "HDF5 and CSV inputs give different DMPs"
+# --jobs: the same file for any number of threads, also with residuals; the first failing demo
+# in input order is the one reported.
+make-synthetic slerp --count 7 --angle-min 10 --angle-max 90 --duration 0.5 --rate 200 -o db7.h5
+cdmp-fit db7.h5 --no-provenance --jobs 1 --residuals-file jobs1.csv -o jobs1.json
+cdmp-fit db7.h5 --no-provenance --jobs 2 --residuals-file jobs2.csv -o jobs2.json
+cdmp-fit db7.h5 --no-provenance -j 16 -o jobs16.json
+cmp jobs1.json jobs2.json || fail "cdmp-fit --jobs 2 output differs from --jobs 1"
+cmp jobs1.json jobs16.json || fail "cdmp-fit -j 16 output differs from --jobs 1"
+cmp jobs1.csv jobs2.csv || fail "cdmp-fit --jobs 2 residuals differ from --jobs 1"
+expect_status 1 cdmp-fit db7.h5 -N 400 --jobs 1 -o none.json
+cp last.err jobs1.err
+expect_status 1 cdmp-fit db7.h5 -N 400 --jobs 2 -o none.json
+cmp jobs1.err last.err || fail "cdmp-fit --jobs 2 reports another error than --jobs 1"
+[ ! -e none.json ] || fail "a failed --jobs 2 fit left an output file"
+expect_status 2 cdmp-fit db7.h5 --jobs 0 -o none.json
 
 # --position-scale multiplies positions on input and is recorded.
 cdmp-fit demo.csv --position-scale 0.01 -o scaled.json
