@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 
 #include "cdmp/differentiate.hpp"
@@ -12,11 +13,6 @@
 namespace cdmp {
 
 namespace {
-
-// A kernel whose psi_i is below 1e-12 of the largest psi at a phase is left out of the normal
-// matrix there: its regressor changes the sums by less than N * 1e-12 relative, far below the
-// accuracy of any forcing target, and skipping it makes the cost per sample O(N_active^2).
-constexpr double kLogKernelCutoff = -27.631021115928547;  // log(1e-12)
 
 // Below this reciprocal condition number of the normal matrix, the weights are dominated by
 // rounding (double precision has 1e-16): the problem needs a ridge or fewer kernels.
@@ -138,62 +134,56 @@ MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Q
   return targets;
 }
 
-MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
-                       const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge) {
+namespace {
+
+// The weighted least squares of solve_weights (Eq. 25) for several target sets at once: they
+// share the normal matrix X^T S X, which is built and factored once, with 3 right-hand columns
+// per set. sample_weights == nullptr: every s_j = 1. Returns (N x 3 * targets.size()).
+Eigen::MatrixXd solve_normal_equations(const Eigen::VectorXd& phases,
+                                       std::initializer_list<const MatrixX3*> targets,
+                                       const Eigen::VectorXd* sample_weights, const Basis& basis,
+                                       double ridge) {
   const Eigen::Index count = phases.size();
-  if (targets.rows() != count || sample_weights.size() != count) {
-    throw UsageError("solve_weights: " + std::to_string(count) + " phases, " +
-                     std::to_string(targets.rows()) + " targets and " +
-                     std::to_string(sample_weights.size()) + " sample weights");
+  for (const MatrixX3* t : targets) {
+    if (t->rows() != count || (sample_weights && sample_weights->size() != count)) {
+      throw UsageError("solve_weights: " + std::to_string(count) + " phases, " +
+                       std::to_string(t->rows()) + " targets and " +
+                       std::to_string(sample_weights ? sample_weights->size() : count) +
+                       " sample weights");
+    }
   }
   if (!(ridge >= 0.0) || !std::isfinite(ridge)) {
     throw UsageError("ridge must be a finite number >= 0, got " + num(ridge));
   }
   const Eigen::Index n = basis.size();
-  const Eigen::VectorXd& centers = basis.centers();
-  const Eigen::VectorXd& widths = basis.widths();
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);  // X^T S X (Eq. 25's X)
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);     // X^T S F
-  Eigen::VectorXd exponents(n);
+  const auto columns = static_cast<Eigen::Index>(3 * targets.size());
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);     // X^T S X (Eq. 25's X)
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, columns);  // X^T S F, 3 columns per set
+  Eigen::VectorXd row(n);
   for (Eigen::Index j = 0; j < count; ++j) {
-    const double s = sample_weights(j);
+    const double s = sample_weights ? (*sample_weights)(j) : 1.0;
     if (!(s >= 0.0) || !std::isfinite(s)) {
       throw UsageError("solve_weights: sample weight " + std::to_string(j) +
                        " must be finite and >= 0, got " + num(s));
     }
     if (s == 0.0) continue;
-    const double x = phases(j);
-    // Eq. 5 exponents; the kernels within kLogKernelCutoff of the largest are the active ones.
-    double top = -INFINITY;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double d = x - centers(i);
-      exponents(i) = -widths(i) * d * d;
-      top = std::max(top, exponents(i));
-    }
-    Eigen::Index lo = n;
-    Eigen::Index hi = -1;
-    double sum = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double e = exponents(i) - top;
-      if (e > kLogKernelCutoff) {
-        exponents(i) = std::exp(e);
-        sum += exponents(i);
-        lo = std::min(lo, i);
-        hi = std::max(hi, i);
-      } else {
-        exponents(i) = 0.0;
-      }
-    }
-    // Eq. 25: psi_i(x) x / sum_k psi_k(x); accumulate the lower triangle of the band only (the
+    // Eq. 25's row psi_i(x) x / sum_k psi_k(x) over the kernels within 1e-12 of the largest
+    // (Basis::active_regressors): a kernel left out changes the sums by less than N * 1e-12
+    // relative, far below the accuracy of any forcing target, and the cost per sample is
+    // O(N_active^2) instead of O(N^2). Accumulate the lower triangle of the band only (the
     // Cholesky factorization reads no more).
-    const double scale = x / sum;
-    for (Eigen::Index a = lo; a <= hi; ++a) exponents(a) *= scale;
+    const Basis::KernelRange active = basis.active_regressors(phases(j), row);
+    const Eigen::Index lo = active.first;
+    const Eigen::Index hi = active.first + active.count - 1;
     for (Eigen::Index a = lo; a <= hi; ++a) {
-      const double sa = s * exponents(a);
+      const double sa = s * row(a);
       if (sa == 0.0) continue;
       double* column = normal.col(a).data();
-      for (Eigen::Index b = a; b <= hi; ++b) column[b] += sa * exponents(b);
-      for (int c = 0; c < 3; ++c) rhs(a, c) += sa * targets(j, c);
+      for (Eigen::Index b = a; b <= hi; ++b) column[b] += sa * row(b);
+      Eigen::Index c = 0;
+      for (const MatrixX3* t : targets) {
+        for (int k = 0; k < 3; ++k) rhs(a, c++) += sa * (*t)(j, k);
+      }
     }
   }
   if (ridge > 0.0) {
@@ -207,6 +197,13 @@ MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
                          "): use fewer basis functions, more samples or a ridge > 0");
   }
   return llt.solve(rhs);
+}
+
+}  // namespace
+
+MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
+                       const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge) {
+  return solve_normal_equations(phases, {&targets}, &sample_weights, basis, ridge);
 }
 
 void forcing_residuals(const Eigen::VectorXd& phases, const MatrixX3& targets,
@@ -245,9 +242,11 @@ CartesianDmp fit(const Trajectory& demo, const FitOptions& options, FitReport* r
   const MatrixX3 targets_p = position_forcing_targets(prepared, dmp.tau, dmp.goal_p, dmp.constants);
   const MatrixX3 targets_o =
       orientation_forcing_targets(prepared, dmp.tau, dmp.goal_o, dmp.constants);
-  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(prepared.size());
-  dmp.weights_p = solve_weights(phases, targets_p, ones, dmp.basis, options.ridge);
-  dmp.weights_o = solve_weights(phases, targets_o, ones, dmp.basis, options.ridge);
+  // One normal matrix for both (every s_j = 1): position in columns 0-2, orientation in 3-5.
+  const Eigen::MatrixXd weights =
+      solve_normal_equations(phases, {&targets_p, &targets_o}, nullptr, dmp.basis, options.ridge);
+  dmp.weights_p = weights.leftCols(3);
+  dmp.weights_o = weights.rightCols(3);
   if (report) {
     forcing_residuals(phases, targets_p, dmp.weights_p, dmp.basis, report->rms_position,
                       report->max_position);

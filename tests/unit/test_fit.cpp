@@ -211,3 +211,28 @@ TEST_CASE("fit rejects a demo with too few samples, naming it", "[fit]") {
       cdmp::fit(cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(10, 0.0, 1.0)), bad),
       cdmp::UsageError);
 }
+
+TEST_CASE("fit solves position and orientation with one normal matrix, as solve_weights does",
+          "[fit]") {
+  const cdmp::Trajectory demo =
+      cdmp::test::analytic_movement(cdmp::test::jittered_grid(0.0, 2.0, 801));
+  for (const double ridge : {0.0, 1e-6}) {
+    cdmp::FitOptions options;
+    options.ridge = ridge;
+    options.n_basis = 30;
+    const cdmp::CartesianDmp dmp = cdmp::fit(demo, options);
+    // The same problem solved per target set with the public pieces.
+    const cdmp::Trajectory prepared = cdmp::prepare_demo(demo, options);
+    const Eigen::VectorXd phases =
+        cdmp::sample_phases(prepared.ts, dmp.tau, options.constants.alpha_x);
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(prepared.size());
+    const MatrixX3 wp = cdmp::solve_weights(
+        phases, cdmp::position_forcing_targets(prepared, dmp.tau, dmp.goal_p, dmp.constants), ones,
+        dmp.basis, ridge);
+    const MatrixX3 wo = cdmp::solve_weights(
+        phases, cdmp::orientation_forcing_targets(prepared, dmp.tau, dmp.goal_o, dmp.constants),
+        ones, dmp.basis, ridge);
+    CHECK((dmp.weights_p - wp).norm() <= 1e-12 * wp.norm());
+    CHECK((dmp.weights_o - wo).norm() <= 1e-12 * wo.norm());
+  }
+}
