@@ -17,3 +17,4 @@ complete -c cdmp-fit -l position-scale -x -d 'Multiply positions (and recorded l
 complete -c cdmp-fit -l quat-order -x -a 'wxyz xyzw' -d 'order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw (never guessed; columns qw,qx,qy,qz need no order)'
 complete -c cdmp-fit -l residuals -d 'Report per-demo fit residuals on stderr: the fitted DMP run from the recorded start (RK4, steps <= 1 ms) against the recording, and the forcing-term residuals'
 complete -c cdmp-fit -l residuals-file -r -F -d 'Write the per-demo residuals as CSV to this file instead of stderr'
+complete -c cdmp-fit -s j -l jobs -x -d 'Fit this many demos at the same time (threads); the output does not depend on it'
