@@ -17,6 +17,7 @@
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "printable.hpp"
 
 namespace cdmp::io {
 
@@ -153,12 +154,14 @@ double number_or_throw(std::string_view text, std::string_view column, const Lin
     case NumberStatus::empty:
       throw DataError(where, fmt::format("column {}: empty field", column));
     case NumberStatus::not_number:
-      throw DataError(where, fmt::format("column {}: '{}' is not a number", column, text));
+      throw DataError(
+          where, fmt::format("column {}: '{}' is not a number", column, detail::printable(text)));
     case NumberStatus::out_of_range:
-      throw DataError(where,
-                      fmt::format("column {}: {} is out of the range of a double", column, text));
+      throw DataError(where, fmt::format("column {}: {} is out of the range of a double", column,
+                                         detail::printable(text)));
     case NumberStatus::not_finite:
-      throw DataError(where, fmt::format("column {}: {} is not finite", column, text));
+      throw DataError(where,
+                      fmt::format("column {}: {} is not finite", column, detail::printable(text)));
   }
   return value;
 }
@@ -186,6 +189,9 @@ constexpr std::array<DerivativeGroup, 4> kDerivatives = {{
 }};
 constexpr const char* kAxes = "xyz";
 constexpr const char* kQuatNamed[4] = {"qw", "qx", "qy", "qz"};
+
+// Demo names end up in messages and HDF5 group names: text of a sensible length.
+constexpr std::size_t kMaxDemoName = detail::kPrintableMax;
 
 constexpr const char* kValidColumns =
     "demo, i, t, px, py, pz, qw, qx, qy, qz (or q0, q1, q2, q3 with a stated quaternion order), "
@@ -255,14 +261,14 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     const std::string name = field_string(fields[f]);
     const auto column = classify(name);
     if (!column) {
-      throw DataError(where,
-                      fmt::format("unknown column '{}'; valid columns: {}", name, kValidColumns));
+      throw DataError(where, fmt::format("unknown column '{}'; valid columns: {}",
+                                         detail::printable(name), kValidColumns));
     }
     const int field = static_cast<int>(f);
     for (std::size_t g = 0; g < f; ++g) {
       if (layout.names[g] == name) {
-        throw DataError(
-            where, fmt::format("column '{}' appears twice (fields {} and {})", name, g + 1, f + 1));
+        throw DataError(where, fmt::format("column '{}' appears twice (fields {} and {})",
+                                           detail::printable(name), g + 1, f + 1));
       }
     }
     layout.names.push_back(name);
@@ -491,6 +497,11 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
       if (!same) {
         std::string demo_name = field_string(demo);
         if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
+        if (demo_name.size() > kMaxDemoName || detail::printable(demo_name) != demo_name) {
+          throw DataError(where, fmt::format("column demo: '{}' is not a demo name (at most {} "
+                                             "bytes of text without control characters)",
+                                             detail::printable(demo_name), kMaxDemoName));
+        }
         if (!started || demo_name != rows.name) {
           if (started) finish_demo();
           if (finished.count(demo_name)) {
@@ -655,7 +666,8 @@ QueryTable read_query_table(const std::string& path) {
       continue;
     }
     if (std::find(table.columns.begin(), table.columns.end(), column) != table.columns.end()) {
-      throw DataError(header_place, fmt::format("column '{}' appears twice", column));
+      throw DataError(header_place,
+                      fmt::format("column '{}' appears twice", detail::printable(column)));
     }
     table.columns.push_back(std::move(column));
   }
@@ -682,8 +694,8 @@ QueryTable read_query_table(const std::string& path) {
     }
     const auto [it, inserted] = line_of.emplace(demo, lines.line());
     if (!inserted) {
-      throw DataError(where,
-                      fmt::format("demo '{}' already has a query on line {}", demo, it->second));
+      throw DataError(where, fmt::format("demo '{}' already has a query on line {}",
+                                         detail::printable(demo), it->second));
     }
     table.rows.emplace(std::move(demo), std::move(query));
   }

@@ -28,6 +28,7 @@ const hid_t kH5DefaultStack = H5E_DEFAULT;
 #include "../trajectory_validation.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "printable.hpp"
 
 namespace cdmp::io {
 
@@ -198,11 +199,12 @@ bool read_root_attributes(const H5::Group& root, const std::string& name) {
   for (int a = 0; a < count; ++a) {
     const H5::Attribute attribute = root.openAttribute(static_cast<unsigned>(a));
     const std::string key = attribute.getName();
-    const std::string where = fmt::format("{}:/, attribute {}", name, key);
+    const std::string where = fmt::format("{}:/, attribute {}", name, detail::printable(key));
     if (key == "format") {
       const std::string format = read_string_attribute(attribute, where);
       if (format != kFormatName) {
-        throw DataError(where, fmt::format("format '{}' is not '{}'", format, kFormatName));
+        throw DataError(
+            where, fmt::format("format '{}' is not '{}'", detail::printable(format), kFormatName));
       }
       has_format = true;
     } else if (key == "version") {
@@ -217,8 +219,8 @@ bool read_root_attributes(const H5::Group& root, const std::string& name) {
     } else if (key == "quaternion_order") {
       const std::string order = read_string_attribute(attribute, where);
       if (order != "wxyz" && order != "xyzw") {
-        throw DataError(where,
-                        fmt::format("quaternion order '{}' is neither wxyz nor xyzw", order));
+        throw DataError(where, fmt::format("quaternion order '{}' is neither wxyz nor xyzw",
+                                           detail::printable(order)));
       }
       xyzw = order == "xyzw";
       has_order = true;
@@ -242,12 +244,12 @@ bool read_root_attributes(const H5::Group& root, const std::string& name) {
 
 Trajectory read_demo(const H5::Group& group, const std::string& demo, const std::string& name,
                      bool xyzw) {
-  const std::string group_place = fmt::format("{}:/{}", name, demo);
+  const std::string group_place = fmt::format("{}:/{}", name, detail::printable(demo));
   Trajectory traj;
   traj.name = demo;
   bool has[std::size(kDatasets)] = {};
   for (const std::string& member : link_names(group)) {
-    const std::string where = fmt::format("{}/{}", group_place, member);
+    const std::string where = fmt::format("{}/{}", group_place, detail::printable(member));
     std::size_t k = 0;
     while (k < std::size(kDatasets) && member != kDatasets[k].name) ++k;
     if (k == std::size(kDatasets)) {
@@ -288,7 +290,7 @@ Trajectory read_demo(const H5::Group& group, const std::string& demo, const std:
   for (int a = 0; a < count; ++a) {
     const H5::Attribute attribute = group.openAttribute(static_cast<unsigned>(a));
     const std::string key = attribute.getName();
-    const std::string where = fmt::format("{}, attribute {}", group_place, key);
+    const std::string where = fmt::format("{}, attribute {}", group_place, detail::printable(key));
     if (key != "query") throw DataError(where, "unknown attribute of a demo group; valid: query");
     at(where, [&] {
       const std::vector<hsize_t> dims = dims_of(attribute.getSpace());

@@ -29,6 +29,13 @@ TrajectoryFormat detect_format(const std::string& bytes) {
 Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
                                       const ReadOptions& options) {
   if (detect_format(bytes) == TrajectoryFormat::hdf5) return read_hdf5(bytes, name, options);
+  // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most
+  // likely a DMP parameter file given where trajectories are expected.
+  const std::size_t first = bytes.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && (bytes[first] == '{' || bytes[first] == '[')) {
+    throw DataError(name,
+                    "this is JSON (a DMP parameter file?), not a trajectory file (CSV or HDF5)");
+  }
   return read_csv(bytes, name, options);
 }
 
