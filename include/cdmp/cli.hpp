@@ -93,6 +93,34 @@ class AtomicOutput {
 /// Write `data` to `path` ("-" = stdout) atomically.
 void write_file_atomically(const std::string& path, const std::string& data);
 
+/// Progress of long batch work (many queries, many demos) on one line of stderr, redrawn in place
+/// ("lwr-generalize: query 12/40"), at most every 0.1 s, and cleared when destroyed. Shown only
+/// when enabled and there are at least two items; Progress::on_stderr enables it only when stderr
+/// is a terminal, so logs and pipes never get it.
+class Progress {
+ public:
+  Progress(std::ostream& out, bool enabled, std::string tool, std::string what, std::size_t total);
+  /// On std::cerr, enabled when stderr is a terminal and `wanted` (e.g. not --quiet).
+  static Progress on_stderr(std::string tool, std::string what, std::size_t total,
+                            bool wanted = true);
+  ~Progress();
+  Progress(Progress&& other) noexcept;
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  Progress& operator=(Progress&&) = delete;
+
+  /// `done` items of `total` are finished.
+  void update(std::size_t done);
+
+ private:
+  std::ostream* out_;
+  bool enabled_;
+  std::string tool_, what_;
+  std::size_t total_;
+  double last_ = -1.0;  // seconds (steady clock) of the last redraw
+  bool drawn_ = false;
+};
+
 // Options shared by several tools, spelled and meaning the same in each.
 
 /// An option `name` whose value is one of `choices` (its name on the command line, the value it

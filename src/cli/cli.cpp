@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -371,6 +372,46 @@ void write_file_atomically(const std::string& path, const std::string& data) {
   AtomicOutput output(path);
   output.stream().write(data.data(), static_cast<std::streamsize>(data.size()));
   output.commit();
+}
+
+Progress::Progress(std::ostream& out, bool enabled, std::string tool, std::string what,
+                   std::size_t total)
+    : out_(&out),
+      enabled_(enabled && total >= 2),
+      tool_(std::move(tool)),
+      what_(std::move(what)),
+      total_(total) {}
+
+Progress Progress::on_stderr(std::string tool, std::string what, std::size_t total, bool wanted) {
+  return Progress(std::cerr, wanted && ::isatty(STDERR_FILENO) == 1, std::move(tool),
+                  std::move(what), total);
+}
+
+Progress::Progress(Progress&& other) noexcept
+    : out_(other.out_),
+      enabled_(other.enabled_),
+      tool_(std::move(other.tool_)),
+      what_(std::move(other.what_)),
+      total_(other.total_),
+      last_(other.last_),
+      drawn_(other.drawn_) {
+  other.enabled_ = false;
+  other.drawn_ = false;
+}
+
+Progress::~Progress() {
+  if (drawn_) *out_ << "\r\033[K" << std::flush;  // clear the line for what comes next
+}
+
+void Progress::update(std::size_t done) {
+  if (!enabled_) return;
+  constexpr double kRedrawSeconds = 0.1;  // often enough to look alive, rarely enough to be cheap
+  const double now =
+      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (drawn_ && done < total_ && now - last_ < kRedrawSeconds) return;
+  last_ = now;
+  drawn_ = true;
+  *out_ << fmt::format("\r{}: {} {}/{}\033[K", tool_, what_, done, total_) << std::flush;
 }
 
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what) {

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "../io/printable.hpp"
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/generalize.hpp"
@@ -76,6 +77,7 @@ Eigen::VectorXd parse_numbers(const std::string& text, const std::string& what, 
 struct NamedQuery {
   std::string name;
   Eigen::VectorXd query;
+  std::string place;  // file:line of a query from --queries, for errors that concern it
 };
 
 // The --queries file: a header naming the query dimensions (any names, in order) and
@@ -107,8 +109,13 @@ std::vector<NamedQuery> read_queries(const std::string& path) {
     const std::string place = fmt::format("{}:{}", file, line_no);
     if (header.empty()) {
       header = fields;
+      std::set<std::string> seen;
       for (std::size_t f = 0; f < header.size(); ++f) {
         if (header[f] == "name") name_column = static_cast<int>(f);
+        if (!seen.insert(header[f]).second) {
+          throw DataError(place,
+                          fmt::format("column '{}' appears twice", detail::printable(header[f])));
+        }
       }
       if (header.size() - (name_column >= 0 ? 1 : 0) == 0) {
         throw DataError(place,
@@ -136,6 +143,8 @@ std::vector<NamedQuery> read_queries(const std::string& path) {
       throw DataError(place, e.what());
     }
     if (q.name.empty()) q.name = fmt::format("query_{:02d}", out.size());
+    q.name = detail::printable(q.name);
+    q.place = place;
     if (!names.insert(q.name).second) {
       throw DataError(place, fmt::format("query name '{}' appears twice", q.name));
     }
@@ -336,14 +345,21 @@ int run(const Args& a, const cli::Invocation& inv) {
 
   std::vector<NamedQuery> queries;
   if (!a.query.empty()) {
-    queries.push_back(NamedQuery{"query", parse_numbers(a.query, "--query")});
+    queries.push_back(NamedQuery{"query", parse_numbers(a.query, "--query"), ""});
   } else {
     queries = read_queries(a.queries_file);
   }
   io::DmpFile file;
   Database rollouts;
+  cli::Progress progress = cli::Progress::on_stderr(kTool, "query", queries.size(), !a.quiet);
   for (const NamedQuery& q : queries) {
-    file.dmps.push_back(prepared.generalize(q.query, options, q.name));
+    try {
+      file.dmps.push_back(prepared.generalize(q.query, options, q.name));
+    } catch (const DataError& e) {
+      if (q.place.empty()) throw;
+      throw DataError(q.place, fmt::format("query '{}': {}", q.name, e.what()));
+    }
+    progress.update(file.dmps.size());
     if (!a.trajectory.empty()) {
       RunOptions run;
       run.dt = a.dt;

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "../../src/io/printable.hpp"
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/version.hpp"
@@ -373,4 +374,39 @@ TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   CHECK(cdmp::cli::display_name("-") == "<stdin>");
   CHECK(cdmp::cli::display_name("-", true) == "<stdout>");
   CHECK(cdmp::cli::display_name("a.csv") == "a.csv");
+}
+
+TEST_CASE("Progress draws only when enabled, and clears its line") {
+  std::ostringstream off;
+  {
+    cdmp::cli::Progress progress(off, false, "tool", "query", 10);
+    progress.update(1);
+  }
+  CHECK(off.str().empty());
+  std::ostringstream on;
+  {
+    cdmp::cli::Progress progress(on, true, "tool", "query", 10);
+    progress.update(1);
+    progress.update(10);  // the last item is always drawn
+  }
+  CHECK(on.str().find("tool: query 1/10") != std::string::npos);
+  CHECK(on.str().find("tool: query 10/10") != std::string::npos);
+  CHECK(on.str().substr(on.str().size() - 4) == "\r\033[K");
+  std::ostringstream single;
+  {
+    cdmp::cli::Progress progress(single, true, "tool", "query", 1);  // one item: no progress
+    progress.update(1);
+  }
+  CHECK(single.str().empty());
+}
+
+TEST_CASE("Text from hostile files is quoted on one short line") {
+  using cdmp::detail::printable;
+  CHECK(printable("px") == "px");
+  CHECK(printable("Bewegung \xc3\xbc") == "Bewegung \xc3\xbc");  // valid UTF-8 stays
+  CHECK(printable(std::string("a\0b\n\xff", 5)) == "a\\x00b\\x0a\\xff");
+  const std::string megabyte(1 << 20, '1');
+  const std::string quoted = printable(megabyte);
+  CHECK(quoted.size() < 100);
+  CHECK(quoted.find("(1048576 bytes)") != std::string::npos);
 }
