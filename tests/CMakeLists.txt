@@ -26,3 +26,7 @@ foreach(script IN LISTS CDMP_CLI_TESTS)
     ENVIRONMENT "CDMP_BIN=${PROJECT_BINARY_DIR};CDMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CDMP_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli-tmp/${name}"
     TIMEOUT 300)
 endforeach()
+# The hostile matrix runs a few hundred tool runs, 100 MB inputs among them (slower under ASan).
+if(TEST cli.hostile)
+  set_tests_properties(cli.hostile PROPERTIES TIMEOUT 1500)
+endif()
