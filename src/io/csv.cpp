@@ -297,6 +297,13 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
         named_at[kSlotsFixed + column->index] = field;
         break;
       case Role::query:
+        // A header of n fields has at most n query columns: a larger index means a gap, found
+        // here before a column such as s924988498 sizes a table of a billion entries (fuzzing).
+        if (column->index >= static_cast<int>(fields.size())) {
+          throw DataError(where, fmt::format("query columns must be s0, s1, ... without gaps; "
+                                             "column s{} is beyond the {} columns of the header",
+                                             column->index, fields.size()));
+        }
         if (column->index >= static_cast<int>(query_at.size()))
           query_at.resize(column->index + 1, -1);
         query_at[column->index] = field;

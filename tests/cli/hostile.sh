@@ -58,6 +58,8 @@ csv("time_decreasing.csv", [H, row(0), row(0.2), row(0.1), row(0.3)])
 csv("time_duplicated.csv", [H, row(0), row(0.1), row(0.1), row(0.2)])
 csv("time_huge.csv", [H, row(0), row(1e308)])
 csv("single_sample.csv", [H, row(0)])
+# Found by fuzz-csv: a query column index of a billion allocated a table of that size.
+csv("query_index_huge.csv", [H + ",s924988498"] + [r + ",1" for r in good_rows()])
 csv("zero_quaternion.csv", [H] + good_rows(2) + [row(0.2, q=(0, 0, 0, 0))] + good_rows(5)[3:])
 csv("norm2_quaternion.csv", [H] + good_rows(2) + [row(0.2, q=(2, 0, 0, 0))] + good_rows(5)[3:])
 csv("quaternion_nan.csv", [H] + good_rows(2) + [row(0.2, q=(float("nan"), 0, 0, 0))] + good_rows(5)[3:])
@@ -232,7 +234,7 @@ trajectory_cases=(
   empty.csv header_only.csv comments_only.csv missing_columns.csv no_quaternion.csv
   duplicate_columns.csv text_in_number.csv number_then_text.csv short_row.csv long_row.csv
   nan.csv inf.csv nan_time.csv huge.csv huge_mixed.csv overflow_literal.csv time_decreasing.csv
-  time_duplicated.csv time_huge.csv single_sample.csv zero_quaternion.csv norm2_quaternion.csv
+  time_duplicated.csv time_huge.csv single_sample.csv query_index_huge.csv zero_quaternion.csv norm2_quaternion.csv
   quaternion_nan.csv million_columns.csv million_fields_row.csv long_line.csv long_comment.csv
   binary.csv nul_bytes.csv crlf_text.csv
   truncated.h5 signature_only.h5 corrupted.h5 other_layout.h5 empty_group.h5 newer_version.h5
