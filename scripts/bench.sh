@@ -122,8 +122,8 @@ timed make_batch "make-synthetic slerp --count $batch --rate 499.5 -o batch.h5"
 batch_mb=$(size_mb "$work/batch.h5" 2>/dev/null || echo nan)
 timed fit_batch "cdmp-fit batch.h5 -o batch.json" "$batch_mb"
 if PATH="$build:$PATH" cdmp-fit --help 2>/dev/null | grep -q -- '--jobs'; then
-  timed fit_batch_jobs1 "cdmp-fit batch.h5 --jobs 1 -o batch1.json" "$batch_mb"
-  timed fit_batch_jobs2 "cdmp-fit batch.h5 --jobs 2 -o batch2.json" "$batch_mb"
+  timed fit_batch_jobs1 "cdmp-fit batch.h5 --no-provenance --jobs 1 -o batch1.json" "$batch_mb"
+  timed fit_batch_jobs2 "cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2.json" "$batch_mb"
   timed fit_batch_identical "cmp batch1.json batch2.json"
 else
   echo "bench.sh: note: cdmp-fit has no --jobs option; batch fitting timed with one process" >&2

@@ -69,8 +69,9 @@ DistanceStats distance_stats(const Eigen::VectorXd& ts, const Eigen::VectorXd& d
   stats.max = ds.maxCoeff(&at);
   stats.t_at_max = ts(at);
   const double k = static_cast<double>(ds.size());
-  stats.rms = std::sqrt(ds.squaredNorm() / k);
-  stats.mean = ds.sum() / k;
+  // Scaled sums, so that distances near the largest double do not overflow to inf.
+  stats.rms = (ds / std::sqrt(k)).stableNorm();
+  stats.mean = (ds / k).sum();
   stats.final = ds(ds.size() - 1);
   return stats;
 }
@@ -123,7 +124,7 @@ Comparison compare_trajectories(const Trajectory& a, const Trajectory& b,
     }
     result.ts(r) = t;
     result.d_rads(r) = distance(a.qs[static_cast<std::size_t>(i)], qb);  // Eq. 9
-    result.d_ms(r) = (a.ps.row(i).transpose() - pb).norm();
+    result.d_ms(r) = (a.ps.row(i).transpose() - pb).stableNorm();
   }
   result.orientation = distance_stats(result.ts, result.d_rads);
   result.position = distance_stats(result.ts, result.d_ms);
@@ -153,15 +154,10 @@ std::vector<Comparison> compare_databases(const Database& a, const Database& b,
 PooledStats pool(const std::vector<Comparison>& comparisons) {
   if (comparisons.empty()) throw DataError("", "there is no comparison to pool");
   PooledStats pooled;
-  double sum_rad = 0.0, sum2_rad = 0.0, sum_m = 0.0, sum2_m = 0.0;
   pooled.orientation.max = -1.0;
   pooled.position.max = -1.0;
   for (const Comparison& c : comparisons) {
     pooled.samples += c.ts.size();
-    sum_rad += c.d_rads.sum();
-    sum2_rad += c.d_rads.squaredNorm();
-    sum_m += c.d_ms.sum();
-    sum2_m += c.d_ms.squaredNorm();
     if (c.orientation.max > pooled.orientation.max) {
       pooled.orientation.max = c.orientation.max;
       pooled.orientation.t_at_max = c.orientation.t_at_max;
@@ -175,11 +171,21 @@ PooledStats pool(const std::vector<Comparison>& comparisons) {
     pooled.orientation.final = std::max(pooled.orientation.final, c.orientation.final);
     pooled.position.final = std::max(pooled.position.final, c.position.final);
   }
+  // Sums scaled by the largest distance, so that they cannot overflow.
   const double k = static_cast<double>(pooled.samples);
-  pooled.orientation.mean = sum_rad / k;
-  pooled.orientation.rms = std::sqrt(sum2_rad / k);
-  pooled.position.mean = sum_m / k;
-  pooled.position.rms = std::sqrt(sum2_m / k);
+  const double scale_rad = pooled.orientation.max > 0.0 ? pooled.orientation.max : 1.0;
+  const double scale_m = pooled.position.max > 0.0 ? pooled.position.max : 1.0;
+  double sum_rad = 0.0, sum2_rad = 0.0, sum_m = 0.0, sum2_m = 0.0;
+  for (const Comparison& c : comparisons) {
+    sum_rad += (c.d_rads / scale_rad).sum();
+    sum2_rad += (c.d_rads / scale_rad).squaredNorm();
+    sum_m += (c.d_ms / scale_m).sum();
+    sum2_m += (c.d_ms / scale_m).squaredNorm();
+  }
+  pooled.orientation.mean = scale_rad * (sum_rad / k);
+  pooled.orientation.rms = scale_rad * std::sqrt(sum2_rad / k);
+  pooled.position.mean = scale_m * (sum_m / k);
+  pooled.position.rms = scale_m * std::sqrt(sum2_m / k);
   return pooled;
 }
 

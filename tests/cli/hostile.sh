@@ -256,12 +256,11 @@ for case in "${trajectory_cases[@]}"; do
       # Finite values whose finite differences overflow: quat-diff compares them (finite
       # distances), the fit fails with exit 1 but blames the least-squares problem and names no
       # file or demo (reported: the fit should say the derivatives overflow, with the demo).
-      # quat-diff accepts them but its position distance overflows to inf (a norm without
-      # scaling, in src/tools/quat_diff.cpp; reported): said here loudly until it is fixed.
+      # quat-diff compares them with scaled norms and sums: no distance may overflow to inf.
       timeout 60 quat-diff "$C/$case" good.csv --per-sample per-sample.csv >qd.out 2>qd.err ||
         bad "quat-diff $case good.csv failed: $(head -c 300 qd.err)"
       if grep -qi inf qd.out per-sample.csv; then
-        echo "KNOWN BUG (src/tools/quat_diff.cpp): quat-diff $case writes inf distances" >&2
+        bad "quat-diff $case good.csv writes inf distances"
       fi
       run_case 1 "$name|least-squares" cdmp-fit "$C/$case" -o fit.json
       run_case 1 "$name|least-squares" lwr-generalize "$C/$case" --query 30 -o gen.json

@@ -193,3 +193,20 @@ TEST_CASE("compare_databases: one demo each, or per demo name", "[compare]") {
   CHECK_THROWS_AS(compare_databases(a, one_b), DataError);
   CHECK_THROWS_AS(compare_databases(Database{}, one_b), DataError);
 }
+
+TEST_CASE("compare: distances near the largest double do not overflow", "[compare]") {
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(5, 0.0, 1.0);
+  Trajectory a = uniform_motion(ts);
+  Trajectory b = uniform_motion(ts);
+  a.ps.setConstant(1e308);
+  b.ps.setZero();
+  // |(1e308, 1e308, 1e308)| = sqrt(3) 1e308, finite, though its square is not.
+  const double expected = std::sqrt(3.0) * 1e308;
+  const cdmp::Comparison c = cdmp::compare_trajectories(a, b, {}, "b");
+  CHECK(c.position.max == Approx(expected).epsilon(1e-15));
+  CHECK(c.position.rms == Approx(expected).epsilon(1e-15));
+  CHECK(c.position.mean == Approx(expected).epsilon(1e-15));
+  const cdmp::PooledStats pooled = cdmp::pool({c, c});
+  CHECK(pooled.position.rms == Approx(expected).epsilon(1e-15));
+  CHECK(pooled.position.mean == Approx(expected).epsilon(1e-15));
+}
