@@ -122,6 +122,7 @@ std::string error_of(const std::string& bytes) {
 }
 
 bool same_bits(const double* a, const double* b, Eigen::Index n) {
+  if (n == 0) return true;  // empty members may have null data pointers
   return std::memcmp(a, b, static_cast<std::size_t>(n) * sizeof(double)) == 0;
 }
 

@@ -112,9 +112,9 @@ TEST_CASE("the malloc counter sees an allocation (positive control)", "[rollout]
   const long count = stop_counting();
   CHECK(count >= 1);
   CHECK(v.sum() == 0.0);
-  Eigen::internal::set_is_malloc_allowed(false);
-  CHECK_THROWS(Eigen::VectorXd(50));
-  Eigen::internal::set_is_malloc_allowed(true);
+  // No positive control of Eigen's own check: its inline allocator may come from another test TU
+  // compiled without EIGEN_RUNTIME_NO_MALLOC (one definition wins at link time, and in unoptimized
+  // builds it is not inlined), so only the malloc counter is relied on.
 }
 
 TEST_CASE("DmpRunner::step does not allocate", "[rollout]") {
