@@ -189,6 +189,15 @@ max_rss_kb=0
 max_rss_case=""
 failures=0
 bad() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+declare -A baseline_cache=()
+baseline_kb() {
+  if [ -z "${baseline_cache[$1]:-}" ]; then
+    "$gnu_time" -f '%M' -o baseline.txt "$1" --version >/dev/null 2>&1 || true
+    baseline_cache[$1]=$(tail -n1 baseline.txt)
+  fi
+  echo "${baseline_cache[$1]}"
+}
+
 run_case() {
   local want=$1 regex=$2; shift 2
   local input_bytes=0 arg
@@ -208,8 +217,10 @@ run_case() {
   [ ! -s last.out ] || bad "'$*' wrote to stdout: $(head -c 200 last.out)"
   local rss
   rss=$(tail -n1 rss.txt)
-  # Bound: 64 MB for the program and its libraries, plus 4 times the input.
-  local bound_kb=$((65536 + 4 * input_bytes / 1024))
+  # Bound: the tool's own footprint (its --version run: libraries, and the shadow memory of a
+  # sanitizer build), plus 64 MB, plus 4 times the input.
+  baseline_kb "$1" >/dev/null  # fills the cache in this shell
+  local bound_kb=$((baseline_cache[$1] + 65536 + 4 * input_bytes / 1024))
   [ "$rss" -le "$bound_kb" ] || bad "'$*' used $rss kB at peak, more than $bound_kb kB for $input_bytes bytes of input"
   if [ "$rss" -gt "$max_rss_kb" ]; then max_rss_kb=$rss; max_rss_case="$*"; fi
   echo "$rss kB  $*" >>rss-all.txt

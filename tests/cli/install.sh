@@ -36,7 +36,8 @@ make-synthetic slerp --truth 40.5 | cdmp-fit - | cdmp-run - | quat-diff - truth.
 
 # The installed man page renders; the installed bash
 # completion completes.
-mandoc -Tutf8 "$prefix/share/man/man1/cdmp-fit.1" | grep -q "cdmp-fit" ||
+# (into a file: `grep -q` in a pipe may end early and fail mandoc with SIGPIPE under pipefail)
+mandoc -Tutf8 "$prefix/share/man/man1/cdmp-fit.1" >page.txt && grep -q "cdmp-fit" page.txt ||
   fail "installed man page does not render"
 got=$(bash -c 'source "$1"; COMP_WORDS=(quat-diff --quat-order ""); COMP_CWORD=2; _quat_diff;
                printf "%s " "${COMPREPLY[@]}"' _ "$prefix/share/bash-completion/completions/quat-diff")
