@@ -74,6 +74,6 @@ if [ "$targets" = all ]; then
 fi
 
 # Nothing was written into the source tree.
-new=$(find "$exp" -newer stamp -type f | head -5)
+new=$(find "$exp" -newer stamp -type f -print -quit)
 [ -z "$new" ] || fail "the experiments wrote into the source tree: $new"
 echo "experiments: ok"

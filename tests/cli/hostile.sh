@@ -335,4 +335,6 @@ run_ok make-synthetic slerp --translation 1e300,0,0 -o syn.csv
 
 [ "$failures" -eq 0 ] || fail "$failures hostile cases failed (above)"
 echo "hostile: all checks passed; peak RSS $max_rss_kb kB ($max_rss_case)"
-sort -rn rss-all.txt | head -n 5
+# Not "sort | head": under pipefail, sort dies of SIGPIPE once head has its five lines.
+sort -rn -o rss-sorted.txt rss-all.txt
+head -n 5 rss-sorted.txt
