@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -222,7 +224,13 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   std::vector<Fitted> fitted(db.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
-  const auto work = [&] {
+  // Progress is drawn by the main thread only (it owns stderr's line): with one job after each
+  // demo, with more while it waits for the workers, woken by each finished demo.
+  cli::Progress progress = cli::Progress::on_stderr(kTool, "demo", db.size());
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t finished_demos = 0, finished_workers = 0;  // guarded by mutex
+  const auto work = [&](bool report) {
     for (;;) {
       if (failed.load()) return;
       const std::size_t i = next.fetch_add(1);
@@ -235,20 +243,44 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
         out.error = std::current_exception();
         failed.store(true);
       }
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++finished_demos;
+      }
+      if (report) progress.update(finished_demos);
+      changed.notify_one();
     }
   };
   const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(a.jobs), db.size());
   if (threads <= 1) {
-    work();
+    work(true);
   } else {
     std::vector<std::thread> pool;
     pool.reserve(threads);
+    const auto worker = [&] {
+      work(false);
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++finished_workers;
+      }
+      changed.notify_one();
+    };
     try {
-      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);
+      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
     } catch (...) {  // no thread could be made: stop the running ones before reporting it
       failed.store(true);
       for (std::thread& thread : pool) thread.join();
       throw;
+    }
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (finished_workers < threads) {
+        const std::size_t done = finished_demos;
+        lock.unlock();
+        progress.update(done);
+        lock.lock();
+        changed.wait(lock, [&] { return finished_workers == threads || finished_demos != done; });
+      }
     }
     for (std::thread& thread : pool) thread.join();
   }

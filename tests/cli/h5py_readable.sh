@@ -5,15 +5,7 @@ source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 [ -x "$CDMP_BIN/make-synthetic" ] ||
   fail "make-synthetic is not built in $CDMP_BIN (this test needs it to write the database)"
 
-# h5py may live in the system Python only (Debian's python3-h5py) when another python3 comes first.
-python=""
-for candidate in python3 /usr/bin/python3; do
-  if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c 'import h5py' 2>/dev/null; then
-    python=$candidate
-    break
-  fi
-done
-[ -n "$python" ] || fail "no python3 with h5py found (Debian: apt-get install python3-h5py)"
+python=$(python_with_h5py)
 
 expect_status 0 make-synthetic slerp --count 3 -o db.h5
 [ -s db.h5 ] || fail "make-synthetic wrote no db.h5"

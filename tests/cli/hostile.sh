@@ -9,14 +9,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 gnu_time=$(type -P time || true)
 [ -n "$gnu_time" ] || fail "GNU time is not installed (Debian: apt-get install time)"
-python=""
-for candidate in python3 /usr/bin/python3; do
-  if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c 'import h5py' 2>/dev/null; then
-    python=$candidate
-    break
-  fi
-done
-[ -n "$python" ] || fail "no python3 with h5py found (Debian: apt-get install python3-h5py)"
+python=$(python_with_h5py)
 long_line_mb=100
 [ "${CDMP_LONG:-0}" = 1 ] && long_line_mb=1024
 

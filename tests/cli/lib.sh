@@ -26,3 +26,28 @@ expect_err_match() {
   [ "$lines" -eq 1 ] || { cat last.err >&2; fail "expected one line on stderr, got $lines"; }
   grep -Eq -- "$1" last.err || { cat last.err >&2; fail "stderr does not match '$1'"; }
 }
+
+# python_with_h5py: prints a python3 that can import h5py. It may be the system one only
+# (Debian's python3-h5py) when another python3 comes first on PATH.
+python_with_h5py() {
+  local candidate
+  for candidate in python3 /usr/bin/python3; do
+    if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c 'import h5py' 2>/dev/null; then
+      echo "$candidate"
+      return 0
+    fi
+  done
+  fail "no python3 with h5py found (Debian: apt-get install python3-h5py)"
+}
+
+# on_terminal LOG CMD...: run CMD with stdin, stdout and stderr on a pseudo-terminal (script(1),
+# util-linux), keeping what it printed there in LOG; fails unless CMD exits 0.
+on_terminal() {
+  local log=$1; shift
+  command -v script >/dev/null 2>&1 || fail "script(1) is not installed (Debian: bsdutils)"
+  local cmd
+  cmd=$(printf '%q ' "$@")
+  script -qe -c "$cmd" "$log.raw" </dev/null >/dev/null || fail "'$*' failed on a terminal"
+  # script(1) frames the log with its own start and end lines.
+  grep -v '^Script \(started\|done\) on ' "$log.raw" >"$log" || true
+}
