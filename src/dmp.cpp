@@ -96,6 +96,34 @@ void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
 
 Basis::KernelRange Basis::active_regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
   const Eigen::Index n = centers_.size();
+  Eigen::Index k = 0;
+  if (decreasing_ && std::isfinite(x)) {
+    // k: the first center <= x (c_{k-1} > x >= c_k).
+    const double* first = centers_.data();
+    k = std::lower_bound(first, first + n, x, std::greater<double>()) - first;
+  }
+  double sum = 0.0;
+  const KernelRange range = kernels_around(x, k, out.data(), sum);
+  // Eq. 4 / Eq. 25: psi_i(x) x / sum_j psi_j(x)
+  out.segment(range.first, range.count) *= x / sum;
+  return range;
+}
+
+Basis::KernelRange Basis::active_kernels(double x, double* psi, double& sum,
+                                         Eigen::Index& hint) const {
+  const Eigen::Index n = centers_.size();
+  Eigen::Index k = std::clamp<Eigen::Index>(hint, 0, n);
+  if (decreasing_ && std::isfinite(x)) {
+    // Walk from the hint to the first center <= x; NaN stops at once and every kernel is used.
+    while (k < n && centers_(k) > x) ++k;
+    while (k > 0 && centers_(k - 1) <= x) --k;
+  }
+  hint = k;
+  return kernels_around(x, k, psi, sum);
+}
+
+Basis::KernelRange Basis::kernels_around(double x, Eigen::Index k, double* psi, double& sum) const {
+  const Eigen::Index n = centers_.size();
   const auto exponent = [&](Eigen::Index i) {  // Eq. 5: -h_i (x - c_i)^2
     const double d = x - centers_(i);
     return -widths_(i) * d * d;
@@ -104,14 +132,12 @@ Basis::KernelRange Basis::active_regressors(double x, Eigen::Ref<Eigen::VectorXd
   Eigen::Index hi = n - 1;
   double top = -INFINITY;
   if (decreasing_ && std::isfinite(x)) {
-    // k: the first center <= x (c_{k-1} > x >= c_k); start from the kernels on both sides.
-    const double* first = centers_.data();
-    const Eigen::Index k = std::lower_bound(first, first + n, x, std::greater<double>()) - first;
+    // Start from the kernels on both sides of x (c_{k-1} > x >= c_k).
     lo = std::max<Eigen::Index>(k - 1, 0);
     hi = std::min(k, n - 1);
     for (Eigen::Index i = lo; i <= hi; ++i) {
-      out(i) = exponent(i);
-      top = std::max(top, out(i));
+      psi[i] = exponent(i);
+      top = std::max(top, psi[i]);
     }
     // Outwards: every kernel j < lo has c_j > c_lo >= x... so -h_j (x - c_j)^2 <=
     // -min_below(lo - 1) (x - c_{lo-1})^2, and likewise above hi; stop when that bound is past
@@ -120,29 +146,30 @@ Basis::KernelRange Basis::active_regressors(double x, Eigen::Ref<Eigen::VectorXd
       const double d = x - centers_(lo - 1);
       if (-min_below_(lo - 1) * d * d - top <= kLogKernelCutoff) break;
       --lo;
-      out(lo) = exponent(lo);
-      top = std::max(top, out(lo));
+      psi[lo] = exponent(lo);
+      top = std::max(top, psi[lo]);
     }
     while (hi + 1 < n) {
       const double d = x - centers_(hi + 1);
       if (-min_above_(hi + 1) * d * d - top <= kLogKernelCutoff) break;
       ++hi;
-      out(hi) = exponent(hi);
-      top = std::max(top, out(hi));
+      psi[hi] = exponent(hi);
+      top = std::max(top, psi[hi]);
     }
   } else {
     for (Eigen::Index i = 0; i < n; ++i) {
-      out(i) = exponent(i);
-      top = std::max(top, out(i));
+      psi[i] = exponent(i);
+      top = std::max(top, psi[i]);
     }
   }
-  double sum = 0.0;
+  // The largest exponent is factored out (the normalization does not see it), so exp(0) = 1 is
+  // in the sum, which can never underflow.
+  sum = 0.0;
   for (Eigen::Index i = lo; i <= hi; ++i) {
-    const double e = out(i) - top;
-    out(i) = e > kLogKernelCutoff ? std::exp(e) : 0.0;
-    sum += out(i);
+    const double e = psi[i] - top;
+    psi[i] = e > kLogKernelCutoff ? std::exp(e) : 0.0;
+    sum += psi[i];
   }
-  out.segment(lo, hi - lo + 1) *= x / sum;  // Eq. 4 / Eq. 25: psi_i(x) x / sum_j psi_j(x)
   return {lo, hi - lo + 1};
 }
 

@@ -85,7 +85,10 @@ DmpRunner::DmpRunner(CartesianDmp dmp, Integrator integrator)
                      std::to_string(dmp_.weights_p.rows()) + " position and " +
                      std::to_string(dmp_.weights_o.rows()) + " orientation weight rows");
   }
-  phi_.resize(n);
+  weights_.resize(n, 6);
+  weights_.leftCols(3) = dmp_.weights_p;
+  weights_.rightCols(3) = dmp_.weights_o;
+  psi_.resize(n);
   reset();
 }
 
@@ -96,25 +99,32 @@ void DmpRunner::reset() {
   state_.z = dmp_.tau * dmp_.v0;
   state_.q = dmp_.q0.normalized();
   state_.eta = dmp_.tau * dmp_.omega0_world;
-  accelerations(state_.t, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
+  kernel_hint_ = 0;
+  accelerations(state_.x, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
 }
 
-void DmpRunner::accelerations(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& z,
+void DmpRunner::accelerations(double x, const Eigen::Vector3d& p, const Eigen::Vector3d& z,
                               const Quat& q, const Eigen::Vector3d& eta, Eigen::Vector3d& zdot,
                               Eigen::Vector3d& etadot) {
   const DmpConstants& k = dmp_.constants;
   const double tau = dmp_.tau;
-  // Eq. 4 for both forcing terms, f = W^T (psi x / sum psi), over the kernels within 1e-12 of
+  // Eq. 4 for both forcing terms, f = (x / sum psi) W^T psi, over the kernels within 1e-12 of
   // the largest only (the others change f by less than N * 1e-12 relative).
-  const Basis::KernelRange active = dmp_.basis.active_regressors(phase(t, tau, k.alpha_x), phi_);
-  const auto phi = phi_.segment(active.first, active.count);
-  zdot.noalias() = dmp_.weights_p.middleRows(active.first, active.count).transpose() * phi;
-  etadot.noalias() = dmp_.weights_o.middleRows(active.first, active.count).transpose() * phi;
+  double sum = 0.0;
+  const Basis::KernelRange active = dmp_.basis.active_kernels(x, psi_.data(), sum, kernel_hint_);
+  double f[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (Eigen::Index i = active.first; i < active.first + active.count; ++i) {
+    const double* w = weights_.data() + 6 * i;
+    for (int c = 0; c < 6; ++c) f[c] += psi_(i) * w[c];
+  }
+  const double scale = x / sum;
+  const Eigen::Vector3d f_p(scale * f[0], scale * f[1], scale * f[2]);
+  const Eigen::Vector3d f_o(scale * f[3], scale * f[4], scale * f[5]);
   // Position: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p.
-  zdot = (k.alpha_z * (k.beta_z * (dmp_.goal_p - p) - z) + zdot) / tau;
+  zdot = (k.alpha_z * (k.beta_z * (dmp_.goal_p - p) - z) + f_p) / tau;
   // Eq. 1: tau d(eta)/dt = alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - eta) + f_o.
   const Eigen::Vector3d to_goal = 2.0 * log_difference(dmp_.goal_o, q);
-  etadot = (k.alpha_z * (k.beta_z * to_goal - eta) + etadot) / tau;
+  etadot = (k.alpha_z * (k.beta_z * to_goal - eta) + f_o) / tau;
 }
 
 void DmpRunner::step(double dt) {
@@ -126,7 +136,7 @@ void DmpRunner::step(double dt) {
   // qexp and the product are unit to rounding; renormalizing keeps a long run from drifting.
   state_.q.normalize();
   state_.x = phase(state_.t, dmp_.tau, dmp_.constants.alpha_x);
-  accelerations(state_.t, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
+  accelerations(state_.x, state_.p, state_.z, state_.q, state_.eta, zdot_, etadot_);
 }
 
 void DmpRunner::step_euler(double dt) {
@@ -134,7 +144,7 @@ void DmpRunner::step_euler(double dt) {
   const double tau = dmp_.tau;
   state_.p += (dt / tau) * state_.z;  // tau dy/dt = z
   state_.z += dt * zdot_;
-  state_.q = qmul(qexp((dt / (2.0 * tau)) * state_.eta), state_.q);  // Eq. 11
+  state_.q = qexp((dt / (2.0 * tau)) * state_.eta) * state_.q;  // Eq. 11, normalized in step()
   state_.eta += dt * etadot_;
   state_.t += dt;
 }
@@ -148,8 +158,8 @@ DmpRunner::Slopes DmpRunner::stage(double t, double h, const Slopes& previous) {
   const Eigen::Vector3d sigma = h * previous.sigma;
   const Eigen::Vector3d eta = s.eta + h * previous.eta;
   Slopes out;
-  accelerations(t, s.p + h * previous.p, z, qmul(from_rotation_vector(sigma), s.q), eta, out.z,
-                out.eta);
+  accelerations(phase(t, tau, dmp_.constants.alpha_x), s.p + h * previous.p, z,
+                from_rotation_vector(sigma) * s.q, eta, out.z, out.eta);  // log ignores |q|
   out.p = z / tau;
   out.sigma = dexp_inverse(sigma, eta / tau);
   return out;
@@ -170,7 +180,8 @@ void DmpRunner::step_rk4(double dt) {
   };
   state_.p += combine(k1.p, k2.p, k3.p, k4.p);
   state_.z += combine(k1.z, k2.z, k3.z, k4.z);
-  state_.q = qmul(from_rotation_vector(combine(k1.sigma, k2.sigma, k3.sigma, k4.sigma)), state_.q);
+  // Normalized in step().
+  state_.q = from_rotation_vector(combine(k1.sigma, k2.sigma, k3.sigma, k4.sigma)) * state_.q;
   state_.eta += combine(k1.eta, k2.eta, k3.eta, k4.eta);
   state_.t += dt;
 }

@@ -62,11 +62,22 @@ class Basis {
   /// every kernel. `out` must have size N; no allocation.
   KernelRange active_regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const;
 
+  /// The kernels of active_regressors() before the normalization, for callers that fold it into
+  /// their own sums (Eq. 4: f(x) = (x / sum) * sum_i w_i psi(i)): writes psi(i) = psi_i(x) /
+  /// max_j psi_j(x) for the returned range (zeros for the left-out kernels inside it) and returns
+  /// their sum in `sum` (>= 1). `hint` (in and out) is a kernel index, kept by the caller between
+  /// calls: the search for x starts there, so phases that move slowly (the steps of a rollout,
+  /// the samples of a demo) cost a step or two instead of a bisection. Any value is correct, a
+  /// far one only slower; 0 to start. `psi` must hold N values; no allocation.
+  KernelRange active_kernels(double x, double* psi, double& sum, Eigen::Index& hint) const;
+
   /// log(1e-12): kernels this far below the largest exponent are left out by active_regressors.
   static constexpr double kLogKernelCutoff = -27.631021115928547;
 
  private:
   void init_bounds();
+  // active_kernels() for k, the first center <= x (N when none is): the kernels on both sides.
+  KernelRange kernels_around(double x, Eigen::Index k, double* psi, double& sum) const;
 
   Eigen::VectorXd centers_;
   Eigen::VectorXd widths_;

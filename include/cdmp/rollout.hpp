@@ -60,8 +60,8 @@ class DmpRunner {
   Eigen::Vector3d angular_acceleration_world() const { return etadot_ / dmp_.tau; }
 
  private:
-  // The right-hand sides dz/dt and d(eta)/dt at time t for position p, z, orientation q, eta.
-  void accelerations(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& z, const Quat& q,
+  // The right-hand sides dz/dt and d(eta)/dt at phase x for position p, z, orientation q, eta.
+  void accelerations(double x, const Eigen::Vector3d& p, const Eigen::Vector3d& z, const Quat& q,
                      const Eigen::Vector3d& eta, Eigen::Vector3d& zdot, Eigen::Vector3d& etadot);
   // Slopes of one Runge-Kutta stage: dy/dt, dz/dt, d(sigma)/dt, d(eta)/dt.
   struct Slopes {
@@ -76,7 +76,11 @@ class DmpRunner {
   DmpState state_;
   Eigen::Vector3d zdot_ = Eigen::Vector3d::Zero();    // dz/dt at state_
   Eigen::Vector3d etadot_ = Eigen::Vector3d::Zero();  // d(eta)/dt at state_
-  Eigen::VectorXd phi_;                               // (N) regressor scratch
+  // (N x 6) w^p and w^o side by side, row-major: the 6 weights of a kernel are adjacent, so
+  // Eq. 4 for both forcing terms is one pass over the active kernels.
+  Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> weights_;
+  Eigen::VectorXd psi_;           // (N) kernel scratch (Basis::active_kernels)
+  Eigen::Index kernel_hint_ = 0;  // where the search for the phase starts (Basis::active_kernels)
 };
 
 /// Changes applied to a copy of a DMP before it runs. A new goal orientation is flipped into the
