@@ -44,8 +44,9 @@ inline Quat qconj(const Quat& q) { return q.conjugate(); }
 inline double qdot(const Quat& q1, const Quat& q2) { return q1.coeffs().dot(q2.coeffs()); }
 
 /// The paper's quaternion log, half angle (Eq. 8): for q = (cos a, sin a n) returns a n with
-/// a = atan2(|u|, w) in [0, pi]. Computed with atan2, so it is exact near identity and never NaN
-/// for |w| slightly above 1. log(identity) = 0; log(-1) = 0 as Eq. 8 states. Does not fold the
+/// a = atan2(|u|, w) in [0, pi]. Computed with atan2 (near identity, |u| < w / 8, by the series
+/// of atan, equal to rounding), so it is exact near identity and never NaN for |w| slightly
+/// above 1. log(identity) = 0; log(-1) = 0 as Eq. 8 states. Does not fold the
 /// sign: use qlog_short where a difference of orientations is formed.
 Eigen::Vector3d qlog(const Quat& q);
 
