@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <initializer_list>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
@@ -64,27 +66,112 @@ void check_options(const FitOptions& options) {
   }
 }
 
-}  // namespace
+// The demonstration as fit() reads it: the recorded members are referenced where they are used
+// (no copy of a long demo), the estimated ones owned. Orientations are referenced only when no
+// orientation derivative is estimated: the forcing targets use the shorter-way log, which does
+// not see the sign of q_j, so only the goal needs the sign of the sign-continuous trajectory.
+struct Prepared {
+  const MatrixX3* ps = nullptr;
+  const std::vector<Quat>* qs = nullptr;
+  const MatrixX3* vs = nullptr;
+  const MatrixX3* as = nullptr;
+  const MatrixX3* omegas = nullptr;
+  const MatrixX3* domegas = nullptr;
+  bool estimated_p = false;  // vs and as estimated from (smoothed) positions
+  bool estimated_o = false;  // omegas and domegas estimated from (smoothed) orientations
+  MatrixX3 own_ps, own_vs, own_as, own_omegas, own_domegas;
+  std::vector<Quat> own_qs;  // sign-continuous (and smoothed)
+  Quat goal_o;               // the last orientation, sign-continuous with the first
+};
 
-Trajectory prepare_demo(const Trajectory& demo, const FitOptions& options) {
+// The last of qs after make_sign_continuous, without copying qs.
+Quat sign_continuous_last(const std::vector<Quat>& qs) {
+  bool flipped = false;  // the sign make_sign_continuous gives q_{j-1}
+  for (std::size_t j = 1; j < qs.size(); ++j) {
+    const double d = qdot(qs[j], qs[j - 1]);
+    flipped = (flipped ? -d : d) < 0.0;
+  }
+  Quat last = qs.back();
+  if (flipped) last.coeffs() = -last.coeffs();
+  return last;
+}
+
+void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
   check_demo(demo);
-  Trajectory out = demo;
-  make_sign_continuous(out.qs);
+  out.estimated_p = !(options.use_recorded_derivatives && demo.vs && demo.as);
+  out.estimated_o = !(options.use_recorded_derivatives && demo.omegas_world && demo.domegas_world);
   try {
-    if (!(options.use_recorded_derivatives && demo.vs && demo.as)) {
-      out.ps = smooth_positions(out.ts, out.ps, options.smoothing);
-      out.vs = first_derivative(out.ts, out.ps);
-      out.as = second_derivative(out.ts, out.ps);
+    if (out.estimated_p) {
+      out.own_ps = smooth_positions(demo.ts, demo.ps, options.smoothing);
+      out.own_vs = first_derivative(demo.ts, out.own_ps);
+      out.own_as = second_derivative(demo.ts, out.own_ps);
+      out.ps = &out.own_ps;
+      out.vs = &out.own_vs;
+      out.as = &out.own_as;
+    } else {
+      out.ps = &demo.ps;
+      out.vs = &*demo.vs;
+      out.as = &*demo.as;
     }
-    if (!(options.use_recorded_derivatives && demo.omegas_world && demo.domegas_world)) {
-      out.qs = smooth_orientations(out.ts, out.qs, options.smoothing);
-      AngularDerivatives angular = angular_derivatives(out.ts, out.qs);
-      out.omegas_world = std::move(angular.omegas_world);
-      out.domegas_world = std::move(angular.domegas_world);
+    if (out.estimated_o) {
+      out.own_qs = demo.qs;
+      make_sign_continuous(out.own_qs);
+      out.own_qs = smooth_orientations(demo.ts, out.own_qs, options.smoothing);
+      AngularDerivatives angular = angular_derivatives(demo.ts, out.own_qs);
+      out.own_omegas = std::move(angular.omegas_world);
+      out.own_domegas = std::move(angular.domegas_world);
+      out.qs = &out.own_qs;
+      out.omegas = &out.own_omegas;
+      out.domegas = &out.own_domegas;
+      out.goal_o = out.own_qs.back();
+    } else {
+      out.qs = &demo.qs;
+      out.omegas = &*demo.omegas_world;
+      out.domegas = &*demo.domegas_world;
+      out.goal_o = sign_continuous_last(demo.qs);
     }
   } catch (const DataError& e) {
     throw DataError(demo.name, e.what());
   }
+}
+
+// The position transformation system solved for f at one sample, with z = tau v and dz/dt = tau a:
+// F = tau^2 a - alpha_z (beta_z (g - y) - tau v).
+Eigen::Vector3d position_target(const Eigen::Vector3d& y, const Eigen::Vector3d& v,
+                                const Eigen::Vector3d& a, double tau, const Eigen::Vector3d& goal_p,
+                                const DmpConstants& k) {
+  return tau * tau * a - k.alpha_z * (k.beta_z * (goal_p - y) - tau * v);
+}
+
+// Eq. 1 solved for f_o at one sample, eta = tau omega_world:
+// F = tau^2 domega - alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - tau omega), half-angle log.
+Eigen::Vector3d orientation_target(const Quat& q, const Eigen::Vector3d& omega,
+                                   const Eigen::Vector3d& domega, double tau, const Quat& goal_o,
+                                   const DmpConstants& k) {
+  const Eigen::Vector3d to_goal = 2.0 * log_difference(goal_o, q);
+  return tau * tau * domega - k.alpha_z * (k.beta_z * to_goal - tau * omega);
+}
+
+}  // namespace
+
+Trajectory prepare_demo(const Trajectory& demo, const FitOptions& options) {
+  Prepared prepared;
+  prepare(demo, options, prepared);
+  Trajectory out;
+  out.name = demo.name;
+  out.query = demo.query;
+  out.ts = demo.ts;
+  out.ps = *prepared.ps;
+  if (prepared.estimated_o) {
+    out.qs = std::move(prepared.own_qs);
+  } else {
+    out.qs = demo.qs;
+    make_sign_continuous(out.qs);
+  }
+  out.vs = *prepared.vs;
+  out.as = *prepared.as;
+  out.omegas_world = *prepared.omegas;
+  out.domegas_world = *prepared.domegas;
   return out;
 }
 
@@ -100,16 +187,10 @@ MatrixX3 position_forcing_targets(const Trajectory& demo, double tau, const Eige
   if (!demo.vs || !demo.as) {
     throw UsageError("position forcing targets need velocities and accelerations (prepare_demo)");
   }
-  const MatrixX3& vs = *demo.vs;
-  const MatrixX3& as = *demo.as;
   MatrixX3 targets(demo.size(), 3);
   for (Eigen::Index j = 0; j < demo.size(); ++j) {
-    // The position transformation system solved for f, with z = tau v and dz/dt = tau a.
-    const Eigen::Vector3d y = demo.ps.row(j).transpose();
     targets.row(j) =
-        (tau * tau * as.row(j).transpose() -
-         constants.alpha_z * (constants.beta_z * (goal_p - y) - tau * vs.row(j).transpose()))
-            .transpose();
+        position_target(demo.ps.row(j), demo.vs->row(j), demo.as->row(j), tau, goal_p, constants);
   }
   return targets;
 }
@@ -120,138 +201,244 @@ MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Q
     throw UsageError(
         "orientation forcing targets need angular velocities and accelerations (prepare_demo)");
   }
-  const MatrixX3& omegas = *demo.omegas_world;
-  const MatrixX3& domegas = *demo.domegas_world;
   MatrixX3 targets(demo.size(), 3);
   for (Eigen::Index j = 0; j < demo.size(); ++j) {
-    // Eq. 1 solved for f_o, eta = tau omega_world; 2 qlog_short(g_o * conj(q_j)), half-angle log.
-    const Eigen::Vector3d to_goal = 2.0 * log_difference(goal_o, demo.qs[j]);
     targets.row(j) =
-        (tau * tau * domegas.row(j).transpose() -
-         constants.alpha_z * (constants.beta_z * to_goal - tau * omegas.row(j).transpose()))
-            .transpose();
+        orientation_target(demo.qs[static_cast<std::size_t>(j)], demo.omegas_world->row(j),
+                           demo.domegas_world->row(j), tau, goal_o, constants);
   }
   return targets;
 }
 
 namespace {
 
-// The weighted least squares of solve_weights (Eq. 25) for several target sets at once: they
-// share the normal matrix X^T S X, which is built and factored once, with 3 right-hand columns
-// per set. sample_weights == nullptr: every s_j = 1. Returns (N x 3 * targets.size()).
-Eigen::MatrixXd solve_normal_equations(const Eigen::VectorXd& phases,
-                                       std::initializer_list<const MatrixX3*> targets,
-                                       const Eigen::VectorXd* sample_weights, const Basis& basis,
-                                       double ridge) {
-  const Eigen::Index count = phases.size();
-  for (const MatrixX3* t : targets) {
-    if (t->rows() != count || (sample_weights && sample_weights->size() != count)) {
-      throw UsageError("solve_weights: " + std::to_string(count) + " phases, " +
-                       std::to_string(t->rows()) + " targets and " +
-                       std::to_string(sample_weights ? sample_weights->size() : count) +
-                       " sample weights");
+// The normal equations of the weighted least squares of solve_weights (Eq. 25), accumulated one
+// sample at a time, for `columns` right-hand columns that share the normal matrix X^T S X (built
+// and factored once). Only the lower triangle of its band is accumulated (the Cholesky
+// factorization reads no more).
+class NormalEquations {
+ public:
+  NormalEquations(const Basis& basis, Eigen::Index columns)
+      : basis_(basis),
+        normal_(Eigen::MatrixXd::Zero(basis.size(), basis.size())),
+        rhs_(Eigen::MatrixXd::Zero(columns, basis.size())),
+        psi_(basis.size()) {}
+
+  // Adds the sample at phase x with weight s > 0 and targets f (`columns` values).
+  void add(double x, double s, const double* f) {
+    // Eq. 25's row psi_i(x) x / sum_k psi_k(x) over the kernels within 1e-12 of the largest
+    // (Basis::active_kernels): a kernel left out changes the sums by less than N * 1e-12
+    // relative, far below the accuracy of any forcing target, and the cost per sample is
+    // O(N_active^2) instead of O(N^2).
+    double sum = 0.0;
+    const Basis::KernelRange active = basis_.active_kernels(x, psi_.data(), sum, hint_);
+    const double scale = x / sum;
+    const Eigen::Index lo = active.first;
+    const Eigen::Index hi = active.first + active.count - 1;
+    for (Eigen::Index i = lo; i <= hi; ++i) psi_(i) *= scale;
+    const Eigen::Index columns = rhs_.rows();
+    for (Eigen::Index a = lo; a <= hi; ++a) {
+      const double sa = s * psi_(a);
+      if (sa == 0.0) continue;
+      double* column = normal_.col(a).data();
+      for (Eigen::Index b = a; b <= hi; ++b) column[b] += sa * psi_(b);
+      double* r = rhs_.col(a).data();
+      for (Eigen::Index c = 0; c < columns; ++c) r[c] += sa * f[c];
     }
   }
+
+  // The weights (N x columns), lambda = ridge * trace / N (FitOptions::ridge).
+  Eigen::MatrixXd solve(double ridge) {
+    const Eigen::Index n = basis_.size();
+    if (ridge > 0.0) {
+      normal_.diagonal().array() += ridge * normal_.trace() / static_cast<double>(n);
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(normal_);
+    if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
+      throw NumericalError(
+          "the least-squares problem for " + std::to_string(n) +
+          " basis functions is singular or ill-conditioned (reciprocal condition " +
+          num(llt.info() == Eigen::Success ? llt.rcond() : 0.0) +
+          "): use fewer basis functions, more samples or a ridge > 0");
+    }
+    return llt.solve(rhs_.transpose());
+  }
+
+ private:
+  const Basis& basis_;
+  Eigen::MatrixXd normal_;  // (N x N) X^T S X, lower triangle of the band
+  Eigen::MatrixXd rhs_;     // (columns x N) (X^T S F)^T: a sample's columns are adjacent
+  Eigen::VectorXd psi_;     // (N) regressor scratch
+  Eigen::Index hint_ = 0;   // Basis::active_kernels: consecutive samples have nearby phases
+};
+
+void check_ridge(double ridge) {
   if (!(ridge >= 0.0) || !std::isfinite(ridge)) {
     throw UsageError("ridge must be a finite number >= 0, got " + num(ridge));
   }
-  const Eigen::Index n = basis.size();
-  const auto columns = static_cast<Eigen::Index>(3 * targets.size());
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);     // X^T S X (Eq. 25's X)
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, columns);  // X^T S F, 3 columns per set
-  Eigen::VectorXd row(n);
-  for (Eigen::Index j = 0; j < count; ++j) {
-    const double s = sample_weights ? (*sample_weights)(j) : 1.0;
-    if (!(s >= 0.0) || !std::isfinite(s)) {
-      throw UsageError("solve_weights: sample weight " + std::to_string(j) +
-                       " must be finite and >= 0, got " + num(s));
-    }
-    if (s == 0.0) continue;
-    // Eq. 25's row psi_i(x) x / sum_k psi_k(x) over the kernels within 1e-12 of the largest
-    // (Basis::active_regressors): a kernel left out changes the sums by less than N * 1e-12
-    // relative, far below the accuracy of any forcing target, and the cost per sample is
-    // O(N_active^2) instead of O(N^2). Accumulate the lower triangle of the band only (the
-    // Cholesky factorization reads no more).
-    const Basis::KernelRange active = basis.active_regressors(phases(j), row);
-    const Eigen::Index lo = active.first;
-    const Eigen::Index hi = active.first + active.count - 1;
-    for (Eigen::Index a = lo; a <= hi; ++a) {
-      const double sa = s * row(a);
-      if (sa == 0.0) continue;
-      double* column = normal.col(a).data();
-      for (Eigen::Index b = a; b <= hi; ++b) column[b] += sa * row(b);
-      Eigen::Index c = 0;
-      for (const MatrixX3* t : targets) {
-        for (int k = 0; k < 3; ++k) rhs(a, c++) += sa * (*t)(j, k);
-      }
-    }
-  }
-  if (ridge > 0.0) {
-    normal.diagonal().array() += ridge * normal.trace() / static_cast<double>(n);
-  }
-  const Eigen::LLT<Eigen::MatrixXd> llt(normal);
-  if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
-    throw NumericalError("the least-squares problem for " + std::to_string(n) +
-                         " basis functions is singular or ill-conditioned (reciprocal condition " +
-                         num(llt.info() == Eigen::Success ? llt.rcond() : 0.0) +
-                         "): use fewer basis functions, more samples or a ridge > 0");
-  }
-  return llt.solve(rhs);
 }
 
 }  // namespace
 
 MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
                        const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge) {
-  return solve_normal_equations(phases, {&targets}, &sample_weights, basis, ridge);
+  const Eigen::Index count = phases.size();
+  if (targets.rows() != count || sample_weights.size() != count) {
+    throw UsageError("solve_weights: " + std::to_string(count) + " phases, " +
+                     std::to_string(targets.rows()) + " targets and " +
+                     std::to_string(sample_weights.size()) + " sample weights");
+  }
+  check_ridge(ridge);
+  NormalEquations equations(basis, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double s = sample_weights(j);
+    if (!(s >= 0.0) || !std::isfinite(s)) {
+      throw UsageError("solve_weights: sample weight " + std::to_string(j) +
+                       " must be finite and >= 0, got " + num(s));
+    }
+    if (s == 0.0) continue;
+    const double f[3] = {targets(j, 0), targets(j, 1), targets(j, 2)};
+    equations.add(phases(j), s, f);
+  }
+  return equations.solve(ridge);
 }
+
+namespace {
+
+// |X_j w - F_j| accumulated over samples: X_j by Basis::active_kernels (within 1e-12 relative
+// of Basis::regressors), so a residual costs O(N_active).
+class Residuals {
+ public:
+  explicit Residuals(const Basis& basis) : basis_(basis), psi_(basis.size()) {}
+
+  // Adds the samples at phase x: one residual per weight set, |w^T X(x) - f|, f 3 values each.
+  void add(double x, std::initializer_list<std::pair<const MatrixX3*, const double*>> sets,
+           double* squares, double* max) {
+    double sum = 0.0;
+    const Basis::KernelRange active = basis_.active_kernels(x, psi_.data(), sum, hint_);
+    const auto phi = psi_.segment(active.first, active.count) * (x / sum);
+    int s = 0;
+    for (const auto& [weights, f] : sets) {
+      const Eigen::Vector3d fitted =
+          weights->middleRows(active.first, active.count).transpose() * phi;
+      const double r = (fitted - Eigen::Vector3d(f[0], f[1], f[2])).norm();
+      squares[s] += r * r;
+      max[s] = std::max(max[s], r);
+      ++s;
+    }
+  }
+
+ private:
+  const Basis& basis_;
+  Eigen::VectorXd psi_;
+  Eigen::Index hint_ = 0;
+};
+
+double rms_of(double squares, Eigen::Index count) {
+  return count > 0 ? std::sqrt(squares / static_cast<double>(count)) : 0.0;
+}
+
+}  // namespace
 
 void forcing_residuals(const Eigen::VectorXd& phases, const MatrixX3& targets,
                        const MatrixX3& weights, const Basis& basis, double& rms, double& max) {
-  Eigen::VectorXd row(basis.size());
+  Residuals residuals(basis);
   double squares = 0.0;
   max = 0.0;
   for (Eigen::Index j = 0; j < phases.size(); ++j) {
-    basis.regressors(phases(j), row);
-    const double r = (weights.transpose() * row - targets.row(j).transpose()).norm();
-    squares += r * r;
-    max = std::max(max, r);
+    const double f[3] = {targets(j, 0), targets(j, 1), targets(j, 2)};
+    residuals.add(phases(j), {{&weights, f}}, &squares, &max);
   }
-  rms = phases.size() > 0 ? std::sqrt(squares / static_cast<double>(phases.size())) : 0.0;
+  rms = rms_of(squares, phases.size());
 }
+
+namespace {
+
+// The forcing targets of sample j of the prepared demo: f[0..2] position, f[3..5] orientation.
+// Throws DataError (place: the demo) where a target is not finite: estimated derivatives of
+// positions near the largest double overflow, and the least squares would only call the
+// problem singular.
+void sample_targets(const Trajectory& demo, const Prepared& p, Eigen::Index j, double tau,
+                    const CartesianDmp& dmp, double* f) {
+  const Eigen::Vector3d fp =
+      position_target(p.ps->row(j), p.vs->row(j), p.as->row(j), tau, dmp.goal_p, dmp.constants);
+  const Eigen::Vector3d fo =
+      orientation_target((*p.qs)[static_cast<std::size_t>(j)], p.omegas->row(j), p.domegas->row(j),
+                         tau, dmp.goal_o, dmp.constants);
+  for (int c = 0; c < 3; ++c) {
+    f[c] = fp(c);
+    f[3 + c] = fo(c);
+  }
+  if (fp.allFinite() && fo.allFinite()) return;
+  const std::string at = " at sample " + std::to_string(j) + " (t = " + num(demo.ts(j)) + " s)";
+  const bool p_derivatives = p.vs->row(j).allFinite() && p.as->row(j).allFinite();
+  const bool o_derivatives = p.omegas->row(j).allFinite() && p.domegas->row(j).allFinite();
+  std::string what;
+  if (!p_derivatives) {
+    what = p.estimated_p ? "position velocities/accelerations overflow (not finite)" + at +
+                               ": positions too large to differentiate"
+                         : "recorded velocities/accelerations are not finite" + at;
+  } else if (!o_derivatives) {
+    what = p.estimated_o ? "angular velocities/accelerations overflow (not finite)" + at +
+                               ": time steps too small to differentiate the orientations"
+                         : "recorded angular velocities/accelerations are not finite" + at;
+  } else if (!fp.allFinite()) {
+    what = "the position forcing target overflows (not finite)" + at +
+           ": positions or their derivatives too large";
+  } else {
+    what = "the orientation forcing target overflows (not finite)" + at +
+           ": angular velocities or accelerations too large";
+  }
+  throw DataError(demo.name, what);
+}
+
+}  // namespace
 
 CartesianDmp fit(const Trajectory& demo, const FitOptions& options, FitReport* report) {
   check_options(options);
-  const Trajectory prepared = prepare_demo(demo, options);
-  const Eigen::Index last = prepared.size() - 1;
+  Prepared prepared;
+  prepare(demo, options, prepared);
+  const Eigen::Index count = demo.size();
+  const Eigen::Index last = count - 1;
 
   CartesianDmp dmp;
   dmp.name = demo.name;
   dmp.query = demo.query;
   dmp.constants = options.constants;
   dmp.basis = Basis(options.n_basis, options.constants.alpha_x);
-  dmp.tau = prepared.ts(last) - prepared.ts(0);  // Eq. 27
-  dmp.p0 = prepared.ps.row(0).transpose();
+  dmp.tau = demo.ts(last) - demo.ts(0);  // Eq. 27
+  dmp.p0 = prepared.ps->row(0).transpose();
   dmp.v0 = prepared.vs->row(0).transpose();
-  dmp.goal_p = prepared.ps.row(last).transpose();  // Eq. 27
-  dmp.q0 = prepared.qs.front();
-  dmp.omega0_world = prepared.omegas_world->row(0).transpose();
-  dmp.goal_o = prepared.qs.back();  // Eq. 27, sign-continuous with the trajectory
+  dmp.goal_p = prepared.ps->row(last).transpose();  // Eq. 27
+  dmp.q0 = prepared.qs->front();
+  dmp.omega0_world = prepared.omegas->row(0).transpose();
+  dmp.goal_o = prepared.goal_o;  // Eq. 27, sign-continuous with the trajectory
 
-  const Eigen::VectorXd phases = sample_phases(prepared.ts, dmp.tau, dmp.constants.alpha_x);
-  const MatrixX3 targets_p = position_forcing_targets(prepared, dmp.tau, dmp.goal_p, dmp.constants);
-  const MatrixX3 targets_o =
-      orientation_forcing_targets(prepared, dmp.tau, dmp.goal_o, dmp.constants);
   // One normal matrix for both (every s_j = 1): position in columns 0-2, orientation in 3-5.
-  const Eigen::MatrixXd weights =
-      solve_normal_equations(phases, {&targets_p, &targets_o}, nullptr, dmp.basis, options.ridge);
+  // Sample by sample, so that no T-sized temporary is made.
+  const double alpha_x = dmp.constants.alpha_x;
+  NormalEquations equations(dmp.basis, 6);
+  double f[6];
+  for (Eigen::Index j = 0; j < count; ++j) {
+    sample_targets(demo, prepared, j, dmp.tau, dmp, f);
+    equations.add(phase(demo.ts(j) - demo.ts(0), dmp.tau, alpha_x), 1.0, f);  // Eq. 20
+  }
+  const Eigen::MatrixXd weights = equations.solve(options.ridge);
   dmp.weights_p = weights.leftCols(3);
   dmp.weights_o = weights.rightCols(3);
   if (report) {
-    forcing_residuals(phases, targets_p, dmp.weights_p, dmp.basis, report->rms_position,
-                      report->max_position);
-    forcing_residuals(phases, targets_o, dmp.weights_o, dmp.basis, report->rms_orientation,
-                      report->max_orientation);
+    Residuals residuals(dmp.basis);
+    double squares[2] = {0.0, 0.0};
+    double max[2] = {0.0, 0.0};
+    for (Eigen::Index j = 0; j < count; ++j) {
+      sample_targets(demo, prepared, j, dmp.tau, dmp, f);
+      residuals.add(phase(demo.ts(j) - demo.ts(0), dmp.tau, alpha_x),
+                    {{&dmp.weights_p, f}, {&dmp.weights_o, f + 3}}, squares, max);
+    }
+    report->rms_position = rms_of(squares[0], count);
+    report->max_position = max[0];
+    report->rms_orientation = rms_of(squares[1], count);
+    report->max_orientation = max[1];
   }
   return dmp;
 }

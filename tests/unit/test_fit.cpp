@@ -236,3 +236,49 @@ TEST_CASE("fit solves position and orientation with one normal matrix, as solve_
     CHECK((dmp.weights_o - wo).norm() <= 1e-12 * wo.norm());
   }
 }
+
+TEST_CASE("fit reports estimated derivatives that overflow as a data error naming demo and sample",
+          "[fit]") {
+  // Positions near the largest double are valid data, but their differences overflow: the fit
+  // must say so (a DataError the tools place in the file) instead of calling the least-squares
+  // problem singular.
+  const auto overflowing = [](bool alternate) {
+    cdmp::Trajectory demo = cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(40, 0.0, 2.0));
+    demo.name = "demo_03";
+    demo.vs.reset();
+    demo.as.reset();
+    for (Eigen::Index j = 0; j < demo.size(); ++j) {
+      demo.ps.row(j).setConstant(alternate ? (j % 2 == 0 ? 1e308 : -1e308) : 0.0);
+    }
+    if (!alternate) demo.ps(17, 1) = 1e308;
+    return demo;
+  };
+  for (const bool alternate : {true, false}) {
+    for (const bool smoothing : {true, false}) {
+      cdmp::FitOptions options;
+      options.smoothing.enabled = smoothing;
+      INFO("alternating " << alternate << ", smoothing " << smoothing);
+      try {
+        cdmp::fit(overflowing(alternate), options);
+        FAIL("no error");
+      } catch (const cdmp::DataError& e) {
+        const std::string what = e.what();
+        CHECK(e.where() == "demo_03");
+        CHECK(what.find("not finite") != std::string::npos);
+        CHECK(what.find(" at sample ") != std::string::npos);
+        CHECK(what.find("(t = ") != std::string::npos);
+      }
+    }
+  }
+  // Recorded derivatives that are not finite are named as recorded ones.
+  cdmp::Trajectory recorded =
+      cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(40, 0.0, 2.0));
+  (*recorded.as)(5, 2) = INFINITY;
+  try {
+    cdmp::fit(recorded, cdmp::FitOptions{});
+    FAIL("no error");
+  } catch (const cdmp::DataError& e) {
+    CHECK(std::string(e.what()).find("recorded velocities/accelerations are not finite at sample "
+                                     "5 (t = ") != std::string::npos);
+  }
+}
