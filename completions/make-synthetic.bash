@@ -43,12 +43,13 @@ _make_synthetic() {
         --format) COMPREPLY=($(compgen -W "auto csv hdf5" -- "$cur")); return ;;
         --truth) COMPREPLY=(); return ;;
         --query-table) COMPREPLY=($(compgen -f -- "$cur")); return ;;
+        --name-prefix) COMPREPLY=($(compgen -f -- "$cur")); return ;;
         --noise-rad) COMPREPLY=(); return ;;
         --noise-m) COMPREPLY=(); return ;;
         --seed) COMPREPLY=(); return ;;
       esac
       if [[ $cur == -* ]]; then
-        COMPREPLY=($(compgen -W "--angle-max --angle-min --angle2-max --angle2-min --axis --axis2 --count --count2 --duration --format --help --no-derivatives --noise-m --noise-rad --output --position-per-query --query-table --rate --seed --start --start-position --translation --truth -h -o" -- "$cur"))
+        COMPREPLY=($(compgen -W "--angle-max --angle-min --angle2-max --angle2-min --axis --axis2 --count --count2 --duration --format --help --name-prefix --no-derivatives --noise-m --noise-rad --output --position-per-query --query-table --rate --seed --start --start-position --translation --truth -h -o" -- "$cur"))
       fi
       ;;
     valve)
@@ -70,12 +71,13 @@ _make_synthetic() {
         --format) COMPREPLY=($(compgen -W "auto csv hdf5" -- "$cur")); return ;;
         --truth) COMPREPLY=(); return ;;
         --query-table) COMPREPLY=($(compgen -f -- "$cur")); return ;;
+        --name-prefix) COMPREPLY=($(compgen -f -- "$cur")); return ;;
         --noise-rad) COMPREPLY=(); return ;;
         --noise-m) COMPREPLY=(); return ;;
         --seed) COMPREPLY=(); return ;;
       esac
       if [[ $cur == -* ]]; then
-        COMPREPLY=($(compgen -W "--angles --center --duration --duration-spread --end-angle --format --grasp --help --no-derivatives --no-variation --noise-m --noise-rad --output --plane --query-table --radius --rate --seed --speed-warp --tremor-hz --tremor-m --tremor-rad --truth -h -o" -- "$cur"))
+        COMPREPLY=($(compgen -W "--angles --center --duration --duration-spread --end-angle --format --grasp --help --name-prefix --no-derivatives --no-variation --noise-m --noise-rad --output --plane --query-table --radius --rate --seed --speed-warp --tremor-hz --tremor-m --tremor-rad --truth -h -o" -- "$cur"))
       fi
       ;;
   esac

@@ -2,8 +2,11 @@
 // trajectory for any query (man/make-synthetic.1). One subcommand per family.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
@@ -24,6 +27,7 @@ struct OutputArgs {
   io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
   std::string query_table;
   std::string truth;  // "" = the database; else the query of the one exact trajectory
+  std::string name_prefix;
   bool no_derivatives = false;
   double noise_rad = 0.0;
   double noise_m = 0.0;
@@ -132,6 +136,17 @@ void add_output_options(CLI::App& sub, OutputArgs& o) {
   sub.add_option("--query-table", o.query_table,
                  "also write the table demo,<query columns> of what was written (CSV)")
       ->type_name("FILE");
+  sub.add_option("--name-prefix", o.name_prefix,
+                 "put this before every demo name (letters, digits, '_', '-', '.'), e.g. shard3_ "
+                 "for a database made in parts whose names must not collide")
+      ->type_name("TEXT")
+      ->check([](const std::string& prefix) {
+        const bool ok = std::all_of(prefix.begin(), prefix.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' ||
+                 c == '.';
+        });
+        return ok ? std::string() : "may hold only letters, digits, '_', '-' and '.'";
+      });
   sub.add_flag("--no-derivatives", o.no_derivatives,
                "omit the analytic velocity and acceleration columns");
   sub.add_option("--noise-rad", o.noise_rad,
@@ -322,11 +337,12 @@ std::string describe_slerp(const synthetic::SlerpFamily& f, Eigen::Index dims) {
 }
 
 // Writes the trajectories and the query table, both or (on an error) neither.
-void write_outputs(const Database& db, const OutputArgs& o, const std::vector<std::string>& columns,
+void write_outputs(Database db, const OutputArgs& o, const std::vector<std::string>& columns,
                    const std::vector<std::string>& provenance) {
   if (!o.query_table.empty() && o.query_table == "-" && o.output == "-") {
     throw UsageError("--query-table - and the trajectories cannot both go to stdout");
   }
+  for (Trajectory& demo : db) demo.name = o.name_prefix + demo.name;
   io::WriteOptions write;
   write.format = cli::resolve_format(o.format, o.output);
   write.derivatives = !o.no_derivatives;
@@ -360,7 +376,7 @@ int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
   }
   std::vector<std::string> columns = {"angle_deg"};
   if (dims == 2) columns.push_back("angle2_deg");
-  write_outputs(db, o, columns, provenance);
+  write_outputs(std::move(db), o, columns, provenance);
   return cli::kExitOk;
 }
 
@@ -389,7 +405,7 @@ int run_valve(ValveArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
         truth_query.size() > 0 ? "; the exact, noise-free movement"
                                : "; with seeded human variation and sensor noise"));
   }
-  write_outputs(db, o, {"angle_deg"}, provenance);
+  write_outputs(std::move(db), o, {"angle_deg"}, provenance);
   return cli::kExitOk;
 }
 
