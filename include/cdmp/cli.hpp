@@ -60,6 +60,10 @@ std::string read_all(const std::string& path);
 /// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path itself.
 std::string display_name(const std::string& path, bool output = false);
 
+/// Names for a message, quoted and comma-separated: the first `shown`, then "and K more", so a
+/// database of thousands of demos still gives a one-line error of readable length.
+std::string name_list(const std::vector<std::string>& names, std::size_t shown = 8);
+
 /// An output file that appears only when everything was written: data goes to a temporary file
 /// in the target's folder, commit() checks the stream, closes and renames it over the target.
 /// Destroyed without commit() (an error was thrown), it removes the temporary and leaves any

@@ -255,6 +255,16 @@ std::string read_all(const std::string& path) {
   return data;
 }
 
+std::string name_list(const std::vector<std::string>& names, std::size_t shown) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < shown; ++i) {
+    if (i > 0) out += ", ";
+    out += '"' + names[i] + '"';
+  }
+  if (names.size() > shown) out += fmt::format(" and {} more", names.size() - shown);
+  return out;
+}
+
 std::string display_name(const std::string& path, bool output) {
   if (path == "-") return output ? "<stdout>" : "<stdin>";
   return path;

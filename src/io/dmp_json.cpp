@@ -518,10 +518,10 @@ const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,
   std::vector<std::string> names;
   for (const CartesianDmp& dmp : file.dmps) {
     if (dmp.name == name) return dmp;
-    names.push_back("\"" + dmp.name + "\"");
+    names.push_back(dmp.name);
   }
   throw UsageError(fmt::format("{}: no DMP named \"{}\" (the file has {})", file_name, name,
-                               fmt::join(names, ", ")));
+                               cli::name_list(names)));
 }
 
 }  // namespace cdmp::io

@@ -102,9 +102,9 @@ Database select_demos(Database db, const std::vector<std::string>& names,
         std::find_if(db.begin(), db.end(), [&](const Trajectory& t) { return t.name == name; });
     if (it == db.end()) {
       std::vector<std::string> have;
-      for (const Trajectory& t : db) have.push_back("'" + t.name + "'");
+      for (const Trajectory& t : db) have.push_back(t.name);
       throw UsageError(fmt::format("--demo {}: {} has no such demo (it has {})", name,
-                                   cli::display_name(input), fmt::join(have, ", ")));
+                                   cli::display_name(input), cli::name_list(have)));
     }
     out.push_back(*it);
   }

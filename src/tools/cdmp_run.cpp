@@ -31,6 +31,7 @@ struct RunArgs {
   std::string goal_position, goal_orientation, start_position, start_orientation;
   double tau = 0.0;
   CLI::Option* tau_option = nullptr;
+  CLI::Option* dt_option = nullptr;
   std::vector<std::string> demos;
   double position_scale = 1.0;
   bool no_derivatives = false;
@@ -72,9 +73,10 @@ void configure(CLI::App& app, RunArgs& a) {
       ->capture_default_str();
   cli::add_output_option(app, a.output, "trajectories");
   cli::add_format_option(app, a.format);
-  app.add_option("--dt", a.dt, "Time step in seconds; the last step ends exactly at the duration")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  a.dt_option = app.add_option("--dt", a.dt,
+                               "Time step in seconds; the last step ends exactly at the duration")
+                    ->capture_default_str()
+                    ->check(CLI::PositiveNumber);
   cli::add_choice_option(app, "--integrator", a.integrator,
                          {{"euler", Integrator::euler}, {"rk4", Integrator::rk4}},
                          "euler: the paper's scheme (Eq. 11), order 1; rk4: "
@@ -144,9 +146,19 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
     }
   }
 
+  // A rollout refused for its length or its stability is the command line's fault when it set the
+  // time step, tau or the duration (exit 2); with none of them, the DMP file's tau alone made it
+  // (exit 1, a data error at that DMP).
+  const bool timing_given = *a.dt_option || *a.tau_option || *a.duration_option;
+  const std::string input_name = cli::display_name(a.input);
   Database db;
   for (const CartesianDmp* dmp : chosen) {
-    db.push_back(rollout(*dmp, options, overrides));
+    try {
+      db.push_back(rollout(*dmp, options, overrides));
+    } catch (const UsageError& e) {
+      if (timing_given) throw UsageError(fmt::format("DMP '{}': {}", dmp->name, e.what()));
+      throw DataError(fmt::format("{}: DMP '{}'", input_name, dmp->name), e.what());
+    }
     Trajectory& traj = db.back();
     if (a.position_scale != 1.0) {
       traj.ps *= a.position_scale;

@@ -298,9 +298,10 @@ for case in "${json_cases[@]}"; do
   run_case 1 "${case//./\\.}" cdmp-run "$C/$case" -o run.csv
   run_case 1 "${case//./\\.}" cdmp-run "$C/$case" -o run.h5
 done
-# tau = 1e308 is refused as an unstable default dt: exit 2, a usage error, although the user gave
-# no --dt (src/tools/cdmp_run.cpp; reported, so both statuses pass until it is settled).
-run_case "1|2" "tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
+# tau = 1e308 cannot be integrated at the default dt: with no timing option given, the file's tau
+# is at fault (exit 1, naming the file and the DMP); with --dt the command line is (exit 2).
+run_case 1 "tau_huge\\.json: DMP 'demo_00': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
+run_case 2 "DMP 'demo_00': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" --dt 0.001 -o run.csv
 # Huge but finite weights give a huge but finite rollout: not an error, and no inf in it.
 run_ok cdmp-run "$C/weights_huge.json" -o run.csv
 # JSON given where trajectories are expected, and the other way round.

@@ -400,6 +400,16 @@ TEST_CASE("Progress draws only when enabled, and clears its line") {
   CHECK(single.str().empty());
 }
 
+TEST_CASE("name_list quotes the first names and counts the rest", "[cli]") {
+  using cdmp::cli::name_list;
+  CHECK(name_list({}).empty());
+  CHECK(name_list({"a"}) == "\"a\"");
+  CHECK(name_list({"a", "b", "c"}, 3) == "\"a\", \"b\", \"c\"");
+  CHECK(name_list({"a", "b", "c", "d"}, 2) == "\"a\", \"b\" and 2 more");
+  const std::vector<std::string> many(5000, "demo_0000");
+  CHECK(name_list(many).size() < 120);
+}
+
 TEST_CASE("Text from hostile files is quoted on one short line") {
   using cdmp::detail::printable;
   CHECK(printable("px") == "px");
