@@ -164,3 +164,37 @@ TEST_CASE("active_regressors keep the cutoff's kernels for any widths and for un
   const cdmp::Basis unsorted(shuffled, cdmp::Basis(9, 2.0).widths());
   for (int k = 0; k <= 300; ++k) check_active(unsorted, 1.1 - 1.1 * k / 300.0);
 }
+
+TEST_CASE("active_kernels from any hint are active_regressors before the normalization", "[dmp]") {
+  // The hint only says where the search starts: a stale one (the previous phase, far away, out of
+  // range) gives the same range and, scaled by x / sum, the same row as active_regressors.
+  Eigen::VectorXd centers(12);
+  Eigen::VectorXd widths(12);
+  for (int i = 0; i < 12; ++i) {
+    centers(i) = 1.0 - 0.08 * i;
+    widths(i) = (i % 4 == 0) ? 3.0 : 4e4 * (1 + i % 3);
+  }
+  for (const cdmp::Basis& basis :
+       {cdmp::Basis(50, 2.0), cdmp::Basis(7, 0.5), cdmp::Basis(centers, widths)}) {
+    const Eigen::Index n = basis.size();
+    Eigen::Index kept = 0;  // carried from one phase to the next, as a rollout does
+    for (int k = 0; k <= 500; ++k) {
+      const double x = 1.3 - 1.3 * k / 500.0;
+      Eigen::VectorXd expected(n);
+      const cdmp::Basis::KernelRange want = basis.active_regressors(x, expected);
+      for (const Eigen::Index start : {Eigen::Index{-5}, Eigen::Index{0}, n / 2, n, n + 9, kept}) {
+        Eigen::Index hint = start;
+        Eigen::VectorXd psi = Eigen::VectorXd::Constant(n, NAN);
+        double sum = 0.0;
+        const cdmp::Basis::KernelRange got = basis.active_kernels(x, psi.data(), sum, hint);
+        INFO("N " << n << ", x " << x << ", hint " << start);
+        REQUIRE(got.first == want.first);
+        REQUIRE(got.count == want.count);
+        CHECK(sum >= 1.0);
+        const Eigen::VectorXd row = psi.segment(got.first, got.count) * (x / sum);
+        CHECK((row - expected.segment(want.first, want.count)).cwiseAbs().maxCoeff() == 0.0);
+        if (start == kept) kept = hint;
+      }
+    }
+  }
+}

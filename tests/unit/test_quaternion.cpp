@@ -1,5 +1,6 @@
 // Unit tests of cdmp/quaternion.hpp. Every property runs over a fixture list of hard rotations
 // (identity, tiny angles, near and at pi, w < 0, w = -0.0) and over seeded random rotations.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -210,4 +211,36 @@ TEST_CASE("unit norm survives 1e5 chained products", "[quaternion]") {
   for (int i = 0; i < 100000; ++i)
     q = cdmp::qmul(cdmp::qexp(Vector3d(1e-4, -2e-4, 5e-5)), q) * step;
   CHECK(cdmp::is_unit(q, 1e-12));
+}
+
+TEST_CASE("qlog and qexp near identity (their series) equal the atan2 and sin/cos forms",
+          "[quaternion]") {
+  // Both sides of the series thresholds (|u| / w = 1/8 for qlog, |v| = 1/16 for qexp), down to
+  // tiny angles, in seeded random directions; also a non-unit quaternion (qlog ignores |q|).
+  std::mt19937_64 engine(29);
+  std::uniform_real_distribution<double> component(-1.0, 1.0);
+  double worst_log = 0.0;
+  double worst_exp = 0.0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vector3d n =
+        Vector3d(component(engine), component(engine), component(engine)).normalized();
+    const double half = std::atan(1.0 / 8.0) * std::pow(10.0, -6.0 * (i % 400) / 400.0) *
+                        (1.0 + 0.2 * component(engine));
+    const double scale = i % 2 == 0 ? 1.0 : 1.7;
+    const Quat q = cdmp::quat_wxyz(scale * std::cos(half), scale * std::sin(half) * n.x(),
+                                   scale * std::sin(half) * n.y(), scale * std::sin(half) * n.z());
+    const double norm_u = q.vec().norm();
+    const Vector3d by_atan2 = (std::atan2(norm_u, q.w()) / norm_u) * q.vec();
+    worst_log = std::max(worst_log, (cdmp::qlog(q) - by_atan2).norm() / by_atan2.norm());
+
+    const Vector3d v = 4.0 * half * n;  // |v| around 1/16
+    const double a = v.norm();
+    const Quat by_sin_cos = cdmp::quat_wxyz(std::cos(a), std::sin(a) / a * v.x(),
+                                            std::sin(a) / a * v.y(), std::sin(a) / a * v.z());
+    const Quat e = cdmp::qexp(v);
+    worst_exp = std::max(worst_exp, (e.coeffs() - by_sin_cos.coeffs()).norm());
+    worst_exp = std::max(worst_exp, (e.vec() - by_sin_cos.vec()).norm() / by_sin_cos.vec().norm());
+  }
+  CHECK(worst_log <= 4e-16);
+  CHECK(worst_exp <= 4e-16);
 }

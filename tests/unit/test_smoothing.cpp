@@ -142,3 +142,33 @@ TEST_CASE("smoothing options are checked; disabled smoothing passes the poses th
   CHECK_THROWS_AS(cdmp::smooth_positions(truth.ts, truth.ps.topRows(5), cdmp::SmoothingOptions{}),
                   cdmp::DataError);
 }
+
+TEST_CASE("an even grid's shared smoother row gives what each sample's own row gives",
+          "[smoothing]") {
+  // On an evenly spaced grid the interior samples share one row and one log per pair of samples;
+  // moving one time stamp by 1e-9 sigma (beyond the even-grid tolerance) makes every sample
+  // compute its own row and logs. The two agree to what that move changes, far below any error
+  // in an index or a sign of the shared path.
+  const Eigen::VectorXd even = Eigen::VectorXd::LinSpaced(1501, 0.0, 3.0);
+  UniformNoise noise(41);
+  for (const double bandwidth : {0.05, 0.0123}) {
+    cdmp::SmoothingOptions options;
+    options.bandwidth_s = bandwidth;
+    Eigen::VectorXd uneven = even;
+    uneven(700) += 1e-9 * bandwidth;
+    cdmp::Trajectory truth = cdmp::test::analytic_movement(even);
+    MatrixX3 ps = truth.ps;
+    std::vector<Quat> qs = truth.qs;
+    for (Eigen::Index j = 0; j < ps.rows(); ++j) {
+      for (int c = 0; c < 3; ++c) ps(j, c) += noise(1e-3);
+      qs[static_cast<std::size_t>(j)] = cdmp::qmul(
+          cdmp::from_rotation_vector(Eigen::Vector3d(noise(2e-3), noise(2e-3), noise(2e-3))),
+          qs[static_cast<std::size_t>(j)]);
+    }
+    INFO("sigma " << bandwidth);
+    CHECK(cdmp::test::max_row_error(cdmp::smooth_positions(even, ps, options),
+                                    cdmp::smooth_positions(uneven, ps, options)) < 1e-9);
+    CHECK(cdmp::test::max_orientation_error(cdmp::smooth_orientations(even, qs, options),
+                                            cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+  }
+}
