@@ -26,6 +26,10 @@ struct Invocation {
   bool provenance = true;    ///< false after --no-provenance: outputs carry no tool/command line
 };
 
+/// The provenance comment lines of a CSV or HDF5 output: "<tool> <version>" and "command: <command
+/// line>"; none after --no-provenance.
+std::vector<std::string> provenance_lines(const Invocation& inv);
+
 /// Run a tool: build the CLI11 app with `configure`, parse, then call `run`, which returns the
 /// exit status. Adds --version and --no-provenance. Maps errors to one line on stderr and a
 /// status: CLI11 parse errors and cdmp::UsageError give 2, cdmp::Error gives `failure_status`

@@ -255,6 +255,11 @@ std::string read_all(const std::string& path) {
   return data;
 }
 
+std::vector<std::string> provenance_lines(const Invocation& inv) {
+  if (!inv.provenance) return {};
+  return {fmt::format("{} {}", inv.tool, kVersion), fmt::format("command: {}", inv.command_line)};
+}
+
 std::string name_list(const std::vector<std::string>& names, std::size_t shown) {
   std::string out;
   for (std::size_t i = 0; i < names.size() && i < shown; ++i) {

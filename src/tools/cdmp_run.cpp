@@ -11,7 +11,6 @@
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/tools.hpp"
-#include "cdmp/version.hpp"
 
 namespace cdmp::tools {
 
@@ -170,10 +169,7 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
   io::WriteOptions write;
   write.format = cli::resolve_format(a.format, a.output);
   write.derivatives = !a.no_derivatives;
-  if (inv.provenance) {
-    write.provenance = {fmt::format("{} {}", kTool, kVersion),
-                        fmt::format("command: {}", inv.command_line)};
-  }
+  write.provenance = cli::provenance_lines(inv);
   io::write_trajectories(a.output, db, write);
   return cli::kExitOk;
 }

@@ -13,7 +13,6 @@
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/synthetic.hpp"
 #include "cdmp/tools.hpp"
-#include "cdmp/version.hpp"
 
 namespace cdmp::tools {
 
@@ -320,10 +319,6 @@ std::string format_query_table(const Database& db, const std::vector<std::string
   return text;
 }
 
-std::vector<std::string> tool_provenance(const cli::Invocation& inv) {
-  return {fmt::format("{} {}", kTool, kVersion), fmt::format("command: {}", inv.command_line)};
-}
-
 std::string describe_slerp(const synthetic::SlerpFamily& f, Eigen::Index dims) {
   const Eigen::Vector3d n = f.axis.normalized(), n2 = f.axis2.normalized();
   std::string text = fmt::format(
@@ -371,7 +366,7 @@ int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
   const Eigen::Index dims = db.front().query.size();
   std::vector<std::string> provenance;
   if (inv.provenance) {
-    provenance = tool_provenance(inv);
+    provenance = cli::provenance_lines(inv);
     provenance.push_back(describe_slerp(a.family, dims));
   }
   std::vector<std::string> columns = {"angle_deg"};
@@ -397,7 +392,7 @@ int run_valve(ValveArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
                           : synthetic::valve_database(a.family, a.spec);
   std::vector<std::string> provenance;
   if (inv.provenance) {
-    provenance = tool_provenance(inv);
+    provenance = cli::provenance_lines(inv);
     provenance.push_back(fmt::format(
         "family valve: hand on a valve handle {} m from the centre, turned from the query angle "
         "s0 (degrees) to {} degrees in a nominal {} s at {} Hz{}",

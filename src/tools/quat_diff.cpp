@@ -13,7 +13,6 @@
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/tools.hpp"
-#include "cdmp/version.hpp"
 
 namespace cdmp::tools {
 
@@ -217,12 +216,7 @@ int run(const DiffArgs& d, const cli::Invocation& inv) {
              (!d.tolerance_m || pooled.position.max <= *d.tolerance_m);
   }
   if (!d.per_sample.empty()) {
-    std::vector<std::string> provenance;
-    if (inv.provenance) {
-      provenance = {fmt::format("{} {}", kTool, kVersion),
-                    fmt::format("command: {}", inv.command_line)};
-    }
-    cli::write_file_atomically(d.per_sample, per_sample_csv(cs, provenance));
+    cli::write_file_atomically(d.per_sample, per_sample_csv(cs, cli::provenance_lines(inv)));
   }
   // With --per-sample -, the series is what stdout carries; the summary would corrupt it.
   if (d.per_sample != "-") {
