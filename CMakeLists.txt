@@ -29,6 +29,14 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(fmt REQUIRED)
+# Debian's shared libhdf5 pulls in libcurl and its TLS and Kerberos stack (41 shared libraries in
+# all): loading them cost each tool about 25 ms of CPU before main(), measured with
+# `perf stat cdmp-fit --version`; linked statically, the tools load 10 and start in about 10 ms,
+# which is what a pipeline of three tools on a short trajectory pays.
+option(CDMP_STATIC_HDF5 "Link HDF5 statically (faster start-up of every tool)" ON)
+if(CDMP_STATIC_HDF5)
+  set(HDF5_USE_STATIC_LIBRARIES ON)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
 # The core library: every .cpp under src/ (one file per concept, see include/cdmp/).
