@@ -257,17 +257,16 @@ for case in "${trajectory_cases[@]}"; do
   fi
   case $case in
     huge.csv | huge_mixed.csv | huge_position.h5)
-      # Finite values whose finite differences overflow: quat-diff compares them (finite
-      # distances), the fit fails with exit 1 but blames the least-squares problem and names no
-      # file or demo (reported: the fit should say the derivatives overflow, with the demo).
-      # quat-diff compares them with scaled norms and sums: no distance may overflow to inf.
+      # Finite values whose finite differences overflow: quat-diff compares them with scaled
+      # norms and sums (no distance may overflow to inf); the fit fails with exit 1 and says the
+      # derivatives overflow, at which sample.
       timeout 60 quat-diff "$C/$case" good.csv --per-sample per-sample.csv >qd.out 2>qd.err ||
         bad "quat-diff $case good.csv failed: $(head -c 300 qd.err)"
       if grep -qi inf qd.out per-sample.csv; then
         bad "quat-diff $case good.csv writes inf distances"
       fi
-      run_case 1 "$name|least-squares" cdmp-fit "$C/$case" -o fit.json
-      run_case 1 "$name|least-squares" lwr-generalize "$C/$case" --query 30 -o gen.json
+      run_case 1 "$name.*overflow \\(not finite\\) at sample" cdmp-fit "$C/$case" -o fit.json
+      run_case 1 "$name" lwr-generalize "$C/$case" --query 30 -o gen.json
       run_case 1 "$name" cdmp-run "$C/$case" -o run.csv
       continue
       ;;
@@ -300,8 +299,8 @@ for case in "${json_cases[@]}"; do
 done
 # tau = 1e308 cannot be integrated at the default dt: with no timing option given, the file's tau
 # is at fault (exit 1, naming the file and the DMP); with --dt the command line is (exit 2).
-run_case 1 "tau_huge\\.json: DMP 'demo_00': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
-run_case 2 "DMP 'demo_00': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" --dt 0.001 -o run.csv
+run_case 1 "tau_huge\\.json: DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
+run_case 2 "DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" --dt 0.001 -o run.csv
 # Huge but finite weights give a huge but finite rollout: not an error, and no inf in it.
 run_ok cdmp-run "$C/weights_huge.json" -o run.csv
 # JSON given where trajectories are expected, and the other way round.
