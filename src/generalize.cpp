@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -54,19 +55,132 @@ Eigen::VectorXd duration_shares(const Eigen::VectorXd& ts) {
   return w;
 }
 
-// X^T W X (N x N) and X^T W Y (N x C) over the regressor rows of Eq. 25 at phases xs.
-lwr::NormalEquations normal_equations(const Basis& basis, const Eigen::VectorXd& xs,
-                                      const Eigen::VectorXd& ws, const MatrixX3& ys) {
-  const Eigen::Index nb = basis.size();
-  lwr::NormalEquations out{Eigen::MatrixXd::Zero(nb, nb), Eigen::MatrixXd::Zero(nb, 3)};
-  Eigen::VectorXd phi(nb);
+// rollout()'s rule (cdmp/rollout.hpp): a remaining time below this share of dt is rounding from
+// accumulating t, not a step to take.
+constexpr double kTimeRoundingShare = 1e-9;
+
+// X^T W Y (N x C) over the regressor rows of Eq. 25 at phases xs, each row over the kernels within
+// 1e-12 of the largest only (Basis::active_regressors: N * 1e-12 relative at most).
+Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
+                             const Eigen::VectorXd& ws, const MatrixX3& ys) {
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(basis.size(), 3);
+  Eigen::VectorXd phi(basis.size());
   for (Eigen::Index j = 0; j < xs.size(); ++j) {
-    basis.regressors(xs(j), phi);
-    out.gram.selfadjointView<Eigen::Lower>().rankUpdate(phi, ws(j));
-    out.rhs.noalias() += (ws(j) * phi) * ys.row(j);
+    const Basis::KernelRange k = basis.active_regressors(xs(j), phi);
+    rhs.middleRows(k.first, k.count).noalias() +=
+        (ws(j) * phi.segment(k.first, k.count)) * ys.row(j);
   }
-  out.gram = out.gram.selfadjointView<Eigen::Lower>();
-  return out;
+  return rhs;
+}
+
+// Below this reciprocal condition number the re-fit's normal matrix is singular: what fit.cpp
+// refuses (double precision has 1e-16).
+constexpr double kMinReciprocalCondition = 1e-14;
+
+// The stencils of angular_derivatives (cdmp/differentiate.hpp) on a grid of T >= 4 samples
+// t_j = j dt (up to rounding): the same nodes, with the weights computed once from the nominal
+// grid instead of at every sample from the rounded time stamps (they differ in the last bits).
+class EvenStencils {
+ public:
+  static constexpr Eigen::Index kFirst = 3;  // first derivative: 3 points
+  static constexpr Eigen::Index kInner = 5;  // second derivative: 5 points inside,
+  static constexpr Eigen::Index kEdge = 4;   // 4 at the two first and two last samples
+
+  explicit EvenStencils(double dt) {
+    const auto weights = [dt](Eigen::Index points, Eigen::Index at, int order) {
+      Eigen::VectorXd nodes(points), w(points);
+      for (Eigen::Index k = 0; k < points; ++k) nodes(k) = static_cast<double>(k - at) * dt;
+      stencil_weights(0.0, nodes, order, w);
+      return w;
+    };
+    for (Eigen::Index at = 0; at < kEdge; ++at) second_edge_[at] = weights(kEdge, at, 2);
+    second_inner_ = weights(kInner, kInner / 2, 2);
+    for (Eigen::Index at = 0; at < kFirst; ++at) first_[at] = weights(kFirst, at, 1);
+  }
+
+  // The first sample of sample j's second-derivative stencil, of `points` samples.
+  static Eigen::Index start(Eigen::Index j, Eigen::Index count, Eigen::Index& points) {
+    points = j >= kInner / 2 && j + kInner / 2 < count ? kInner : kEdge;
+    return std::clamp<Eigen::Index>(j - points / 2, 0, count - points);
+  }
+
+  // omega_world and domega_world at sample j of `count`, as angular_derivatives computes them;
+  // q(i) is sample i.
+  template <class Samples>
+  void at(const Samples& q, Eigen::Index j, Eigen::Index count, Eigen::Vector3d& omega,
+          Eigen::Vector3d& domega) const {
+    Eigen::Index points = 0;
+    const Eigen::Index lo = start(j, count, points);
+    Eigen::Matrix<double, kInner, 3> rs;  // full-angle rotation vectors in the chart at q_j
+    const Quat q_j_inv = qconj(q(j));
+    for (Eigen::Index k = 0; k < points; ++k) rs.row(k) = rotation_vector(qmul(q(lo + k), q_j_inv));
+    const Eigen::VectorXd& w2 = points == kInner ? second_inner_ : second_edge_[j - lo];
+    domega = rs.topRows(points).transpose() * w2;
+    const Eigen::Index lo1 = std::clamp<Eigen::Index>(j - kFirst / 2, 0, count - kFirst);
+    omega = rs.middleRows(lo1 - lo, kFirst).transpose() * first_[j - lo1];
+  }
+
+ private:
+  Eigen::VectorXd second_edge_[kEdge];  // by the sample's place in its stencil
+  Eigen::VectorXd second_inner_;
+  Eigen::VectorXd first_[kFirst];
+};
+
+// The re-fit of the orientation DMP `dmp` (its tau, goal, constants and basis) to the samples
+// qs (T) at ts (>= T samples, t_j = j dt, ts(0) = 0), the samples past T at rest at qs.back():
+// what fit() does with estimated derivatives, one sample at a time so that no T x 3 matrix is
+// formed. Angular velocity and acceleration by the stencils of angular_derivatives, the forcing
+// targets of Eq. 1 solved for f_o (orientation_forcing_targets), the weights by the least
+// squares of Eq. 25 with every s_j = 1 (solve_weights), over the kernels within 1e-12 of the
+// largest.
+MatrixX3 refit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
+                           const std::vector<Quat>& qs, double dt, double ridge) {
+  const Eigen::Index count = ts.size();
+  const auto last = static_cast<Eigen::Index>(qs.size()) - 1;
+  const auto q = [&](Eigen::Index i) -> const Quat& {
+    return qs[static_cast<std::size_t>(std::min(i, last))];
+  };
+  const EvenStencils stencils(dt);
+  const DmpConstants& k = dmp.constants;
+  const Eigen::Index n = dmp.basis.size();
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);  // X^T X, lower triangle of the band
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);     // X^T F
+  Eigen::VectorXd row(n);
+  Eigen::Vector3d f_rest = Eigen::Vector3d::Zero();
+  bool have_rest = false;
+  for (Eigen::Index j = 0; j < count; ++j) {
+    Eigen::Index points = 0;
+    const bool at_rest =
+        EvenStencils::start(j, count, points) > last && points == EvenStencils::kInner;
+    Eigen::Vector3d f;
+    if (at_rest && have_rest) {
+      f = f_rest;  // the same stencil over the same samples: the same target
+    } else {
+      Eigen::Vector3d omega, domega;
+      stencils.at(q, j, count, omega, domega);
+      // Eq. 1 solved for f_o, eta = tau omega_world; 2 qlog_short(g_o * conj(q_j)), half angle.
+      const Eigen::Vector3d to_goal = 2.0 * log_difference(dmp.goal_o, q(j));
+      f = dmp.tau * dmp.tau * domega - k.alpha_z * (k.beta_z * to_goal - dmp.tau * omega);
+      if (at_rest) {
+        f_rest = f;
+        have_rest = true;
+      }
+    }
+    const Basis::KernelRange r = dmp.basis.active_regressors(phase(ts(j), dmp.tau, k.alpha_x), row);
+    for (Eigen::Index a = r.first; a < r.first + r.count; ++a) {
+      for (Eigen::Index b = a; b < r.first + r.count; ++b) normal(b, a) += row(a) * row(b);
+      rhs.row(a) += row(a) * f.transpose();
+    }
+  }
+  if (ridge > 0.0) normal.diagonal().array() += ridge * normal.trace() / static_cast<double>(n);
+  const Eigen::LLT<Eigen::MatrixXd> llt(normal);
+  if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
+    throw NumericalError(fmt::format(
+        "the re-fit of the generalized orientation with {} basis functions is singular or "
+        "ill-conditioned (reciprocal condition {:.3g}): use fewer basis functions or a ridge > 0",
+        n, llt.info() == Eigen::Success ? llt.rcond() : 0.0));
+  }
+  return llt.solve(rhs);
 }
 
 }  // namespace
@@ -77,6 +191,7 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
   if (db.empty()) throw DataError(where, "the database holds no demonstrations");
   if (!(options.dense_dt > 0.0)) throw UsageError("the dense time step must be > 0");
   const Eigen::Index dims = db.front().query.size();
+  double dense_bytes = 0.0;
   for (const Trajectory& demo : db) {
     if (demo.query.size() == 0) {
       throw DataError(where,
@@ -89,7 +204,9 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
                                          "queries must have the same dimension",
                                          demo.name, demo.query.size(), db.front().name, dims));
     }
+    dense_bytes += (demo.duration() / options.dense_dt + 2.0) * (sizeof(Quat) + sizeof(double));
   }
+  keeps_rollouts_ = dense_bytes <= static_cast<double>(options.max_dense_bytes);
   queries_.resize(dims, static_cast<Eigen::Index>(db.size()));
   demos_.reserve(db.size());
   const DmpConstants& constants = options.fit.constants;
@@ -99,50 +216,80 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
     Demo d;
     // Smoothing and derivative estimation once: the prepared demo records every derivative, so
     // fitting it with them kept gives the DMP that fit(raw) would give.
-    const Trajectory prepared = prepare_demo(raw, options.fit);
+    Trajectory prepared = prepare_demo(raw, options.fit);
     FitOptions again = options.fit;
     again.smoothing.enabled = false;
     again.use_recorded_derivatives = true;
     d.dmp = fit(prepared, again);
-    d.ts = prepared.ts.array() - prepared.ts(0);
-    d.qs = prepared.qs;
     d.xs = sample_phases(prepared.ts, d.dmp.tau, constants.alpha_x);  // Eq. 20
     d.sample_w = options.weighting == SampleWeighting::duration
                      ? duration_shares(prepared.ts)
                      : Eigen::VectorXd::Ones(prepared.size());
     // Position forcing targets with the demo's own tau and goal (Ude 2010), for Eq. 22.
     const MatrixX3 targets = position_forcing_targets(prepared, d.dmp.tau, d.dmp.goal_p, constants);
-    d.pos = normal_equations(d.dmp.basis, d.xs, d.sample_w, targets);
-    RunOptions run;
-    run.dt = options.dense_dt;
-    const Trajectory dense = rollout(d.dmp, run);
-    d.dense_ts = dense.ts;
-    d.dense_qs = dense.qs;
+    d.rhs_p = weighted_rhs(d.dmp.basis, d.xs, d.sample_w, targets);
+    d.ts = prepared.ts.array() - prepared.ts(0);
+    d.qs = std::move(prepared.qs);
+    // rollout() refuses a dense_dt at which its integration is unstable: one step of it checks
+    // this now, whether the whole rollout is kept or integrated per query.
+    RunOptions check;
+    check.dt = options.dense_dt;
+    check.end_time = std::min(options.dense_dt, d.dmp.tau);
+    rollout(d.dmp, check);
+    if (keeps_rollouts_) integrate(d.dmp, options.dense_dt, d.rollout);
     demos_.push_back(std::move(d));
   }
   index_ = lwr::QueryIndex(queries_, options.query_scale);
+  median_spacing_ = index_.median_spacing();
+}
+
+void PreparedDatabase::integrate(const CartesianDmp& dmp, double dt, Rollout& out) {
+  // The loop of rollout() (same runner, same steps, the last one shortened to end at tau),
+  // keeping only what q_k(x) needs.
+  DmpRunner runner(dmp);
+  const auto expected = static_cast<std::size_t>(dmp.tau / dt) + 2;
+  std::vector<double> ts;
+  ts.reserve(expected);
+  out.qs.clear();
+  out.qs.reserve(expected);
+  out.dt = dt;
+  for (;;) {
+    ts.push_back(runner.state().t);
+    out.qs.push_back(runner.state().q);
+    const double remaining = dmp.tau - runner.state().t;
+    if (remaining <= kTimeRoundingShare * dt) break;
+    runner.step(remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt);
+  }
+  out.ts = Eigen::Map<const Eigen::VectorXd>(ts.data(), static_cast<Eigen::Index>(ts.size()));
+}
+
+const PreparedDatabase::Rollout& PreparedDatabase::rollout_of(const Demo& demo,
+                                                              Rollout& scratch) const {
+  if (keeps_rollouts_) return demo.rollout;
+  integrate(demo.dmp, options_.dense_dt, scratch);
+  return scratch;
 }
 
 double PreparedDatabase::default_bandwidth() const {
-  const double spacing = index_.median_spacing();
-  if (!(spacing > 0.0)) {
+  if (!(median_spacing_ > 0.0)) {
     throw DataError(where_,
                     "the demos' queries are not distinct, so no default bandwidth can be "
                     "derived from their spacing: give --bandwidth");
   }
-  return kDefaultBandwidthFactor * spacing;
+  return kDefaultBandwidthFactor * median_spacing_;
 }
 
-Quat PreparedDatabase::dmp_orientation(const Demo& demo, double t) const {
-  const Eigen::VectorXd& ts = demo.dense_ts;
+Quat PreparedDatabase::Rollout::at(double t) const {
   const Eigen::Index last = ts.size() - 1;
-  if (t <= ts(0)) return demo.dense_qs.front();
-  if (t >= ts(last)) return demo.dense_qs.back();
-  const auto it = std::upper_bound(ts.data(), ts.data() + ts.size(), t);
-  const auto j = static_cast<std::size_t>(it - ts.data());
-  const double u = (t - ts(static_cast<Eigen::Index>(j) - 1)) /
-                   (ts(static_cast<Eigen::Index>(j)) - ts(static_cast<Eigen::Index>(j) - 1));
-  return slerp(demo.dense_qs[j - 1], demo.dense_qs[j], u);
+  if (!(t > ts(0))) return qs.front();
+  if (t >= ts(last)) return qs.back();
+  // ts(j) is j dt up to rounding: start there and step to the interval ts(j) <= t < ts(j + 1),
+  // the one a bisection finds.
+  Eigen::Index j = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(t / dt), 0, last - 1);
+  while (j > 0 && ts(j) > t) --j;
+  while (j + 1 < last && ts(j + 1) <= t) ++j;
+  const auto ju = static_cast<std::size_t>(j);
+  return slerp(qs[ju], qs[ju + 1], (t - ts(j)) / (ts(j + 1) - ts(j)));
 }
 
 CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
@@ -211,18 +358,54 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   out.goal_o = lwr::sphere_mean(goals, cs, options.mean, "goal orientation", names);  // Eq. 30
   if (qdot(out.goal_o, out.q0) < 0.0) out.goal_o.coeffs() = -out.goal_o.coeffs();
 
-  // Position shape: one pooled weighted least-squares fit over the forcing targets of every
-  // contributing demo, each computed with its own tau and goal (Ude 2010; Eq. 22's form).
+  // The nearest demo's DMP q_k(x) (Eqs. 16, 19), read at equal phase.
+  Rollout scratch_k;
+  const Rollout& rollout_k = rollout_of(demo_k, scratch_k);
+  const bool paper = options.method == GeneralizeMethod::paper;
+  const Eigen::Index nbasis = out.basis.size();
+  Eigen::VectorXd phi(nbasis);
+
+  // Shapes: one pooled weighted least-squares fit over every contributing demo (Eq. 22's form,
+  // Ude 2010), of the position forcing targets (each with its own tau and goal) and, for the
+  // paper's method, of the difference vectors r_ij = qlog_short(q_ij * conj(q_k(x_ij))) (Eq. 19,
+  // half-angle log) at every demo's own phases (Eq. 20), where q_k is read at time
+  // t_ij tau_k / tau_i of its DMP rollout. Both share X_i^T W_i X_i, formed here from the same
+  // rows (the kernels within 1e-12 of the largest, as in the fit) as the orientation's
+  // right-hand side: position in columns 0-2, orientation in 3-5.
+  std::vector<lwr::NormalEquations> eqs(nb.size());
+  std::vector<const lwr::NormalEquations*> eq_ptr;
   std::vector<double> ks;
   std::vector<Eigen::VectorXd> zs;
-  std::vector<const lwr::NormalEquations*> pos;
-  for (const lwr::Neighbour& m : nb) {
-    ks.push_back(m.weight);
-    zs.push_back(lwr::local_regressors(options.local_model, queries_.col(m.index), query,
+  for (std::size_t i = 0; i < nb.size(); ++i) {
+    const Demo& d = at(nb[i].index);
+    ks.push_back(nb[i].weight);
+    zs.push_back(lwr::local_regressors(options.local_model, queries_.col(nb[i].index), query,
                                        index_.scale(), h));
-    pos.push_back(&at(m.index).pos);
+    lwr::NormalEquations& e = eqs[i];
+    e.gram = Eigen::MatrixXd::Zero(nbasis, nbasis);
+    e.rhs.resize(nbasis, paper ? 6 : 3);
+    e.rhs.leftCols(3) = d.rhs_p;
+    if (paper) e.rhs.rightCols(3).setZero();
+    const double to_k = demo_k.dmp.tau / d.dmp.tau;
+    for (Eigen::Index j = 0; j < d.ts.size(); ++j) {
+      const Basis::KernelRange r = out.basis.active_regressors(d.xs(j), phi);
+      const auto row = phi.segment(r.first, r.count);
+      const double w = d.sample_w(j);
+      for (Eigen::Index a = r.first; a < r.first + r.count; ++a) {  // lower triangle
+        const double wa = w * phi(a);
+        for (Eigen::Index b = a; b < r.first + r.count; ++b) e.gram(b, a) += wa * phi(b);
+      }
+      if (paper) {
+        const Eigen::Vector3d diff = log_difference(d.qs[static_cast<std::size_t>(j)],
+                                                    rollout_k.at(d.ts(j) * to_k));  // Eq. 19
+        e.rhs.block(r.first, 3, r.count, 3).noalias() += (w * row) * diff.transpose();
+      }
+    }
+    e.gram.triangularView<Eigen::StrictlyUpper>() = e.gram.transpose();
+    eq_ptr.push_back(&e);
   }
-  out.weights_p = lwr::pooled_least_squares(pos, ks, zs);
+  const Eigen::MatrixXd shapes = lwr::pooled_least_squares(eq_ptr, ks, zs);  // Eq. 22
+  out.weights_p = shapes.leftCols(3);
 
   // Orientation shape. Time grid of the generalized movement at servo rate over [0, tau].
   const double alpha_x = options_.fit.constants.alpha_x;
@@ -231,52 +414,38 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(steps + 1, 0.0, out.tau);
   std::vector<Quat> qs(static_cast<std::size_t>(ts.size()));
   std::vector<Quat> blended(qs.size());
-  const Eigen::Index nbasis = out.basis.size();
-  Eigen::VectorXd phi(nbasis);
   // The blend window at the end (see below) and the weight rising in it.
   const double window = options.blend_fraction * out.tau;
   const auto end_weight = [&](double t) { return smoothstep5((t - (out.tau - window)) / window); };
-  if (options.method == GeneralizeMethod::paper) {
-    // Difference vectors r_ij = qlog_short(q_ij * conj(q_k(x_ij))) (Eq. 19, half-angle log) at
-    // every demo's own phases (Eq. 20); q_k is read at the same phase, i.e. at time
-    // t_ij tau_k / tau_i of its DMP rollout.
-    std::vector<lwr::NormalEquations> ori(nb.size());
-    std::vector<const lwr::NormalEquations*> ori_ptr;
-    for (std::size_t i = 0; i < nb.size(); ++i) {
-      const Demo& d = at(nb[i].index);
-      const double to_k = demo_k.dmp.tau / d.dmp.tau;
-      ori[i].gram = d.pos.gram;  // same phases and sample weights as the position fit
-      ori[i].rhs = Eigen::MatrixXd::Zero(nbasis, 3);
-      for (Eigen::Index j = 0; j < d.ts.size(); ++j) {
-        const Eigen::Vector3d r = log_difference(d.qs[static_cast<std::size_t>(j)],
-                                                 dmp_orientation(demo_k, d.ts(j) * to_k));
-        out.basis.regressors(d.xs(j), phi);
-        ori[i].rhs.noalias() += (d.sample_w(j) * phi) * r.transpose();
-      }
-      ori_ptr.push_back(&ori[i]);
-    }
-    const Eigen::MatrixXd vs = lwr::pooled_least_squares(ori_ptr, ks, zs);  // Eq. 22, (N x 3)
+  if (paper) {
+    const auto vs = shapes.rightCols(3);  // (N x 3) v of Eq. 21
     // Eq. 21 makes r(x) proportional to x: at tau (x = exp(-alpha_x)) the fitted r(x) neither
     // equals the difference of the goals nor is at rest, and a DMP re-fitted to it would be
     // driven on after tau. In the last part of [0, tau], r(x) is therefore blended into the
     // constant r_end = qlog_short(g * conj(q_k(tau_k))), so the trajectory ends exactly at the
     // generalized goal and as much at rest as the nearest demo's own DMP.
     const double to_k = demo_k.dmp.tau / out.tau;
-    const Eigen::Vector3d r_end = log_difference(out.goal_o, demo_k.dense_qs.back());
+    const Eigen::Vector3d r_end = log_difference(out.goal_o, rollout_k.qs.back());
     for (Eigen::Index j = 0; j < ts.size(); ++j) {
-      out.basis.regressors(phase(ts(j), out.tau, alpha_x), phi);
-      const Eigen::Vector3d r = vs.transpose() * phi;  // Eq. 21
-      const Quat q_k = dmp_orientation(demo_k, ts(j) * to_k);
-      qs[static_cast<std::size_t>(j)] = qexp(r) * q_k;  // Eq. 26
+      const auto ju = static_cast<std::size_t>(j);
+      const Basis::KernelRange k = out.basis.active_regressors(phase(ts(j), out.tau, alpha_x), phi);
+      const Eigen::Vector3d r =
+          vs.middleRows(k.first, k.count).transpose() * phi.segment(k.first, k.count);  // Eq. 21
+      const Quat q_k = rollout_k.at(ts(j) * to_k);
+      qs[ju] = qexp(r) * q_k;  // Eq. 26
       const double m = end_weight(ts(j));
-      blended[static_cast<std::size_t>(j)] = qexp(r + m * (r_end - r)) * q_k;
+      blended[ju] = m == 0.0 ? qs[ju] : qexp(r + m * (r_end - r)) * q_k;
     }
   } else {
+    std::vector<Rollout> scratch(nb.size());
+    std::vector<const Rollout*> rollouts;
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+      rollouts.push_back(i == nearest ? &rollout_k : &rollout_of(at(nb[i].index), scratch[i]));
+    }
     std::vector<Quat> at_phase(nb.size());
     for (Eigen::Index j = 0; j < ts.size(); ++j) {
       for (std::size_t i = 0; i < nb.size(); ++i) {
-        const Demo& d = at(nb[i].index);
-        at_phase[i] = dmp_orientation(d, ts(j) * d.dmp.tau / out.tau);
+        at_phase[i] = rollouts[i]->at(ts(j) * at(nb[i].index).dmp.tau / out.tau);
       }
       qs[static_cast<std::size_t>(j)] = lwr::normalized_component_mean(at_phase, cs);
     }
@@ -291,11 +460,13 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   make_sign_continuous(qs);
 
   // Likewise the start: a constant rotation fading out over the first part moves the sampled
-  // start onto the generalized one and keeps the shape and the start velocity.
+  // start onto the generalized one and keeps the shape and the start velocity. (Where the weight
+  // is 0 the rotation is the identity, exactly, and skipped.)
   const Eigen::Vector3d e0 = log_difference(out.q0, blended.front());
   for (Eigen::Index j = 0; j < ts.size(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    blended[ju] = qexp((1.0 - smoothstep5(ts(j) / window)) * e0) * blended[ju];
+    const double fade = 1.0 - smoothstep5(ts(j) / window);
+    if (fade != 0.0) blended[ju] = qexp(fade * e0) * blended[ju];
     blended[ju].normalize();
   }
   // Finally the end is brought to rest: the nearest demo's DMP, and with it Eq. 26, is still
@@ -304,11 +475,12 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   // after tau. Moving the last samples along the geodesic to the goal with a quintic weight puts
   // the target exactly at the goal with zero velocity and acceleration at tau, as a recorded
   // demonstration ends. The window is short because it pulls the trajectory ahead of where it
-  // would be by the motion still left in it.
+  // would be by the motion still left in it. (A weight of 0 leaves a sample as it is, exactly.)
   const double rest = kRestShareOfBlend * window;
   for (Eigen::Index j = 0; j < ts.size(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    blended[ju] = slerp(blended[ju], out.goal_o, smoothstep5((ts(j) - (out.tau - rest)) / rest));
+    const double pull = smoothstep5((ts(j) - (out.tau - rest)) / rest);
+    if (pull != 0.0) blended[ju] = slerp(blended[ju], out.goal_o, pull);
   }
   blended.front() = out.q0;
   blended.back() = out.goal_o;
@@ -322,19 +494,10 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   const Eigen::Index rest_steps =
       static_cast<Eigen::Index>(std::ceil(kRestExtension * static_cast<double>(steps)));
   const double dt = out.tau / static_cast<double>(steps);
-  Trajectory target;
-  target.ts.resize(ts.size() + rest_steps);
-  target.ts << ts, Eigen::VectorXd::LinSpaced(rest_steps, out.tau + dt,
+  Eigen::VectorXd target_ts(ts.size() + rest_steps);
+  target_ts << ts, Eigen::VectorXd::LinSpaced(rest_steps, out.tau + dt,
                                               out.tau + static_cast<double>(rest_steps) * dt);
-  target.qs = blended;
-  target.qs.resize(static_cast<std::size_t>(target.ts.size()), blended.back());
-  const AngularDerivatives der = angular_derivatives(target.ts, target.qs);
-  target.omegas_world = der.omegas_world;
-  target.domegas_world = der.domegas_world;
-  const MatrixX3 f_o = orientation_forcing_targets(target, out.tau, out.goal_o, out.constants);
-  out.weights_o =
-      solve_weights(sample_phases(target.ts, out.tau, alpha_x), f_o,
-                    Eigen::VectorXd::Ones(target.ts.size()), out.basis, options_.fit.ridge);
+  out.weights_o = refit_orientation(out, target_ts, blended, dt, options_.fit.ridge);
 
   if (diagnostics) {
     diagnostics->bandwidth = h;

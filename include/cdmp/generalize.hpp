@@ -1,10 +1,12 @@
 // Generalization of Cartesian DMPs to an unseen query (Kramberger 2016, Sec. IV, Eqs. 14-31;
 // position shape after Ude et al. 2010). A database is prepared once (each demo fitted, its DMP
-// integrated densely, its phases, sample weights and position normal equations stored); then any
-// number of queries are answered, each producing a plain CartesianDmp that cdmp-run runs.
+// integrated densely unless the database is large, its phases, sample weights and the position
+// right-hand side of Eq. 22 stored); then any number of queries are answered, each producing a
+// plain CartesianDmp that cdmp-run runs. The prepared database does not refer to the raw one.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -40,9 +42,14 @@ struct PrepareOptions {
   SampleWeighting weighting = SampleWeighting::duration;
   /// Per-dimension query scale (D): distances are |(s - s_i) ./ scale|. Empty = all ones.
   Eigen::VectorXd query_scale;
-  /// Time step (s) at which each demo's fitted DMP is integrated once, to read q_k(x) between
+  /// Time step (s) at which each demo's fitted DMP is integrated, to read q_k(x) between
   /// samples by SLERP (Eqs. 16, 19).
   double dense_dt = 0.001;
+  /// The demos' DMPs are integrated once, when preparing, while these rollouts (orientations and
+  /// times at dense_dt) take at most this many bytes in all; beyond it a query integrates the
+  /// DMPs it reads (the nearest demo's; every neighbour's for the naive method), so that a large
+  /// database is held in memory of the order of its samples. The results are the same.
+  std::size_t max_dense_bytes = std::size_t{64} << 20;
 };
 
 /// Per-query choices.
@@ -81,9 +88,10 @@ class PreparedDatabase {
   /// neighbours on a regular grid.
   static constexpr double kDefaultBandwidthFactor = 2.0;
 
-  /// Prepare `db` (fits every demo, integrates its DMP, phases, sample weights, position normal
-  /// equations). `where` names the database in messages. Throws DataError for demos without a
-  /// query, queries of different dimensions, fewer than 1 demo, or a demo that cannot be fitted.
+  /// Prepare `db` (fits every demo, integrates its DMP, phases, sample weights, position
+  /// right-hand side); `db` may be released afterwards. `where` names the database in messages.
+  /// Throws DataError for demos without a query, queries of different dimensions, fewer than 1
+  /// demo, or a demo that cannot be fitted.
   PreparedDatabase(const Database& db, const PrepareOptions& options, const std::string& where);
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(demos_.size()); }
@@ -95,9 +103,13 @@ class PreparedDatabase {
   /// The DMP fitted to demo i.
   const CartesianDmp& demo_dmp(Eigen::Index i) const { return at(i).dmp; }
   const std::string& demo_name(Eigen::Index i) const { return at(i).dmp.name; }
+  /// index().median_spacing(), computed once when preparing.
+  double median_spacing() const { return median_spacing_; }
   /// kDefaultBandwidthFactor times the median query spacing (scaled units). Throws DataError
   /// for a database with fewer than two distinct queries.
   double default_bandwidth() const;
+  /// True when the demos' DMP rollouts were kept when preparing (see max_dense_bytes).
+  bool keeps_rollouts() const { return keeps_rollouts_; }
 
   /// The generalized DMP for `query` (Eq. 14). `name` is stored in it. `exclude` (or -1) leaves
   /// one demo out (leave-one-out). Throws DataError when no demo lies inside the kernel, when
@@ -107,25 +119,38 @@ class PreparedDatabase {
                           GeneralizeDiagnostics* diagnostics = nullptr) const;
 
  private:
+  /// A demo's DMP integrated at dense_dt: its orientations, read between samples by SLERP.
+  struct Rollout {
+    Eigen::VectorXd ts;    ///< (T') s, from 0 in steps of dt (the last one may be shorter)
+    std::vector<Quat> qs;  ///< (T')
+    double dt = 0.0;
+    /// The orientation at time t (s, clamped to [0, ts(T'-1)]).
+    Quat at(double t) const;
+  };
   struct Demo {
-    CartesianDmp dmp;            ///< fitted to the demo (tau_i, starts, goals of Eq. 27)
-    Eigen::VectorXd ts;          ///< (T_i) time stamps from 0
-    std::vector<Quat> qs;        ///< (T_i) orientations as fitted (prepared), sign-continuous
-    Eigen::VectorXd xs;          ///< (T_i) phases of Eq. 20
-    Eigen::VectorXd sample_w;    ///< (T_i) weights of the samples in Eq. 22
-    lwr::NormalEquations pos;    ///< X^T W X (N x N) and X^T W F_p (N x 3)
-    Eigen::VectorXd dense_ts;    ///< (T'_i) the demo's DMP rollout, s
-    std::vector<Quat> dense_qs;  ///< (T'_i) its orientations
+    CartesianDmp dmp;          ///< fitted to the demo (tau_i, starts, goals of Eq. 27)
+    Eigen::VectorXd ts;        ///< (T_i) time stamps from 0
+    std::vector<Quat> qs;      ///< (T_i) orientations as fitted (prepared), sign-continuous
+    Eigen::VectorXd xs;        ///< (T_i) phases of Eq. 20
+    Eigen::VectorXd sample_w;  ///< (T_i) weights of the samples in Eq. 22
+    /// X^T W F_p (N x 3) of the position forcing targets; X^T W X is formed per query, from the
+    /// same regressors as the orientation's right-hand side.
+    Eigen::MatrixXd rhs_p;
+    Rollout rollout;  ///< empty unless keeps_rollouts()
   };
   const Demo& at(Eigen::Index i) const { return demos_[static_cast<std::size_t>(i)]; }
-  /// The demo's DMP orientation at time t (s, clamped to [0, tau_i]), by SLERP.
-  Quat dmp_orientation(const Demo& demo, double t) const;
+  /// Integrate `dmp` from 0 to tau at dt as rollout() does, into `out`.
+  static void integrate(const CartesianDmp& dmp, double dt, Rollout& out);
+  /// The demo's DMP rollout: the kept one, or integrated into `scratch`.
+  const Rollout& rollout_of(const Demo& demo, Rollout& scratch) const;
 
   PrepareOptions options_;
   std::string where_;
   std::vector<Demo> demos_;
   Eigen::MatrixXd queries_;  ///< (D x M)
   lwr::QueryIndex index_;
+  double median_spacing_ = 0.0;
+  bool keeps_rollouts_ = false;
 };
 
 /// The error of generalizing one demo from all the others.

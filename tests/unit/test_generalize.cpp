@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/fit.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/synthetic.hpp"
@@ -415,4 +417,64 @@ TEST_CASE("a demo's weight in Eq. 22 does not depend on its sample rate (duratio
   const double per_sample = spread(SampleWeighting::per_sample);
   INFO("duration " << by_duration << " per sample " << per_sample);
   CHECK(by_duration < 0.1 * per_sample);
+}
+
+TEST_CASE("a database too large for its rollouts gives the same answers, integrating per query",
+          "[generalize]") {
+  const Database demos = paper_database(paper_family());
+  PrepareOptions lean = paper_prepare();
+  lean.max_dense_bytes = 0;
+  const PreparedDatabase per_query(demos, lean, "lean");
+  const PreparedDatabase& kept = paper_prepared();
+  REQUIRE(kept.keeps_rollouts());
+  REQUIRE_FALSE(per_query.keeps_rollouts());
+  CHECK(per_query.median_spacing() == kept.index().median_spacing());
+  for (const GeneralizeMethod method : {GeneralizeMethod::paper, GeneralizeMethod::naive}) {
+    GeneralizeOptions options;
+    options.method = method;
+    for (const Eigen::Index exclude : {Eigen::Index{-1}, Eigen::Index{4}}) {
+      const CartesianDmp a = kept.generalize(q1(40.5), options, "q", exclude);
+      const CartesianDmp b = per_query.generalize(q1(40.5), options, "q", exclude);
+      CHECK(a.weights_o == b.weights_o);
+      CHECK(a.weights_p == b.weights_p);
+      CHECK(a.goal_o.coeffs() == b.goal_o.coeffs());
+    }
+  }
+}
+
+TEST_CASE("the re-fit is fit()'s least squares on the blended samples and a stretch at rest",
+          "[generalize]") {
+  // The reference, from the library's batch functions: the blended samples followed by half as
+  // many at rest at the goal, derivatives by angular_derivatives, targets of Eq. 1, weights by
+  // solve_weights. The generalized DMP must move as the one with those weights does.
+  for (const double query : {40.5, 13.5}) {
+    GeneralizeDiagnostics diag;
+    const CartesianDmp dmp = paper_prepared().generalize(q1(query), {}, "q", -1, &diag);
+    const Eigen::Index steps = diag.ts.size() - 1;
+    const Eigen::Index rest = (steps + 1) / 2;
+    const double dt = dmp.tau / static_cast<double>(steps);
+    Trajectory target;
+    target.ts.resize(steps + 1 + rest);
+    target.ts << diag.ts,
+        Eigen::VectorXd::LinSpaced(rest, dmp.tau + dt, dmp.tau + static_cast<double>(rest) * dt);
+    target.qs = diag.qs_blended;
+    target.qs.resize(static_cast<std::size_t>(target.ts.size()), diag.qs_blended.back());
+    const AngularDerivatives der = angular_derivatives(target.ts, target.qs);
+    target.omegas_world = der.omegas_world;
+    target.domegas_world = der.domegas_world;
+    CartesianDmp reference = dmp;
+    reference.weights_o =
+        solve_weights(sample_phases(target.ts, dmp.tau, dmp.constants.alpha_x),
+                      orientation_forcing_targets(target, dmp.tau, dmp.goal_o, dmp.constants),
+                      Eigen::VectorXd::Ones(target.ts.size()), dmp.basis, 0.0);
+    RunOptions run;
+    run.dt = 0.001;
+    const Trajectory a = rollout(dmp, run), b = rollout(reference, run);
+    REQUIRE(a.size() == b.size());
+    double worst = 0.0;
+    for (std::size_t j = 0; j < a.qs.size(); ++j)
+      worst = std::max(worst, distance(a.qs[j], b.qs[j]));
+    INFO("query " << query);
+    CHECK(worst < 1e-12);
+  }
 }
