@@ -293,6 +293,11 @@ int run(const Args& a, const cli::Invocation& inv) {
                                  prep.query_scale.size(), db.front().query.size()));
   }
   const PreparedDatabase prepared(db, prep, where);
+  // The prepared database holds what queries need; the demos themselves are needed again only
+  // to compare with them (leave-one-out, the automatic bandwidth). Freed now, the raw and the
+  // prepared database are never both alive while queries are answered.
+  const bool compares = a.leave_one_out || a.bandwidth == "auto";
+  if (!compares) Database().swap(db);
 
   GeneralizeOptions options;
   options.method = a.method;
@@ -305,12 +310,11 @@ int run(const Args& a, const cli::Invocation& inv) {
   if (a.bandwidth.empty()) {
     options.bandwidth = prepared.default_bandwidth();
     how = fmt::format("default: {:g} x median query spacing {:g}",
-                      PreparedDatabase::kDefaultBandwidthFactor, prepared.index().median_spacing());
+                      PreparedDatabase::kDefaultBandwidthFactor, prepared.median_spacing());
   } else if (a.bandwidth == "auto") {
     options.bandwidth = choose_bandwidth(prepared, db, options);
     how = fmt::format("auto: leave-one-out, {:g} x median query spacing {:g}",
-                      options.bandwidth / prepared.index().median_spacing(),
-                      prepared.index().median_spacing());
+                      options.bandwidth / prepared.median_spacing(), prepared.median_spacing());
   } else {
     const Eigen::VectorXd h = parse_numbers(a.bandwidth, "--bandwidth");
     if (h.size() != 1 || !(h(0) > 0.0)) {
