@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "cdmp/error.hpp"
 
@@ -226,24 +227,25 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
   // at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even grid (both with
   // the shared row) one log serves both sums. (q_k * conj(q_j) is not normalized: the log does
   // not depend on the norm.)
-  MatrixX3 r_hat = MatrixX3::Zero(count, 3);
+  std::vector<Eigen::Vector3d> r_hat(qs.size(), Eigen::Vector3d::Zero());
+  std::vector<char> interior(qs.size());
+  for (Eigen::Index j = 0; j < count; ++j) interior[j] = smoother.interior(j);
   Eigen::Index lo = 0;
   Eigen::Index hi = 0;
   for (Eigen::Index j = 0; j < count; ++j) {
     const double* row = smoother.row(j, lo, hi);
-    const bool interior = row == shared;
     const Quat q_j_inv = qconj(qs[j]);
     for (Eigen::Index k = lo; k <= hi; ++k) {
       if (k == j) continue;  // r_jj = 0
-      const bool pair = interior && smoother.interior(k);
+      const bool pair = interior[j] && interior[k];
       if (pair && k < j) continue;  // added when q_k was the chart
       const Eigen::Vector3d r = rotation_vector(qs[k] * q_j_inv);
-      r_hat.row(j) += row[k - lo] * r;
-      if (pair) r_hat.row(k) -= shared[j - k + h] * r;
+      r_hat[j] += row[k - lo] * r;
+      if (pair) r_hat[k] -= shared[j - k + h] * r;
     }
   }
   for (Eigen::Index j = 0; j < count; ++j) {
-    out[j] = qmul(from_rotation_vector(r_hat.row(j)), qs[j]);
+    out[j] = qmul(from_rotation_vector(r_hat[j]), qs[j]);
   }
   // Keep the ends, as for positions, with the corrections as world-frame rotation vectors.
   const double reach = kWindowSigmas * options.bandwidth_s;

@@ -12,8 +12,11 @@ namespace cdmp {
 
 /// Local weighted polynomial regression in time (a Savitzky-Golay filter that also works on
 /// non-uniform time stamps): the smoothed value at t_j is the value at t_j of the polynomial of
-/// degree `degree` fitted by least squares to the samples with |t_k - t_j| <= 3 sigma, weighted by
-/// exp(-(t_k - t_j)^2 / (2 sigma^2)), sigma = `bandwidth_s`. Near the ends the window is one-sided
+/// degree `degree` fitted by least squares to the samples with |t_k - t_j| <= 3 sigma (1 + 1e-9),
+/// so that a sample exactly 3 sigma away on an even grid counts whichever way the time stamps
+/// round, weighted by exp(-(t_k - t_j)^2 / (2 sigma^2)), sigma = `bandwidth_s`. On an evenly
+/// spaced grid (every t_j within 1e-10 sigma of it) the interior samples share one row of weights
+/// computed on the exact grid. Near the ends the window is one-sided
 /// (no padding, no mirror). Afterwards the first and last samples are moved back onto the recorded
 /// ones by a correction that fades out smoothly over 3 sigma, so that start and goal (Eq. 27) stay
 /// the recorded ones.

@@ -1,4 +1,5 @@
 // Smoothing of positions and of orientations on S^3, ends kept.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -171,4 +172,30 @@ TEST_CASE("an even grid's shared smoother row gives what each sample's own row g
     CHECK(cdmp::test::max_orientation_error(cdmp::smooth_orientations(even, qs, options),
                                             cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
   }
+}
+
+TEST_CASE("on an even grid the smoother is the same filter at every interior sample",
+          "[smoothing]") {
+  // 1 kHz time stamps k * 0.001 and sigma 0.05 s: the samples 150 steps away lie exactly at
+  // 3 sigma, and their rounded differences fall on either side of 0.15. Every interior sample must
+  // still weigh them alike, so that smoothing a signal shifted by one sample shifts the result.
+  const Eigen::Index count = 3000;
+  Eigen::VectorXd ts(count);
+  MatrixX3 ps(count, 3);
+  MatrixX3 shifted(count, 3);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    ts(k) = static_cast<double>(k) * 0.001;
+    for (int c = 0; c < 3; ++c) {
+      ps(k, c) = std::sin(0.7 * static_cast<double>(k) + c);
+      shifted(k, c) = std::sin(0.7 * static_cast<double>(k + 1) + c);
+    }
+  }
+  const cdmp::SmoothingOptions options;  // sigma 0.05 s
+  const MatrixX3 a = cdmp::smooth_positions(ts, ps, options);
+  const MatrixX3 b = cdmp::smooth_positions(ts, shifted, options);
+  double worst = 0.0;
+  for (Eigen::Index j = 200; j + 201 < count; ++j) {
+    worst = std::max(worst, (b.row(j) - a.row(j + 1)).norm());
+  }
+  CHECK(worst < 1e-12);
 }
