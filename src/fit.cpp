@@ -96,6 +96,19 @@ Quat sign_continuous_last(const std::vector<Quat>& qs) {
   return last;
 }
 
+// Throws DataError (no place: prepare() adds the demo) at the first sample whose estimated
+// derivatives (a, b) are not finite: the differences of poses near the largest double overflow,
+// and the least squares would only call the problem singular.
+void check_estimated(const Trajectory& demo, const MatrixX3& a, const MatrixX3& b, const char* what,
+                     const char* why) {
+  for (Eigen::Index j = 0; j < a.rows(); ++j) {
+    if (!a.row(j).allFinite() || !b.row(j).allFinite()) {
+      throw DataError("", std::string(what) + " overflow (not finite) at sample " +
+                              std::to_string(j) + " (t = " + num(demo.ts(j)) + " s): " + why);
+    }
+  }
+}
+
 void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
   check_demo(demo);
   out.estimated_p = !(options.use_recorded_derivatives && demo.vs && demo.as);
@@ -105,6 +118,8 @@ void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
       out.own_ps = smooth_positions(demo.ts, demo.ps, options.smoothing);
       out.own_vs = first_derivative(demo.ts, out.own_ps);
       out.own_as = second_derivative(demo.ts, out.own_ps);
+      check_estimated(demo, out.own_vs, out.own_as, "position velocities/accelerations",
+                      "positions too large to differentiate");
       out.ps = &out.own_ps;
       out.vs = &out.own_vs;
       out.as = &out.own_as;
@@ -120,6 +135,8 @@ void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
       AngularDerivatives angular = angular_derivatives(demo.ts, out.own_qs);
       out.own_omegas = std::move(angular.omegas_world);
       out.own_domegas = std::move(angular.domegas_world);
+      check_estimated(demo, out.own_omegas, out.own_domegas, "angular velocities/accelerations",
+                      "time steps too small to differentiate the orientations");
       out.qs = &out.own_qs;
       out.omegas = &out.own_omegas;
       out.domegas = &out.own_domegas;
@@ -355,9 +372,8 @@ void forcing_residuals(const Eigen::VectorXd& phases, const MatrixX3& targets,
 namespace {
 
 // The forcing targets of sample j of the prepared demo: f[0..2] position, f[3..5] orientation.
-// Throws DataError (place: the demo) where a target is not finite: estimated derivatives of
-// positions near the largest double overflow, and the least squares would only call the
-// problem singular.
+// Throws DataError (place: the demo) where a target is not finite: recorded derivatives that are
+// not, or positions and derivatives so large that the target overflows.
 void sample_targets(const Trajectory& demo, const Prepared& p, Eigen::Index j, double tau,
                     const CartesianDmp& dmp, double* f) {
   const Eigen::Vector3d fp =
@@ -374,14 +390,10 @@ void sample_targets(const Trajectory& demo, const Prepared& p, Eigen::Index j, d
   const bool p_derivatives = p.vs->row(j).allFinite() && p.as->row(j).allFinite();
   const bool o_derivatives = p.omegas->row(j).allFinite() && p.domegas->row(j).allFinite();
   std::string what;
-  if (!p_derivatives) {
-    what = p.estimated_p ? "position velocities/accelerations overflow (not finite)" + at +
-                               ": positions too large to differentiate"
-                         : "recorded velocities/accelerations are not finite" + at;
+  if (!p_derivatives) {  // estimated ones are checked by prepare()
+    what = "recorded velocities/accelerations are not finite" + at;
   } else if (!o_derivatives) {
-    what = p.estimated_o ? "angular velocities/accelerations overflow (not finite)" + at +
-                               ": time steps too small to differentiate the orientations"
-                         : "recorded angular velocities/accelerations are not finite" + at;
+    what = "recorded angular velocities/accelerations are not finite" + at;
   } else if (!fp.allFinite()) {
     what = "the position forcing target overflows (not finite)" + at +
            ": positions or their derivatives too large";

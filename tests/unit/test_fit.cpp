@@ -264,8 +264,10 @@ TEST_CASE("fit reports estimated derivatives that overflow as a data error namin
       } catch (const cdmp::DataError& e) {
         const std::string what = e.what();
         CHECK(e.where() == "demo_03");
-        CHECK(what.find("not finite") != std::string::npos);
-        CHECK(what.find(" at sample ") != std::string::npos);
+        CHECK(what.rfind("demo_03: position velocities/accelerations overflow (not finite) at "
+                         "sample ",
+                         0) == 0);
+        CHECK(what.find(": positions too large to differentiate") != std::string::npos);
         CHECK(what.find("(t = ") != std::string::npos);
       }
     }
