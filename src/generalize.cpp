@@ -204,7 +204,8 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
                                          "queries must have the same dimension",
                                          demo.name, demo.query.size(), db.front().name, dims));
     }
-    dense_bytes += (demo.duration() / options.dense_dt + 2.0) * (sizeof(Quat) + sizeof(double));
+    dense_bytes += (demo.duration() / options.dense_dt + 2.0) *
+                   (sizeof(Quat) + sizeof(Eigen::Vector3d) + sizeof(double));
   }
   keeps_rollouts_ = dense_bytes <= static_cast<double>(options.max_dense_bytes);
   queries_.resize(dims, static_cast<Eigen::Index>(db.size()));
@@ -261,6 +262,10 @@ void PreparedDatabase::integrate(const CartesianDmp& dmp, double dt, Rollout& ou
     runner.step(remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt);
   }
   out.ts = Eigen::Map<const Eigen::VectorXd>(ts.data(), static_cast<Eigen::Index>(ts.size()));
+  out.steps.resize(out.qs.size() - 1);
+  for (std::size_t j = 0; j + 1 < out.qs.size(); ++j) {
+    out.steps[j] = log_difference(out.qs[j + 1], out.qs[j]);
+  }
 }
 
 const PreparedDatabase::Rollout& PreparedDatabase::rollout_of(const Demo& demo,
@@ -289,7 +294,8 @@ Quat PreparedDatabase::Rollout::at(double t) const {
   while (j > 0 && ts(j) > t) --j;
   while (j + 1 < last && ts(j + 1) <= t) ++j;
   const auto ju = static_cast<std::size_t>(j);
-  return slerp(qs[ju], qs[ju + 1], (t - ts(j)) / (ts(j + 1) - ts(j)));
+  // slerp(qs[j], qs[j + 1], u), with the log of its step computed once.
+  return qexp(((t - ts(j)) / (ts(j + 1) - ts(j))) * steps[ju]) * qs[ju];
 }
 
 CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,

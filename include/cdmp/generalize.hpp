@@ -123,6 +123,8 @@ class PreparedDatabase {
   struct Rollout {
     Eigen::VectorXd ts;    ///< (T') s, from 0 in steps of dt (the last one may be shorter)
     std::vector<Quat> qs;  ///< (T')
+    /// (T' - 1) qlog_short(qs[j + 1] * conj(qs[j])): the half-angle logs of SLERP's steps
+    std::vector<Eigen::Vector3d> steps;
     double dt = 0.0;
     /// The orientation at time t (s, clamped to [0, ts(T'-1)]).
     Quat at(double t) const;
