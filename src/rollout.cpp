@@ -48,6 +48,12 @@ void check_stable_step(double dt, const CartesianDmp& dmp, Integrator integrator
         integrator == Integrator::euler
             ? 1.0 + h
             : 1.0 + h * (1.0 + h / 2.0 * (1.0 + h / 3.0 * (1.0 + h / 4.0)));
+    if (!(std::abs(r) < 1.0) && std::abs(h) < 1e-12) {
+      // |r| rounds to 1: each step changes the state by less than rounding, so nothing moves.
+      throw UsageError("tau " + num(dmp.tau) + " s is too long for dt " + num(dt) +
+                       " s: a step would change the state by less than the rounding of a double; "
+                       "use a larger dt or a shorter tau");
+    }
     if (!(std::abs(r) < 1.0)) {
       throw UsageError("dt " + num(dt) + " s is too large for a stable " +
                        (integrator == Integrator::euler ? "euler" : "rk4") +

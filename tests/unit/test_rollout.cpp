@@ -269,6 +269,20 @@ TEST_CASE("rollout refuses a dt beyond the integrator's stability limit", "[roll
   CHECK_THROWS_AS(cdmp::rollout(dmp, options), cdmp::UsageError);
 }
 
+TEST_CASE("rollout refuses a tau so long that a step changes nothing, and says so", "[rollout]") {
+  cdmp::CartesianDmp dmp = test_dmp(10);
+  dmp.tau = 1e308;
+  cdmp::RunOptions options;
+  options.dt = 1e-3;
+  try {
+    cdmp::rollout(dmp, options);
+    FAIL("a rollout with tau 1e308 at dt 1e-3 was accepted");
+  } catch (const cdmp::UsageError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("too long for dt") &&
+                             !Catch::Matchers::Contains("smaller dt"));
+  }
+}
+
 TEST_CASE("rollout refuses a dt that would make an absurd number of samples", "[rollout]") {
   cdmp::RunOptions options;
   options.dt = 1e-12;
