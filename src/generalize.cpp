@@ -216,12 +216,18 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
     queries_.col(static_cast<Eigen::Index>(i)) = raw.query;
     Demo d;
     // Smoothing and derivative estimation once: the prepared demo records every derivative, so
-    // fitting it with them kept gives the DMP that fit(raw) would give.
-    Trajectory prepared = prepare_demo(raw, options.fit);
-    FitOptions again = options.fit;
-    again.smoothing.enabled = false;
-    again.use_recorded_derivatives = true;
-    d.dmp = fit(prepared, again);
+    // fitting it with them kept gives the DMP that fit(raw) would give. A demo that cannot be
+    // fitted is named with the database it is in.
+    Trajectory prepared;
+    try {
+      prepared = prepare_demo(raw, options.fit);
+      FitOptions again = options.fit;
+      again.smoothing.enabled = false;
+      again.use_recorded_derivatives = true;
+      d.dmp = fit(prepared, again);
+    } catch (const DataError& e) {
+      throw DataError(where, e.what());
+    }
     d.xs = sample_phases(prepared.ts, d.dmp.tau, constants.alpha_x);  // Eq. 20
     d.sample_w = options.weighting == SampleWeighting::duration
                      ? duration_shares(prepared.ts)

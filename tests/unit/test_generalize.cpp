@@ -311,6 +311,19 @@ TEST_CASE("errors say what to change", "[generalize]") {
   mixed[2].query.resize(0);
   CHECK_THROWS_WITH(PreparedDatabase(mixed, paper_prepare(), "mixed.h5"),
                     Catch::Contains("has no query"));
+
+  // A demo that cannot be fitted is named with its database.
+  Database short_demo = paper_database(f);
+  Trajectory& cut = short_demo[2];
+  cut.ts.conservativeResize(3);
+  cut.ps.conservativeResize(3, 3);
+  cut.qs.resize(3);
+  cut.vs->conservativeResize(3, 3);
+  cut.as->conservativeResize(3, 3);
+  cut.omegas_world->conservativeResize(3, 3);
+  cut.domegas_world->conservativeResize(3, 3);
+  CHECK_THROWS_WITH(PreparedDatabase(short_demo, paper_prepare(), "short.h5"),
+                    Catch::StartsWith("short.h5: demo_02") && Catch::Contains("samples"));
 }
 
 TEST_CASE("leave-one-out reports every demo", "[generalize]") {
