@@ -349,26 +349,11 @@ void write_demo(const H5::H5File& file, const Trajectory& traj, const std::strin
 
 }  // namespace
 
-Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options) {
-  quiet_hdf5();
+namespace {
+// The demonstrations of an open file: one group each, then validation with HDF5 places.
+Database read_open_file(const H5::H5File& file, const std::string& name,
+                        const ReadOptions& options) {
   Database db;
-  if (bytes.empty()) throw DataError(name, "not a readable HDF5 file (empty)");
-  BorrowedImage borrowed{&bytes};  // outlives `file` and every object opened from it
-  H5::H5File file;
-  try {
-    H5::FileAccPropList fapl;
-    H5FD_file_image_callbacks_t callbacks = {
-        borrowed_malloc,     borrowed_memcpy,     borrowed_realloc, borrowed_free,
-        borrowed_udata_copy, borrowed_udata_free, &borrowed};
-    if (H5Pset_fapl_core(fapl.getId(), 64 * 1024, false) < 0 ||
-        H5Pset_file_image_callbacks(fapl.getId(), &callbacks) < 0 ||
-        H5Pset_file_image(fapl.getId(), const_cast<char*>(bytes.data()), bytes.size()) < 0) {
-      throw IoError("cannot set up the HDF5 in-memory driver");
-    }
-    file.openFile(image_name(), H5F_ACC_RDONLY, fapl);
-  } catch (const H5::Exception&) {
-    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
-  }
   std::vector<std::string> group_names;
   const bool xyzw = at(name + ":/", [&] {
     const H5::Group root = file.openGroup("/");
@@ -396,6 +381,41 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
                      return row < 0 ? path : fmt::format("{}, row {}", path, row);
                    });
   return db;
+}
+}  // namespace
+
+Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options) {
+  quiet_hdf5();
+  if (bytes.empty()) throw DataError(name, "not a readable HDF5 file (empty)");
+  BorrowedImage borrowed{&bytes};  // outlives `file` and every object opened from it
+  H5::H5File file;
+  try {
+    H5::FileAccPropList fapl;
+    H5FD_file_image_callbacks_t callbacks = {
+        borrowed_malloc,     borrowed_memcpy,     borrowed_realloc, borrowed_free,
+        borrowed_udata_copy, borrowed_udata_free, &borrowed};
+    if (H5Pset_fapl_core(fapl.getId(), 64 * 1024, false) < 0 ||
+        H5Pset_file_image_callbacks(fapl.getId(), &callbacks) < 0 ||
+        H5Pset_file_image(fapl.getId(), const_cast<char*>(bytes.data()), bytes.size()) < 0) {
+      throw IoError("cannot set up the HDF5 in-memory driver");
+    }
+    file.openFile(image_name(), H5F_ACC_RDONLY, fapl);
+  } catch (const H5::Exception&) {
+    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
+  }
+  return read_open_file(file, name, options);
+}
+
+Database read_hdf5_file(const std::string& path, const std::string& name,
+                        const ReadOptions& options) {
+  quiet_hdf5();
+  H5::H5File file;
+  try {
+    file.openFile(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception&) {
+    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
+  }
+  return read_open_file(file, name, options);
 }
 
 std::string format_hdf5(const Database& db, const WriteOptions& options) {

@@ -1,7 +1,10 @@
 // Format detection and the format-independent entry points of cdmp/io/trajectory_io.hpp.
 #include "cdmp/io/trajectory_io.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <string_view>
+#include <system_error>
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
@@ -39,7 +42,22 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
   return read_csv(bytes, name, options);
 }
 
+namespace {
+// Whether `path` is a regular file that starts with the HDF5 signature (offset 0, where cdmp and
+// most writers put it; a user block before it takes the in-memory path).
+bool is_hdf5_file(const std::string& path) {
+  if (path == "-") return false;
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return false;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(kHdf5Signature.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  return in && std::string_view(head) == kHdf5Signature;
+}
+}  // namespace
+
 Database read_trajectories(const std::string& path, const ReadOptions& options) {
+  if (is_hdf5_file(path)) return read_hdf5_file(path, cli::display_name(path), options);
   return read_trajectories_from_bytes(cli::read_all(path), cli::display_name(path), options);
 }
 

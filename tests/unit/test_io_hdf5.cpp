@@ -208,6 +208,34 @@ TEST_CASE("HDF5 round trip through a file", "[io_hdf5]") {
   std::remove(path.c_str());
 }
 
+TEST_CASE("HDF5 by path (HDF5's file driver) reads what the in-memory reader reads", "[io_hdf5]") {
+  const cdmp::Database db = sample_database();
+  const std::string bytes = cdmp::io::format_hdf5(db, hdf5_options());
+  const std::string path = "test_io_hdf5_by_path.h5";
+  const auto write = [&](const std::string& content) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    REQUIRE(f != nullptr);
+    REQUIRE(std::fwrite(content.data(), 1, content.size(), f) == content.size());
+    REQUIRE(std::fclose(f) == 0);
+  };
+  write(bytes);
+  require_same_bits(cdmp::io::read_hdf5(bytes, "m.h5", {}),
+                    cdmp::io::read_hdf5_file(path, path, {}));
+  // Truncated on disk: the same one-line DataError naming the file, by either entry point.
+  for (std::size_t cut : {std::size_t{8}, std::size_t{100}, bytes.size() / 2, bytes.size() - 1}) {
+    INFO("cut at " << cut);
+    write(bytes.substr(0, cut));
+    CHECK_THROWS_AS(cdmp::io::read_trajectories(path), DataError);
+    try {
+      cdmp::io::read_trajectories(path);
+    } catch (const DataError& e) {
+      CHECK_THAT(e.what(),
+                 StartsWith(path + ": not a readable HDF5 file") || StartsWith(path + ":/"));
+    }
+  }
+  std::remove(path.c_str());
+}
+
 TEST_CASE("HDF5 writer names unnamed demos and rejects names that are no group name", "[io_hdf5]") {
   cdmp::Database db = sample_database();
   db[1].name = "";

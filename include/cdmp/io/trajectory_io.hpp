@@ -43,6 +43,10 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
                                       const ReadOptions& options = {});
 Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options);
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options);
+/// Read an HDF5 file by its path, through HDF5's own file driver: only the datasets come into
+/// memory, not the whole file next to them as read_hdf5 needs (the peak of a large database).
+Database read_hdf5_file(const std::string& path, const std::string& name,
+                        const ReadOptions& options);
 
 /// Write a database to `path` ("-" = stdout) atomically, in options.format.
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options);
