@@ -228,7 +228,9 @@ std::optional<ColumnName> classify(std::string_view name) {
       return ColumnName{Role::derivative, static_cast<int>(g) * 3 + static_cast<int>(axis - kAxes)};
     }
   }
-  if (name.size() >= 2 && name[0] == 's' && (name[1] != '0' || name.size() == 2)) {
+  // s<digits>, no sign ("s-3" from fuzzing indexed the query table at -3), no leading zero.
+  if (name.size() >= 2 && name[0] == 's' && name[1] >= '0' && name[1] <= '9' &&
+      (name[1] != '0' || name.size() == 2)) {
     int dim = 0;
     const auto [stop, ec] = std::from_chars(name.data() + 1, name.data() + name.size(), dim);
     if (ec == std::errc() && stop == name.data() + name.size()) return ColumnName{Role::query, dim};

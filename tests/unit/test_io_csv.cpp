@@ -167,6 +167,10 @@ TEST_CASE("CSV header errors name the header line and the column", "[io_csv]") {
   CHECK_THAT(error_of("t,px,py,pz,qw,qx,qy,qz,s1\n"),
              Equals("demo.csv:1: query columns must be s0, s1, ... without gaps; s0 is missing"));
   CHECK_THAT(error_of("t,px,py,pz,qw,qx,qy,qz,q0\n"), StartsWith("demo.csv:1: both qw"));
+  // Found by fuzz-csv: a signed query index ("s-3", the whole input) indexed the table at -3.
+  CHECK_THAT(error_of("s-3"), StartsWith("demo.csv:1: unknown column 's-3'"));
+  CHECK_THAT(error_of("t,px,py,pz,qw,qx,qy,qz,s+1\n"),
+             StartsWith("demo.csv:1: unknown column 's+1'"));
   CHECK_THAT(error_of("t,px,py,pz,qw,qx,qy,qz\n"),
              Equals("demo.csv:1: no samples after the header"));
 }
