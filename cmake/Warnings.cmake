@@ -8,6 +8,11 @@ target_compile_options(cdmp_warnings INTERFACE
 if(CDMP_WARNINGS_AS_ERRORS)
   target_compile_options(cdmp_warnings INTERFACE -Werror)
 endif()
+# GCC 12 with ASan/UBSan instrumentation at -O1 reports std::function inside <regex> as maybe
+# uninitialized (a false positive of the instrumented code); the uninstrumented builds keep it.
+if(CDMP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(cdmp_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 
 add_library(cdmp_sanitizers INTERFACE)
 if(CDMP_SANITIZE)
