@@ -192,12 +192,16 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
   if (!(options.dense_dt > 0.0)) throw UsageError("the dense time step must be > 0");
   const Eigen::Index dims = db.front().query.size();
   double dense_bytes = 0.0;
+  // A CSV file without a demo column holds one unnamed demo: say so instead of "demo  has".
+  const auto label = [](const Trajectory& demo) {
+    return demo.name.empty() ? std::string("the unnamed demo") : "demo " + demo.name;
+  };
   for (const Trajectory& demo : db) {
     if (demo.query.size() == 0) {
       throw DataError(where,
-                      fmt::format("demo {} has no query: give every demo a query "
+                      fmt::format("{} has no query: give every demo a query "
                                   "(an HDF5 query attribute, query columns or --query-table)",
-                                  demo.name));
+                                  label(demo)));
     }
     if (demo.query.size() != dims) {
       throw DataError(where, fmt::format("demo {} has a {}-D query but demo {} a {}-D one: all "

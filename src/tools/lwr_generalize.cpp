@@ -393,7 +393,7 @@ int run(const Args& a, const cli::Invocation& inv) {
   if (!a.trajectory.empty()) {
     io::WriteOptions w;
     w.format = cli::resolve_format(a.format, a.trajectory);
-    if (inv.provenance) w.provenance = {fmt::format("{} {}", kTool, kVersion), inv.command_line};
+    w.provenance = cli::provenance_lines(inv);
     io::write_trajectories(a.trajectory, rollouts, w);
   }
   io::write_dmp_json(a.output, file);
