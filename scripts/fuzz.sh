@@ -9,7 +9,7 @@ top=$(dirname "$here")
 seconds=${1:-60}
 cd "$top"
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j 2 --target fuzz-csv fuzz-json fuzz-hdf5
+cmake --build --preset fuzz -j 2 --target fuzz-csv fuzz-json fuzz-hdf5 make-synthetic cdmp-fit
 out="$top/build/fuzz"
 mkdir -p "$out/crashes"
 status=0
@@ -21,6 +21,17 @@ for reader in csv json hdf5; do
     csv) find data tests -name '*.csv' -size -64k -exec cp {} "$corpus/" \; 2>/dev/null || true ;;
     json) find data tests -name '*.json' -size -64k -exec cp {} "$corpus/" \; 2>/dev/null || true ;;
     hdf5) find data tests -name '*.h5' -size -256k -exec cp {} "$corpus/" \; 2>/dev/null || true ;;
+  esac
+  # The repository has few small files of each kind: add the tools' own, so the fuzzer starts
+  # past the signature and the header (without a seed, fuzz-hdf5 never left the superblock).
+  case $reader in
+    csv) "$out/make-synthetic" slerp --count 2 --rate 10 -o "$corpus/seed.csv" ;;
+    json) "$out/make-synthetic" slerp --truth 30 --rate 20 -o "$out/seed.csv" &&
+      "$out/cdmp-fit" "$out/seed.csv" -N 5 -o "$corpus/seed.json" ;;
+    hdf5)
+      "$out/make-synthetic" slerp --count 2 --rate 10 -o "$corpus/seed.h5"
+      "$out/make-synthetic" slerp --count 2 --rate 10 --no-derivatives --count2 2 -o "$corpus/seed2.h5"
+      ;;
   esac
   echo "== fuzz-$reader: $seconds s" >&2
   # HDF5 itself asks malloc for (size_t)-1 on some corrupted files and copes with the NULL: let
