@@ -282,6 +282,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
         changed.wait(lock, [&] { return finished_workers == threads || finished_demos != done; });
       }
     }
+    progress.update(finished_demos);  // the workers may all have ended before the last redraw
     for (std::thread& thread : pool) thread.join();
   }
   for (const Fitted& f : fitted) {
