@@ -40,7 +40,7 @@ for reader in "${readers[@]}"; do
   # HDF5 itself asks malloc for (size_t)-1 on some corrupted files and copes with the NULL: let
   # ASan return NULL too instead of reporting it (found by fuzz-hdf5, inside libhdf5).
   LSAN_OPTIONS=suppressions="$top/fuzz/lsan.supp" ASAN_OPTIONS=allocator_may_return_null=1 \
-    "$out/fuzz/fuzz-$reader" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
+    "$out/fuzz/fuzz-$reader" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -malloc_limit_mb=16384 -timeout=20 \
     -artifact_prefix="$out/crashes/$reader-" -print_final_stats=1 "$corpus" 2>"$out/fuzz-$reader.log" ||
     status=1
   grep -E 'stat::number_of_executed_units|stat::peak_rss_mb' "$out/fuzz-$reader.log" | sed "s/^/fuzz-$reader: /" >&2
