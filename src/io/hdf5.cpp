@@ -3,8 +3,12 @@
 // and takes its image, so "-" (stdin/stdout) works as for CSV. HDF5's automatic error printing is
 // off: every failure becomes a DataError naming the object.
 #include <fmt/format.h>
+#include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <functional>
 #include <string_view>
@@ -404,6 +408,44 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
   return read_open_file(file, name, options);
+}
+
+namespace {
+// The message of an expired Hdf5Deadline, formatted before the alarm is set: the handler may only
+// write(2) and _exit(2).
+char deadline_message[1024];
+std::size_t deadline_length = 0;
+struct sigaction previous_alarm {};
+
+extern "C" void on_hdf5_deadline(int) {
+  const ssize_t written = ::write(STDERR_FILENO, deadline_message, deadline_length);
+  static_cast<void>(written);
+  ::_exit(1);
+}
+}  // namespace
+
+Hdf5Deadline::Hdf5Deadline(const std::string& name, unsigned seconds) {
+  const std::string text = fmt::format(
+      "{}: error: {}: the HDF5 library did not finish reading this file in {} s (a corrupted "
+      "file?)\n",
+      program_invocation_short_name, name, seconds);
+  deadline_length = std::min(text.size(), sizeof deadline_message);
+  std::memcpy(deadline_message, text.data(), deadline_length);
+  struct sigaction action {};
+  action.sa_handler = on_hdf5_deadline;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGALRM, &action, &previous_alarm);
+  ::alarm(seconds);
+}
+
+Hdf5Deadline::~Hdf5Deadline() {
+  ::alarm(0);
+  ::sigaction(SIGALRM, &previous_alarm, nullptr);
+}
+
+unsigned Hdf5Deadline::seconds_for(std::uintmax_t bytes) {
+  constexpr std::uintmax_t kBytesPerSecond = 10'000'000;
+  return static_cast<unsigned>(std::min<std::uintmax_t>(30 + bytes / kBytesPerSecond, 1u << 30));
 }
 
 Database read_hdf5_file(const std::string& path, const std::string& name,

@@ -57,8 +57,19 @@ bool is_hdf5_file(const std::string& path) {
 }  // namespace
 
 Database read_trajectories(const std::string& path, const ReadOptions& options) {
-  if (is_hdf5_file(path)) return read_hdf5_file(path, cli::display_name(path), options);
-  return read_trajectories_from_bytes(cli::read_all(path), cli::display_name(path), options);
+  const std::string name = cli::display_name(path);
+  if (is_hdf5_file(path)) {
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(path, error);
+    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(error ? 0 : size));
+    return read_hdf5_file(path, name, options);
+  }
+  const std::string bytes = cli::read_all(path);
+  if (detect_format(bytes) == TrajectoryFormat::hdf5) {
+    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(bytes.size()));
+    return read_hdf5(bytes, name, options);
+  }
+  return read_trajectories_from_bytes(bytes, name, options);
 }
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {

@@ -1,10 +1,19 @@
 // Trajectory HDF5: bit-exact round trips in memory and through a file, and clear errors for
 // files of the wrong layout, of another format or version, truncated or garbage. Malformed files
 // are built here with HDF5's C API, independently of the writer under test.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <random>
+#include <thread>
+#include <utility>
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
@@ -381,6 +390,65 @@ TEST_CASE("HDF5 truncated or garbage bytes give a DataError, never a crash", "[i
       CHECK_THAT(e.what(), StartsWith("db.h5"));
     }
   }
+}
+
+namespace {
+// Runs `body` in a child process with stderr on a pipe; returns its exit status (-1: killed after
+// 20 s, as a guard that never fires would hang) and what it wrote to stderr.
+std::pair<int, std::string> in_child(const std::function<void()>& body) {
+  int pipe_fds[2];
+  REQUIRE(::pipe(pipe_fds) == 0);
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::dup2(pipe_fds[1], STDERR_FILENO);
+    ::close(pipe_fds[0]);
+    body();
+    ::_exit(0);
+  }
+  ::close(pipe_fds[1]);
+  int status = 0;
+  int result = -1;
+  for (int waited = 0; waited < 200; ++waited) {
+    if (::waitpid(child, &status, WNOHANG) == child) {
+      result = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (result == -1) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+  }
+  std::string text;
+  char buffer[512];
+  for (ssize_t got; (got = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0;)
+    text.append(buffer, got);
+  ::close(pipe_fds[0]);
+  return {result, text};
+}
+}  // namespace
+
+TEST_CASE("Hdf5Deadline ends a read that does not return, with one line naming the file",
+          "[io_hdf5]") {
+  // A stand-in for libhdf5 looping in a corrupted global heap: a call that never returns.
+  const auto [status, text] = in_child([] {
+    const cdmp::io::Hdf5Deadline deadline("loop.h5", 1);
+    for (;;) ::pause();
+  });
+  CHECK(status == 1);
+  CHECK_THAT(text, Contains("error: loop.h5: the HDF5 library did not finish reading this file "
+                            "in 1 s"));
+  CHECK(std::count(text.begin(), text.end(), '\n') == 1);
+  // A read that returns in time: the alarm is cancelled and the process goes on.
+  const auto [quick_status, quick_text] = in_child([] {
+    { const cdmp::io::Hdf5Deadline deadline("quick.h5", 1); }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  });
+  CHECK(quick_status == 0);
+  CHECK(quick_text.empty());
+  CHECK(cdmp::io::Hdf5Deadline::seconds_for(0) == 30);
+  CHECK(cdmp::io::Hdf5Deadline::seconds_for(1'000'000'000) == 130);
 }
 
 TEST_CASE("detect_format looks at the content, never the name", "[io_hdf5]") {

@@ -3,6 +3,7 @@
 // naming the file and the line (CSV) or the object path (HDF5).
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <map>
 #include <string>
@@ -43,6 +44,20 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
                                       const ReadOptions& options = {});
 Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options);
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options);
+/// While alive, ends the process with a one-line error naming `name` (exit status 1) if the HDF5
+/// library has not returned within `seconds`: libhdf5 1.10 loops forever in its global heap on some
+/// corrupted files (found by fuzz-hdf5) and a library call cannot be interrupted any other way.
+/// read_trajectories puts one around every HDF5 read. Uses SIGALRM; one at a time per process.
+class Hdf5Deadline {
+ public:
+  Hdf5Deadline(const std::string& name, unsigned seconds);
+  ~Hdf5Deadline();
+  Hdf5Deadline(const Hdf5Deadline&) = delete;
+  Hdf5Deadline& operator=(const Hdf5Deadline&) = delete;
+  /// The deadline for a file of `bytes`: 30 s plus 1 s per 10 MB (cdmp reads HDF5 at GB/s).
+  static unsigned seconds_for(std::uintmax_t bytes);
+};
+
 /// Read an HDF5 file by its path, through HDF5's own file driver: only the datasets come into
 /// memory, not the whole file next to them as read_hdf5 needs (the peak of a large database).
 Database read_hdf5_file(const std::string& path, const std::string& name,
