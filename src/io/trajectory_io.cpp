@@ -31,7 +31,10 @@ TrajectoryFormat detect_format(const std::string& bytes) {
 
 Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
                                       const ReadOptions& options) {
-  if (detect_format(bytes) == TrajectoryFormat::hdf5) return read_hdf5(bytes, name, options);
+  if (detect_format(bytes) == TrajectoryFormat::hdf5) {
+    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(bytes.size()));
+    return read_hdf5(bytes, name, options);
+  }
   // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most
   // likely a DMP parameter file given where trajectories are expected.
   const std::size_t first = bytes.find_first_not_of(" \t\r\n");
@@ -64,12 +67,7 @@ Database read_trajectories(const std::string& path, const ReadOptions& options) 
     const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(error ? 0 : size));
     return read_hdf5_file(path, name, options);
   }
-  const std::string bytes = cli::read_all(path);
-  if (detect_format(bytes) == TrajectoryFormat::hdf5) {
-    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(bytes.size()));
-    return read_hdf5(bytes, name, options);
-  }
-  return read_trajectories_from_bytes(bytes, name, options);
+  return read_trajectories_from_bytes(cli::read_all(path), name, options);
 }
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {

@@ -229,7 +229,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   cli::Progress progress = cli::Progress::on_stderr(kTool, "demo", db.size());
   std::mutex mutex;
   std::condition_variable changed;
-  std::size_t finished_demos = 0, finished_workers = 0;  // guarded by mutex
+  std::size_t finished_demos = 0;  // guarded by mutex
   const auto work = [&](bool report) {
     for (;;) {
       if (failed.load()) return;
@@ -257,32 +257,25 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   } else {
     std::vector<std::thread> pool;
     pool.reserve(threads);
-    const auto worker = [&] {
-      work(false);
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        ++finished_workers;
-      }
-      changed.notify_one();
-    };
     try {
-      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
+      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work, false);
     } catch (...) {  // no thread could be made: stop the running ones before reporting it
       failed.store(true);
       for (std::thread& thread : pool) thread.join();
       throw;
     }
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      while (finished_workers < threads) {
-        const std::size_t done = finished_demos;
-        lock.unlock();
-        progress.update(done);
-        lock.lock();
-        changed.wait(lock, [&] { return finished_workers == threads || finished_demos != done; });
-      }
+    // Redraw on every finished demo until all are done or one failed (the join then waits for
+    // the demos already taken); the last redraw is always N/N when all succeeded.
+    std::unique_lock<std::mutex> lock(mutex);
+    for (std::size_t done = 0;;) {
+      changed.wait(lock, [&] { return finished_demos != done || failed.load(); });
+      done = finished_demos;
+      lock.unlock();
+      progress.update(done);
+      lock.lock();
+      if (done == db.size() || failed.load()) break;
     }
-    progress.update(finished_demos);  // the workers may all have ended before the last redraw
+    lock.unlock();
     for (std::thread& thread : pool) thread.join();
   }
   for (const Fitted& f : fitted) {

@@ -47,7 +47,8 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
 /// While alive, ends the process with a one-line error naming `name` (exit status 1) if the HDF5
 /// library has not returned within `seconds`: libhdf5 1.10 loops forever in its global heap on some
 /// corrupted files (found by fuzz-hdf5) and a library call cannot be interrupted any other way.
-/// read_trajectories puts one around every HDF5 read. Uses SIGALRM; one at a time per process.
+/// read_trajectories and read_trajectories_from_bytes put one around every HDF5 read. Uses SIGALRM;
+/// one at a time per process.
 class Hdf5Deadline {
  public:
   Hdf5Deadline(const std::string& name, unsigned seconds);
