@@ -45,6 +45,16 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
 
+/// Tunes glibc's allocator for what the tools do: read a file, build large arrays once, write,
+/// exit. Requests up to 32 MB come from the heap (not a mapping each), freed memory is kept for
+/// reuse, and the heap is grown once by 64 MB that is marked for transparent huge pages
+/// (madvise MADV_HUGEPAGE). On a virtual machine the first touch of every 4 KiB page is an
+/// expensive fault (about 10 us measured here; bench/README.md): a 2 MiB page takes one fault
+/// instead of 512. Called by run_main before anything else. Does nothing, and returns false, when
+/// the environment has CDMP_HUGEPAGES=0 (the baseline of scripts/bench.sh), without glibc, or
+/// under a sanitizer (which has its own allocator); returns true when the region was marked.
+bool tune_allocator();
+
 /// The options, positionals and subcommands of a configured app as JSON (one object: name,
 /// description, options [{short, long, value, choices, description}], positionals
 /// [{name, value, choices, description}], subcommands [same shape]). `value` is the option's value

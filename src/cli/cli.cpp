@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <new>
 #include <nlohmann/json.hpp>
 
@@ -180,6 +181,7 @@ std::string version_text(const std::string& tool) {
 int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status) {
+  tune_allocator();
   std::signal(SIGPIPE, SIG_DFL);
   int status = kExitOk;
   bool reported = false;  // an error line is on stderr
@@ -234,13 +236,16 @@ std::string read_all(const std::string& path) {
   std::string data;
   struct stat info {};
   if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
-    data.reserve(static_cast<std::size_t>(info.st_size) + 1);  // +1: the read that finds EOF
+    data.reserve(static_cast<std::size_t>(info.st_size));
   }
+  // Read through a small reused buffer and append: the string's pages are touched once, by the
+  // copy, with no zero-filling resize first and, for a regular file, no reallocation (its size is
+  // reserved). On a virtual machine every first touch of a page is an expensive fault, so a 4 MB
+  // input read this way costs about a third of resizing first (measured in bench/README.md).
   constexpr std::size_t kChunk = 1 << 16;
-  std::size_t size = 0;
+  std::unique_ptr<char[]> chunk(new char[kChunk]);
   while (true) {
-    if (data.size() < size + kChunk) data.resize(std::max(size + kChunk, data.capacity()));
-    const ssize_t got = ::read(fd, data.data() + size, data.size() - size);
+    const ssize_t got = ::read(fd, chunk.get(), kChunk);
     if (got == 0) break;
     if (got < 0) {
       if (errno == EINTR) continue;
@@ -248,10 +253,9 @@ std::string read_all(const std::string& path) {
       if (!use_stdin) ::close(fd);
       throw IoError(fmt::format("cannot read {}: {}", display_name(path), error_text(err)));
     }
-    size += static_cast<std::size_t>(got);
+    data.append(chunk.get(), static_cast<std::size_t>(got));
   }
   if (!use_stdin) ::close(fd);
-  data.resize(size);
   return data;
 }
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "../../src/io/printable.hpp"
 #include "cdmp/cli.hpp"
@@ -371,6 +372,14 @@ TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   const Outcome from_stdin = run_tool({}, kNoOptions, echo_size, 1, "", path.string());
   CHECK(from_stdin.out == std::to_string(bytes.size()));
 
+  // Through a pipe: no size known in advance, many reads of at most 64 KiB.
+  const fs::path fifo = scratch.dir / "fifo";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << bytes; });
+  const Outcome from_pipe = run_tool({}, kNoOptions, echo_size, 1, "", fifo.string());
+  writer.join();
+  CHECK(from_pipe.out == std::to_string(bytes.size()));
+
   CHECK(cdmp::cli::display_name("-") == "<stdin>");
   CHECK(cdmp::cli::display_name("-", true) == "<stdout>");
   CHECK(cdmp::cli::display_name("a.csv") == "a.csv");
@@ -419,4 +428,64 @@ TEST_CASE("Text from hostile files is quoted on one short line") {
   const std::string quoted = printable(megabyte);
   CHECK(quoted.size() < 100);
   CHECK(quoted.find("(1048576 bytes)") != std::string::npos);
+}
+
+namespace {
+
+// Kilobytes of transparent huge pages in this process (/proc/self/smaps_rollup), or -1.
+long anon_huge_kb() {
+  std::ifstream in("/proc/self/smaps_rollup");
+  const std::string key = "AnonHugePages:";
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key, 0) == 0) return std::stol(line.substr(key.size()));
+  }
+  return -1;
+}
+
+// tune_allocator() in a child process (it changes the process' allocator for good), then 8 MB
+// allocated and touched: exit 0 if the result matches `expect_huge` (huge pages in use after it
+// returned true; false returned otherwise), 1 if not.
+int tuned_child(bool expect_huge, const char* setting) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (setting != nullptr) ::setenv("CDMP_HUGEPAGES", setting, 1);
+    const long before = anon_huge_kb();
+    const bool marked = cdmp::cli::tune_allocator();
+    std::vector<char> block(8 << 20, 1);
+    const long after = anon_huge_kb();
+    const bool huge = before >= 0 && after - before >= 2048;
+    ::_exit(marked == expect_huge && huge == expect_huge && block[12345] == 1 ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 100 + WTERMSIG(status);
+}
+
+std::string thp_mode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+}  // namespace
+
+TEST_CASE("tune_allocator puts the tools' large arrays on huge pages", "[cli]") {
+  // CDMP_HUGEPAGES=0 turns it off, for the baselines of scripts/bench.sh.
+  CHECK(tuned_child(false, "0") == 0);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  CHECK(tuned_child(false, nullptr) == 0);  // the sanitizer's allocator is left alone
+#else
+  const std::string mode = thp_mode();
+  if (mode.find("[never]") != std::string::npos || mode.empty()) {
+    WARN("this kernel gives no transparent huge pages (" << mode
+                                                         << "): only the off switch "
+                                                            "was checked");
+  } else {
+    CHECK(tuned_child(true, nullptr) == 0);
+    CHECK(tuned_child(true, "1") == 0);
+  }
+#endif
 }
