@@ -134,26 +134,27 @@ void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& optio
   }
 }
 
-void validate(Database& db, const ValidationOptions& options, const Locate& locate) {
-  std::unordered_map<std::string, std::size_t> seen;
-  std::size_t query_from = db.size();  // the first demo with a non-empty query
-  for (std::size_t i = 0; i < db.size(); ++i) {
-    Trajectory& traj = db[i];
-    const auto [it, inserted] = seen.emplace(traj.name, i);
-    if (!inserted) {
-      throw DataError(locate(i, Member::ts, -1),
-                      fmt::format("demo name '{}' is used twice", traj.name));
-    }
-    validate(traj, i, options, locate);
-    if (traj.query.size() == 0) continue;
-    if (query_from == db.size()) {
-      query_from = i;
-    } else if (traj.query.size() != db[query_from].query.size()) {
-      throw DataError(locate(i, Member::query, -1),
-                      fmt::format("query has dimension {}, demo '{}' has {}", traj.query.size(),
-                                  db[query_from].name, db[query_from].query.size()));
-    }
+void DatabaseCheck::add(Trajectory& traj, std::size_t demo) {
+  const auto [it, inserted] = seen_.emplace(traj.name, demo);
+  if (!inserted) {
+    throw DataError(locate_(demo, Member::ts, -1),
+                    fmt::format("demo name '{}' is used twice", traj.name));
   }
+  validate(traj, demo, options_, locate_);
+  if (traj.query.size() == 0) return;
+  if (query_size_ < 0) {
+    query_demo_ = traj.name;
+    query_size_ = traj.query.size();
+  } else if (traj.query.size() != query_size_) {
+    throw DataError(locate_(demo, Member::query, -1),
+                    fmt::format("query has dimension {}, demo '{}' has {}", traj.query.size(),
+                                query_demo_, query_size_));
+  }
+}
+
+void validate(Database& db, const ValidationOptions& options, const Locate& locate) {
+  DatabaseCheck check(options, locate);
+  for (std::size_t i = 0; i < db.size(); ++i) check.add(db[i], i);
 }
 
 }  // namespace detail

@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include "cdmp/trajectory.hpp"
 
@@ -25,6 +27,25 @@ using Locate = std::function<std::string(std::size_t demo, Member member, Eigen:
 /// validate(Trajectory&, ...) for demo number `demo`, errors placed by `locate`.
 void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& options,
               const Locate& locate);
+
+/// The checks of validate(Database&, ...) one demo at a time, for readers that hand each demo
+/// over as soon as it is read (io::for_each_trajectory): add() the demos in order; the same
+/// errors come in the same order as from validate(Database&, ...).
+class DatabaseCheck {
+ public:
+  DatabaseCheck(const ValidationOptions& options, Locate locate)
+      : options_(options), locate_(std::move(locate)) {}
+  /// Checks `traj` as demo number `demo` (0, 1, ... in order), and its name and query against
+  /// the demos added before it.
+  void add(Trajectory& traj, std::size_t demo);
+
+ private:
+  ValidationOptions options_;
+  Locate locate_;
+  std::unordered_map<std::string, std::size_t> seen_;  // names so far
+  std::string query_demo_;                             // the first demo with a query
+  Eigen::Index query_size_ = -1;                       // its query's size; -1 before it
+};
 
 /// validate(Database&, ...) with errors placed by `locate`.
 void validate(Database& db, const ValidationOptions& options, const Locate& locate);

@@ -22,7 +22,7 @@ namespace {
 constexpr int kMmapThreshold = 32 << 20;
 // Extra bytes the heap grows by whenever it grows: the first growth, made here, gives the region
 // that is marked for transparent huge pages.
-constexpr int kTopPad = 64 << 20;
+constexpr int kTopPad = 1 << 30;
 // Free memory at the top of the heap is kept up to this size instead of given back at once.
 constexpr int kTrimThreshold = 256 << 20;
 constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;

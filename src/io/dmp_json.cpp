@@ -393,7 +393,21 @@ std::string line_of(const std::string& text, std::size_t byte) {
 
 }  // namespace
 
-std::string format_dmp_json(const DmpFile& file) {
+// Indentation of a DMP object inside "dmps" (emit's layout: members of the top object at 2,
+// elements of its arrays at 4).
+constexpr int kEntryIndent = 4;
+
+std::string format_dmp_entry(const CartesianDmp& dmp) {
+  std::string out;
+  emit(dmp_to_json(dmp), kEntryIndent, out);
+  return out;
+}
+
+std::string format_dmp_json(const DmpFile& file, const std::vector<std::string>& entries) {
+  if (entries.size() != file.dmps.size()) {
+    throw UsageError(fmt::format("format_dmp_json: {} formatted entries for {} DMPs",
+                                 entries.size(), file.dmps.size()));
+  }
   Json j;
   j["format"] = kDmpFormatName;
   j["version"] = kDmpFormatVersion;
@@ -417,23 +431,50 @@ std::string format_dmp_json(const DmpFile& file) {
     }
     j["provenance"] = jp;
   }
-  Json dmps = Json::array();
   std::set<std::string> names;
   for (const CartesianDmp& dmp : file.dmps) {
     if (!names.insert(dmp.name).second) {
       throw DataError("", fmt::format("two DMPs are named \"{}\"; names must be unique", dmp.name));
     }
-    dmps.push_back(dmp_to_json(dmp));
   }
-  j["dmps"] = dmps;
-  std::string out;
-  emit(j, 0, out);
-  out += "\n";
+  // emit()'s layout of the whole object, with "dmps" (the last member) spliced in from the
+  // entries: "[]" when empty, else one element per line at kEntryIndent.
+  std::string out = "{\n";
+  for (const auto& [key, value] : j.items()) {
+    out += "  " + Json(key).dump() + ": ";
+    emit(value, 2, out);
+    out += ",\n";
+  }
+  out += "  \"dmps\": ";
+  if (entries.empty()) {
+    out += "[]";
+  } else {
+    const std::string pad(kEntryIndent, ' ');
+    out += "[\n";
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      if (i) out += ",\n";
+      out += pad + entries[i];
+    }
+    out += "\n  ]";
+  }
+  out += "\n}\n";
   return out;
+}
+
+std::string format_dmp_json(const DmpFile& file) {
+  std::vector<std::string> entries;
+  entries.reserve(file.dmps.size());
+  for (const CartesianDmp& dmp : file.dmps) entries.push_back(format_dmp_entry(dmp));
+  return format_dmp_json(file, entries);
 }
 
 void write_dmp_json(const std::string& path, const DmpFile& file) {
   cli::write_file_atomically(path, format_dmp_json(file));
+}
+
+void write_dmp_json(const std::string& path, const DmpFile& file,
+                    const std::vector<std::string>& entries) {
+  cli::write_file_atomically(path, format_dmp_json(file, entries));
 }
 
 DmpFile parse_dmp_json(const std::string& text, const std::string& name) {

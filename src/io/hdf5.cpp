@@ -354,36 +354,45 @@ void write_demo(const H5::H5File& file, const Trajectory& traj, const std::strin
 }  // namespace
 
 namespace {
-// The demonstrations of an open file: one group each, then validation with HDF5 places.
-Database read_open_file(const H5::H5File& file, const std::string& name,
-                        const ReadOptions& options) {
-  Database db;
+// The demonstrations of an open file, one group each, handed to `sink` one by one as each is
+// read and checked (errors placed in HDF5 terms).
+void read_open_file(const H5::H5File& file, const std::string& name, const ReadOptions& options,
+                    const DemoSink& sink) {
   std::vector<std::string> group_names;
   const bool xyzw = at(name + ":/", [&] {
     const H5::Group root = file.openGroup("/");
     group_names = link_names(root);
     return read_root_attributes(root, name);
   });
-  for (const std::string& demo : group_names) {
+  if (group_names.empty()) throw DataError(name, "no demonstrations (no groups under /)");
+  detail::DatabaseCheck check(
+      options.validation, [&](std::size_t demo, Member member, Eigen::Index row) -> std::string {
+        const std::string& group = group_names[demo];
+        if (member == Member::query) return fmt::format("{}:/{}, attribute query", name, group);
+        if (row < 0 && member == Member::ts) return fmt::format("{}:/{}", name, group);
+        const std::string path = fmt::format("{}:/{}/{}", name, group, dataset_name(member));
+        return row < 0 ? path : fmt::format("{}, row {}", path, row);
+      });
+  for (std::size_t i = 0; i < group_names.size(); ++i) {
+    const std::string& demo = group_names[i];
     const std::string where = fmt::format("{}:/{}", name, demo);
     if (at(where, [&] { return file.childObjType(demo); }) != H5O_TYPE_GROUP) {
       throw DataError(where, "expected a group (one per demonstration)");
     }
-    db.push_back(at(where, [&] { return read_demo(file.openGroup(demo), demo, name, xyzw); }));
+    Trajectory traj = at(where, [&] { return read_demo(file.openGroup(demo), demo, name, xyzw); });
+    check.add(traj, i);
+    const Hdf5Deadline::Pause pause;  // the sink's work is not the library's
+    sink(i, group_names.size(), std::move(traj));
   }
-  if (db.empty()) throw DataError(name, "no demonstrations (no groups under /)");
+}
 
-  detail::validate(db, options.validation,
-                   [&](std::size_t demo, Member member, Eigen::Index row) -> std::string {
-                     const std::string& group = db[demo].name;
-                     if (member == Member::query) {
-                       return fmt::format("{}:/{}, attribute query", name, group);
-                     }
-                     if (row < 0 && member == Member::ts) return fmt::format("{}:/{}", name, group);
-                     const std::string path =
-                         fmt::format("{}:/{}/{}", name, group, dataset_name(member));
-                     return row < 0 ? path : fmt::format("{}, row {}", path, row);
-                   });
+Database read_open_file(const H5::H5File& file, const std::string& name,
+                        const ReadOptions& options) {
+  Database db;
+  read_open_file(file, name, options, [&](std::size_t, std::size_t count, Trajectory&& demo) {
+    db.reserve(count);
+    db.push_back(std::move(demo));
+  });
   return db;
 }
 }  // namespace
@@ -443,6 +452,14 @@ Hdf5Deadline::~Hdf5Deadline() {
   ::sigaction(SIGALRM, &previous_alarm, nullptr);
 }
 
+Hdf5Deadline::Pause::Pause() : left_(::alarm(0)) {}
+
+Hdf5Deadline::Pause::~Pause() {
+  // alarm(0) gave the whole seconds that were left: at least 1 while an alarm was pending, 0 when
+  // none was (then none is set).
+  if (left_ > 0) ::alarm(left_);
+}
+
 unsigned Hdf5Deadline::seconds_for(std::uintmax_t bytes) {
   constexpr std::uintmax_t kBytesPerSecond = 10'000'000;
   return static_cast<unsigned>(std::min<std::uintmax_t>(30 + bytes / kBytesPerSecond, 1u << 30));
@@ -458,6 +475,18 @@ Database read_hdf5_file(const std::string& path, const std::string& name,
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
   return read_open_file(file, name, options);
+}
+
+void read_hdf5_file_each(const std::string& path, const std::string& name,
+                         const ReadOptions& options, const DemoSink& sink) {
+  quiet_hdf5();
+  H5::H5File file;
+  try {
+    file.openFile(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception&) {
+    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
+  }
+  read_open_file(file, name, options, sink);
 }
 
 std::string format_hdf5(const Database& db, const WriteOptions& options) {

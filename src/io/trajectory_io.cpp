@@ -70,6 +70,20 @@ Database read_trajectories(const std::string& path, const ReadOptions& options) 
   return read_trajectories_from_bytes(cli::read_all(path), name, options);
 }
 
+void for_each_trajectory(const std::string& path, const ReadOptions& options,
+                         const DemoSink& sink) {
+  const std::string name = cli::display_name(path);
+  if (is_hdf5_file(path)) {
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(path, error);
+    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(error ? 0 : size));
+    read_hdf5_file_each(path, name, options, sink);
+    return;
+  }
+  Database db = read_trajectories_from_bytes(cli::read_all(path), name, options);
+  for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
+}
+
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
   const bool hdf5 = cli::resolve_format(options.format, path) == TrajectoryFormat::hdf5;
   cli::write_file_atomically(path, hdf5 ? format_hdf5(db, options) : format_csv(db, options));

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <map>
@@ -87,28 +88,6 @@ void scale_positions(Trajectory& demo, double scale) {
   demo.ps *= scale;
   if (demo.vs) *demo.vs *= scale;
   if (demo.as) *demo.as *= scale;
-}
-
-// The demos named by --demo, in the order given; all of them without --demo.
-Database select_demos(Database db, const std::vector<std::string>& names,
-                      const std::string& input) {
-  if (names.empty()) return db;
-  Database out;
-  for (const std::string& name : names) {
-    if (std::count(names.begin(), names.end(), name) > 1) {
-      throw UsageError(fmt::format("--demo {} is given more than once", name));
-    }
-    const auto it =
-        std::find_if(db.begin(), db.end(), [&](const Trajectory& t) { return t.name == name; });
-    if (it == db.end()) {
-      std::vector<std::string> have;
-      for (const Trajectory& t : db) have.push_back(t.name);
-      throw UsageError(fmt::format("--demo {}: {} has no such demo (it has {})", name,
-                                   cli::display_name(input), cli::name_list(have)));
-    }
-    out.push_back(*it);
-  }
-  return out;
 }
 
 // fit(), with the input file (and the demo, when it has a name) as the place of a DataError;
@@ -198,98 +177,175 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   if (a.residuals_file == "-" && a.output == "-") {
     throw UsageError("--residuals-file - and the DMP file cannot both go to stdout; use -o");
   }
+  // --demo: each name once; its place in the list is the DMP's place in the output.
+  std::map<std::string, std::size_t> wanted;
+  for (const std::string& name : a.demos) {
+    if (!wanted.emplace(name, wanted.size()).second) {
+      throw UsageError(fmt::format("--demo {} is given more than once", name));
+    }
+  }
+  const bool want_residuals = a.residuals || !a.residuals_file.empty();
+
+  // Each demo is fitted on its own (fit() shares nothing) as soon as it has been read, while
+  // the next is read (io::for_each_trajectory): with --jobs N by N worker threads fed through a
+  // short queue, with one job by the reading thread itself. A demo is dropped once fitted, so
+  // memory holds a few demos, not the file. Results are stored by output place, so the file is
+  // the same for any number of jobs, and so are the errors: a read error first (the reading goes
+  // on after a failed fit), then a missing --demo, then the failed fit that comes first in the
+  // output (after a failure, only demos placed before it are still fitted).
+  struct Fitted {
+    std::string name;
+    Eigen::Index samples = 0;
+    bool read = false;
+    std::optional<CartesianDmp> dmp;
+    std::string entry;  // the DMP's JSON text (io::format_dmp_entry), made where it was fitted
+    FitReport report;
+    Reproduction reproduction;
+    std::exception_ptr error;
+  };
+  struct Job {
+    std::size_t place;
+    Trajectory demo;
+  };
+  std::vector<Fitted> fitted;
+  std::vector<std::string> names;  // every demo of the input, for a missing --demo
+  std::optional<cli::Progress> progress;
+  std::size_t queued = 0;  // demos handed to fitting
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::atomic<std::size_t> first_failed{kNone};  // the smallest output place whose fit failed
+  const auto fit_one = [&](Job& job) {
+    Fitted& out = fitted[job.place];
+    if (job.place > first_failed.load()) return;  // a failure before it decides the outcome
+    try {
+      out.dmp = fit_with_place(job.demo, options, out.report, a.input);
+      if (want_residuals) out.reproduction = reproduction_error(*out.dmp, job.demo);
+      out.entry = io::format_dmp_entry(*out.dmp);
+    } catch (...) {
+      out.error = std::current_exception();
+      std::size_t seen = first_failed.load();
+      while (job.place < seen && !first_failed.compare_exchange_weak(seen, job.place)) {
+      }
+    }
+  };
+
+  // The workers (--jobs > 1) and what they share with the reading thread, guarded by `mutex`.
+  const std::size_t jobs = static_cast<std::size_t>(a.jobs);
+  std::mutex mutex;
+  std::condition_variable work_ready;  // a job was queued, or the reading ended
+  std::condition_variable changed;     // a job was taken or finished
+  std::deque<Job> queue;
+  bool reading_ended = false;
+  std::size_t finished = 0;
+  std::vector<std::thread> pool;
+  const auto worker = [&] {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      work_ready.wait(lock, [&] { return !queue.empty() || reading_ended; });
+      if (queue.empty()) return;
+      Job job = std::move(queue.front());
+      queue.pop_front();
+      changed.notify_all();
+      lock.unlock();
+      fit_one(job);
+      job.demo = Trajectory();  // free it before waiting for the next
+      lock.lock();
+      ++finished;
+      changed.notify_all();
+    }
+  };
+  const auto stop_workers = [&] {
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      reading_ended = true;
+    }
+    work_ready.notify_all();
+    for (std::thread& thread : pool) thread.join();
+    pool.clear();
+  };
+  // Two demos waiting per worker keep them busy while the reader is slower than them.
+  const std::size_t queue_limit = 2 * jobs;
+
   io::ReadOptions read;
   read.quat_order = a.quat_order;
-  Database db = select_demos(io::read_trajectories(a.input, read), a.demos, a.input);
-  if (a.position_scale != 1.0) {
-    for (Trajectory& demo : db) scale_positions(demo, a.position_scale);
+  const auto sink = [&](std::size_t, std::size_t count, Trajectory&& demo) {
+    names.push_back(demo.name);
+    if (!progress) {
+      fitted.resize(wanted.empty() ? count : wanted.size());
+      progress.emplace(cli::Progress::on_stderr(kTool, "demo", fitted.size()));
+      const std::size_t threads = std::min(jobs, fitted.size());
+      if (threads > 1) {
+        for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
+      }
+    }
+    std::size_t place = names.size() - 1;
+    if (!wanted.empty()) {
+      const auto it = wanted.find(demo.name);
+      if (it == wanted.end()) return;  // not asked for
+      place = it->second;
+    }
+    if (a.position_scale != 1.0) scale_positions(demo, a.position_scale);
+    Fitted& out = fitted[place];
+    out.name = demo.name;
+    out.samples = demo.size();
+    out.read = true;
+    ++queued;
+    Job job{place, std::move(demo)};
+    if (pool.empty()) {
+      fit_one(job);
+      progress->update(queued);
+      return;
+    }
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait(lock, [&] {
+      progress->update(finished);  // this thread owns stderr's line
+      return queue.size() < queue_limit;
+    });
+    queue.push_back(std::move(job));
+    lock.unlock();
+    work_ready.notify_one();
+  };
+  try {
+    io::for_each_trajectory(a.input, read, sink);
+  } catch (...) {
+    stop_workers();  // the read error is the outcome; nothing fitted matters now
+    throw;
   }
+  if (!pool.empty()) {
+    // The last redraw is always N/N when every demo was fitted.
+    std::unique_lock<std::mutex> lock(mutex);
+    for (std::size_t done = kNone; done != queued;) {
+      changed.wait(lock, [&] { return finished != done; });
+      done = finished;
+      lock.unlock();
+      progress->update(done);
+      lock.lock();
+    }
+    lock.unlock();
+    stop_workers();
+  }
+  for (const std::string& name : a.demos) {
+    if (!fitted[wanted[name]].read) {
+      throw UsageError(fmt::format("--demo {}: {} has no such demo (it has {})", name,
+                                   cli::display_name(a.input), cli::name_list(names)));
+    }
+  }
+  if (first_failed.load() != kNone) std::rethrow_exception(fitted[first_failed.load()].error);
 
-  const bool want_residuals = a.residuals || !a.residuals_file.empty();
   io::DmpFile file;
   std::string csv =
       "demo,samples,tau,rms_position_m,max_position_m,rms_orientation_rad,max_orientation_rad,"
       "rms_forcing_position,max_forcing_position,rms_forcing_orientation,"
       "max_forcing_orientation\n";
-  // Each demo is fitted on its own (fit() shares nothing), by `jobs` threads taking the next
-  // index; results are stored by index, so the file is the same for any number of jobs. After a
-  // failure no new demo is started, but the ones already taken (all before it) finish, so the
-  // error reported is the first failing demo's in input order, as with one job.
-  struct Fitted {
-    std::optional<CartesianDmp> dmp;
-    FitReport report;
-    Reproduction reproduction;
-    std::exception_ptr error;
-  };
-  std::vector<Fitted> fitted(db.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  // Progress is drawn by the main thread only (it owns stderr's line): with one job after each
-  // demo, with more while it waits for the workers, woken by each finished demo.
-  cli::Progress progress = cli::Progress::on_stderr(kTool, "demo", db.size());
-  std::mutex mutex;
-  std::condition_variable changed;
-  std::size_t finished_demos = 0;  // guarded by mutex
-  const auto work = [&](bool report) {
-    for (;;) {
-      if (failed.load()) return;
-      const std::size_t i = next.fetch_add(1);
-      if (i >= db.size()) return;
-      Fitted& out = fitted[i];
-      try {
-        out.dmp = fit_with_place(db[i], options, out.report, a.input);
-        if (want_residuals) out.reproduction = reproduction_error(*out.dmp, db[i]);
-      } catch (...) {
-        out.error = std::current_exception();
-        failed.store(true);
-      }
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        ++finished_demos;
-      }
-      if (report) progress.update(finished_demos);
-      changed.notify_one();
-    }
-  };
-  const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(a.jobs), db.size());
-  if (threads <= 1) {
-    work(true);
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(threads);
-    try {
-      for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work, false);
-    } catch (...) {  // no thread could be made: stop the running ones before reporting it
-      failed.store(true);
-      for (std::thread& thread : pool) thread.join();
-      throw;
-    }
-    // Redraw on every finished demo until all are done or one failed (the join then waits for
-    // the demos already taken); the last redraw is always N/N when all succeeded.
-    std::unique_lock<std::mutex> lock(mutex);
-    for (std::size_t done = 0;;) {
-      changed.wait(lock, [&] { return finished_demos != done || failed.load(); });
-      done = finished_demos;
-      lock.unlock();
-      progress.update(done);
-      lock.lock();
-      if (done == db.size() || failed.load()) break;
-    }
-    lock.unlock();
-    for (std::thread& thread : pool) thread.join();
-  }
-  for (const Fitted& f : fitted) {
-    if (f.error) std::rethrow_exception(f.error);
-  }
-
   std::vector<std::string> lines;
-  for (std::size_t i = 0; i < db.size(); ++i) {
-    const Trajectory& demo = db[i];
-    const FitReport& report = fitted[i].report;
-    file.dmps.push_back(std::move(*fitted[i].dmp));
+  std::vector<std::string> entries;
+  entries.reserve(fitted.size());
+  for (Fitted& f : fitted) {
+    const FitReport& report = f.report;
+    file.dmps.push_back(std::move(*f.dmp));
+    entries.push_back(std::move(f.entry));
     if (!want_residuals) continue;
-    const Reproduction& r = fitted[i].reproduction;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", demo.name, demo.size(),
+    const Reproduction& r = f.reproduction;
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", f.name, f.samples,
                        file.dmps.back().tau, r.rms_position, r.max_position, r.rms_orientation,
                        r.max_orientation, report.rms_position, report.max_position,
                        report.rms_orientation, report.max_orientation);
@@ -298,9 +354,9 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
         "{}: demo {}: {} samples, tau {:.6g} s: position RMS {:.4g} mm max {:.4g} mm, "
         "orientation RMS {:.4g} deg max {:.4g} deg; forcing residual RMS {:.4g} (position), "
         "{:.4g} (orientation)",
-        kTool, demo.name, demo.size(), file.dmps.back().tau, 1e3 * r.rms_position,
-        1e3 * r.max_position, kDegPerRad * r.rms_orientation, kDegPerRad * r.max_orientation,
-        report.rms_position, report.rms_orientation));
+        kTool, f.name, f.samples, file.dmps.back().tau, 1e3 * r.rms_position, 1e3 * r.max_position,
+        kDegPerRad * r.rms_orientation, kDegPerRad * r.max_orientation, report.rms_position,
+        report.rms_orientation));
   }
 
   if (inv.provenance) {
@@ -321,7 +377,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // The residuals file first: the DMP file on stdout may feed a pipe that should only see it
   // complete, and neither appears when the other could not be made.
   if (!a.residuals_file.empty()) cli::write_file_atomically(a.residuals_file, csv);
-  io::write_dmp_json(a.output, file);
+  io::write_dmp_json(a.output, file, entries);
   if (a.residuals && a.residuals_file.empty()) {
     for (const std::string& line : lines) fmt::print(stderr, "{}\n", line);
   }

@@ -89,6 +89,54 @@ expect_status 1 cdmp-fit db7.h5 -N 400 --jobs 2 -o none.json
 cmp jobs1.err last.err || fail "cdmp-fit --jobs 2 reports another error than --jobs 1"
 [ ! -e none.json ] || fail "a failed --jobs 2 fit left an output file"
 expect_status 2 cdmp-fit db7.h5 --jobs 0 -o none.json
+# Demos are fitted while the file is still being read (io::for_each_trajectory), yet the outcome
+# is that of reading first: a read error in a later demo wins over a failed fit of an earlier
+# one, with any number of jobs. With --demo the first failing demo in the output's order is
+# reported, and a missing name beats a failed fit.
+python=$(python_with_h5py)
+"$python" - <<'PY'
+import shutil
+import h5py
+shutil.copy("db7.h5", "late_error.h5")
+with h5py.File("late_error.h5", "r+") as f:
+    position = f["demo_01/position"][...]
+    position[:, 0] = 1e308 * (-1.0) ** (position.shape[0] // 2)
+    position[::2, 0] *= -1
+    f["demo_01/position"][...] = position  # velocities overflow: fit() fails
+    del f["demo_05/orientation"]            # a read error, later in the file
+PY
+for jobs in 1 2; do
+  expect_status 1 cdmp-fit late_error.h5 --jobs $jobs -o none.json
+  expect_err_match "late_error.h5:/demo_05: missing dataset 'orientation'"
+  expect_status 1 cdmp-fit late_error.h5 --jobs $jobs --demo demo_00 --demo demo_01 -o none.json
+  expect_err_match "late_error.h5:/demo_05: missing dataset 'orientation'"
+done
+"$python" - <<'PY'
+import shutil
+import h5py
+shutil.copy("db7.h5", "two_bad.h5")
+with h5py.File("two_bad.h5", "r+") as f:
+    for name in ("demo_02", "demo_04"):
+        position = f[name + "/position"][...]
+        position[::2, 0] = 1e308
+        position[1::2, 0] = -1e308
+        f[name + "/position"][...] = position
+PY
+for jobs in 1 2 4; do
+  expect_status 1 cdmp-fit two_bad.h5 --jobs $jobs -o none.json
+  expect_err_match "two_bad.h5: demo 'demo_02': .*overflow"
+  expect_status 1 cdmp-fit two_bad.h5 --jobs $jobs --demo demo_06 --demo demo_04 --demo demo_02 \
+    -o none.json
+  expect_err_match "two_bad.h5: demo 'demo_04': .*overflow"
+  expect_status 2 cdmp-fit two_bad.h5 --jobs $jobs --demo demo_02 --demo nothing -o none.json
+  expect_err_match "--demo nothing: two_bad.h5 has no such demo \(it has \"demo_00\", "
+  cdmp-fit two_bad.h5 --no-provenance --jobs $jobs --demo demo_06 --demo demo_00 -o pick$jobs.json
+done
+[ ! -e none.json ] || fail "a failed fit left an output file"
+cmp pick1.json pick2.json || fail "cdmp-fit --demo: --jobs 2 differs from --jobs 1"
+cmp pick1.json pick4.json || fail "cdmp-fit --demo: --jobs 4 differs from --jobs 1"
+check '[d["name"] for d in doc("pick1.json")["dmps"]] == ["demo_06", "demo_00"]' \
+  "--demo selection from HDF5 with --jobs"
 
 # --position-scale multiplies positions on input and is recorded.
 cdmp-fit demo.csv --position-scale 0.01 -o scaled.json

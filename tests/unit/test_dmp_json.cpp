@@ -358,3 +358,31 @@ TEST_CASE("a fitted DMP written and read back runs to identical numbers", "[dmp_
     CHECK(cdmp::distance(a.qs.front(), a.qs.back()) > 1.0);
   }
 }
+
+TEST_CASE("DMPs formatted one by one make the same file", "[dmp_json]") {
+  using Catch::Matchers::StartsWith;
+  const DmpFile file = sample_file();
+  std::vector<std::string> entries;
+  for (const cdmp::CartesianDmp& dmp : file.dmps)
+    entries.push_back(cdmp::io::format_dmp_entry(dmp));
+  const std::string text = cdmp::io::format_dmp_json(file, entries);
+  CHECK(text == cdmp::io::format_dmp_json(file));
+  // The layout: one member per line, a DMP object at 4 spaces inside "dmps", rows of numbers on
+  // one line, the array closed at 2 spaces.
+  CHECK_THAT(text, StartsWith("{\n  \"format\": "));
+  CHECK(text.find("\n  \"dmps\": [\n    {\n      \"name\": \"demo_00\",\n") != std::string::npos);
+  CHECK(text.find("\n    },\n    {\n      \"name\": ") != std::string::npos);
+  CHECK(text.substr(text.size() - 13) == "\n    }\n  ]\n}\n");
+  CHECK(entries[0].find("\n      \"p0\": [") != std::string::npos);
+  require_same_file(file, cdmp::io::parse_dmp_json(text, "entries.json"));
+  // No DMPs: an empty array.
+  DmpFile empty;
+  CHECK(cdmp::io::format_dmp_json(empty, {}) ==
+        "{\n  \"format\": \"cdmp-dmp\",\n  \"version\": 1,\n  \"quaternion_order\": \"wxyz\",\n"
+        "  \"omega_frame\": \"world\",\n  \"dmps\": []\n}\n");
+  // Entries that do not match the DMPs, and names still checked.
+  CHECK_THROWS_AS(cdmp::io::format_dmp_json(file, {entries[0]}), cdmp::UsageError);
+  DmpFile twice = file;
+  twice.dmps[1].name = twice.dmps[0].name;
+  CHECK_THROWS_AS(cdmp::io::format_dmp_json(twice, entries), cdmp::DataError);
+}

@@ -463,3 +463,75 @@ TEST_CASE("detect_format looks at the content, never the name", "[io_hdf5]") {
   CHECK(cdmp::io::detect_format("") == TrajectoryFormat::csv);
   CHECK(cdmp::io::detect_format(signature.substr(0, 7)) == TrajectoryFormat::csv);
 }
+
+TEST_CASE("for_each_trajectory hands over what read_trajectories returns, demo by demo",
+          "[io_hdf5]") {
+  for (const auto format : {cdmp::io::TrajectoryFormat::hdf5, cdmp::io::TrajectoryFormat::csv}) {
+    const bool hdf5 = format == cdmp::io::TrajectoryFormat::hdf5;
+    cdmp::Database db = sample_database();
+    if (!hdf5) db[1].query = Eigen::Vector2d(0.5, -0.5);  // CSV: one query dimension for all
+    INFO((hdf5 ? "HDF5" : "CSV"));
+    const std::string path = hdf5 ? "test_io_each.h5" : "test_io_each.csv";
+    cdmp::io::WriteOptions options = hdf5_options();
+    options.format = format;
+    cdmp::io::write_trajectories(path, db, options);
+    cdmp::Database handed;
+    std::vector<std::size_t> indices;
+    cdmp::io::for_each_trajectory(path, {}, [&](std::size_t i, std::size_t count, Trajectory&& t) {
+      CHECK(count == db.size());
+      indices.push_back(i);
+      handed.push_back(std::move(t));
+    });
+    CHECK(indices == std::vector<std::size_t>{0, 1, 2});
+    require_same_bits(cdmp::io::read_trajectories(path), handed);
+    std::remove(path.c_str());
+  }
+}
+
+TEST_CASE("for_each_trajectory: an error in a later demo comes after the earlier ones",
+          "[io_hdf5]") {
+  cdmp::Database db = sample_database();
+  db[2].query = Eigen::Vector3d(1.0, 2.0, 3.0);  // 3-D where the first demo's is 2-D
+  const std::string path = "test_io_each_error.h5";
+  cdmp::io::WriteOptions options = hdf5_options();
+  cdmp::io::write_trajectories(path, db, options);
+  std::vector<std::string> names;
+  CHECK_THROWS_WITH(
+      cdmp::io::for_each_trajectory(
+          path, {}, [&](std::size_t, std::size_t, Trajectory&& t) { names.push_back(t.name); }),
+      StartsWith(path + ":/mid, attribute query: query has dimension 3"));
+  CHECK(names == std::vector<std::string>{db[0].name, db[1].name});
+  // The same error as read_trajectories gives.
+  CHECK_THROWS_WITH(cdmp::io::read_trajectories(path),
+                    StartsWith(path + ":/mid, attribute query: query has dimension 3"));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[io_hdf5]") {
+  // Paused for longer than the deadline: it does not fire, and it is still set afterwards.
+  const auto [status, text] = in_child([] {
+    const cdmp::io::Hdf5Deadline deadline("paused.h5", 1);
+    {
+      const cdmp::io::Hdf5Deadline::Pause pause;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1600));
+    }
+    const unsigned left = ::alarm(0);
+    ::_exit(left >= 1 ? 0 : 3);
+  });
+  CHECK(status == 0);
+  CHECK(text.empty());
+  // After the pause the remaining time still runs out.
+  const auto [late_status, late_text] = in_child([] {
+    const cdmp::io::Hdf5Deadline deadline("late.h5", 1);
+    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    for (;;) ::pause();
+  });
+  CHECK(late_status == 1);
+  CHECK_THAT(late_text, Contains("error: late.h5: the HDF5 library did not finish"));
+  // Without a deadline a pause sets none.
+  const auto [none_status, none_text] = in_child([] {
+    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    ::_exit(::alarm(0) == 0 ? 0 : 3);
+  });
+  CHECK(none_status == 0);
+}

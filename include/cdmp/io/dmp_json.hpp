@@ -52,9 +52,20 @@ struct DmpFile {
 /// DataError when a shape is inconsistent (weights not N x 3, names not unique).
 std::string format_dmp_json(const DmpFile& file);
 
+/// The text of one DMP as format_dmp_json writes it in the "dmps" array, so that writers can
+/// format their DMPs in parallel (cdmp-fit --jobs). Throws like format_dmp_json.
+std::string format_dmp_entry(const CartesianDmp& dmp);
+
+/// format_dmp_json with the DMPs already formatted: entries[i] = format_dmp_entry(file.dmps[i])
+/// (their names are still checked for uniqueness). Throws UsageError when the sizes differ.
+std::string format_dmp_json(const DmpFile& file, const std::vector<std::string>& entries);
+
 /// Write `file` to `path` ("-" = stdout) atomically: an existing file is replaced only when the
 /// whole text was written.
 void write_dmp_json(const std::string& path, const DmpFile& file);
+/// write_dmp_json with the DMPs already formatted (format_dmp_json(file, entries)).
+void write_dmp_json(const std::string& path, const DmpFile& file,
+                    const std::vector<std::string>& entries);
 
 /// Parse DMP JSON text; `name` is the file name used in messages ("new.json").
 DmpFile parse_dmp_json(const std::string& text, const std::string& name);

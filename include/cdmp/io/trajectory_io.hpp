@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <map>
 #include <string>
@@ -57,12 +58,40 @@ class Hdf5Deadline {
   Hdf5Deadline& operator=(const Hdf5Deadline&) = delete;
   /// The deadline for a file of `bytes`: 30 s plus 1 s per 10 MB (cdmp reads HDF5 at GB/s).
   static unsigned seconds_for(std::uintmax_t bytes);
+
+  /// While alive, the running deadline (if any) is stopped, then restarted with the time it had
+  /// left: for work between HDF5 calls that is not the library's (for_each_trajectory's sink).
+  class Pause {
+   public:
+    Pause();
+    ~Pause();
+    Pause(const Pause&) = delete;
+    Pause& operator=(const Pause&) = delete;
+
+   private:
+    unsigned left_ = 0;  // seconds; 0 when no deadline was running
+  };
 };
+
+/// Called with each demo of a file as soon as it is read and checked: its index in the file, the
+/// number of demos in the file, and the demo, which the sink may keep.
+using DemoSink = std::function<void(std::size_t index, std::size_t count, Trajectory&& demo)>;
+
+/// read_trajectories, but each demo goes to `sink` as soon as it is read and checked, so that
+/// work on it can overlap the reading of the next and the file need not be held whole in memory
+/// (cdmp-fit). The checks, their errors and their order are read_trajectories'; an error ends
+/// the reading (the demos before it have been handed over). An HDF5 file given by its path is
+/// read one demo group at a time, and the sink's time does not count towards its Hdf5Deadline;
+/// other inputs are parsed whole first, then handed over one by one.
+void for_each_trajectory(const std::string& path, const ReadOptions& options, const DemoSink& sink);
 
 /// Read an HDF5 file by its path, through HDF5's own file driver: only the datasets come into
 /// memory, not the whole file next to them as read_hdf5 needs (the peak of a large database).
 Database read_hdf5_file(const std::string& path, const std::string& name,
                         const ReadOptions& options);
+/// read_hdf5_file, each demo handed to `sink` as it is read (for_each_trajectory).
+void read_hdf5_file_each(const std::string& path, const std::string& name,
+                         const ReadOptions& options, const DemoSink& sink);
 
 /// Write a database to `path` ("-" = stdout) atomically, in options.format.
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options);
