@@ -386,14 +386,12 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
   }
 }
 
-Database read_open_file(const H5::H5File& file, const std::string& name,
-                        const ReadOptions& options) {
-  Database db;
-  read_open_file(file, name, options, [&](std::size_t, std::size_t count, Trajectory&& demo) {
+// A sink that keeps every demo, for the readers that return the whole database.
+DemoSink collect_into(Database& db) {
+  return [&db](std::size_t, std::size_t count, Trajectory&& demo) {
     db.reserve(count);
     db.push_back(std::move(demo));
-  });
-  return db;
+  };
 }
 }  // namespace
 
@@ -416,7 +414,9 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
   } catch (const H5::Exception&) {
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
-  return read_open_file(file, name, options);
+  Database db;
+  read_open_file(file, name, options, collect_into(db));
+  return db;
 }
 
 namespace {
@@ -467,14 +467,9 @@ unsigned Hdf5Deadline::seconds_for(std::uintmax_t bytes) {
 
 Database read_hdf5_file(const std::string& path, const std::string& name,
                         const ReadOptions& options) {
-  quiet_hdf5();
-  H5::H5File file;
-  try {
-    file.openFile(path, H5F_ACC_RDONLY);
-  } catch (const H5::Exception&) {
-    throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
-  }
-  return read_open_file(file, name, options);
+  Database db;
+  read_hdf5_file_each(path, name, options, collect_into(db));
+  return db;
 }
 
 void read_hdf5_file_each(const std::string& path, const std::string& name,
