@@ -12,6 +12,7 @@
 #include <cstring>
 #include <functional>
 #include <string_view>
+#include <type_traits>
 
 // HDF5's C++ headers do not compile cleanly under the project's warnings.
 #pragma GCC diagnostic push
@@ -129,12 +130,34 @@ std::vector<hsize_t> dims_of(const H5::DataSpace& space) {
   return dims;
 }
 
+/// Opens member `name` of `group` as a dataset (H5::DataSet) or a group (H5::Group); when it is
+/// not one, a DataError at `where` says what was expected. What the member is, is only asked
+/// when the open fails (asking for every member cost 7 % of reading a 1000-demo file).
+template <typename Object>
+Object open_member(const H5::Group& group, const std::string& name, const std::string& where) {
+  constexpr bool dataset = std::is_same_v<Object, H5::DataSet>;
+  try {
+    if constexpr (dataset) {
+      return group.openDataSet(name);
+    } else {
+      return group.openGroup(name);
+    }
+  } catch (const H5::Exception&) {
+    const H5O_type_t type = at(where, [&] { return group.childObjType(name); });
+    if (type != (dataset ? H5O_TYPE_DATASET : H5O_TYPE_GROUP)) {
+      throw DataError(where,
+                      dataset ? "expected a dataset" : "expected a group (one per demonstration)");
+    }
+    throw;
+  }
+}
+
 /// Reads a float dataset of shape (T) (cols = 0) or (T x cols) into `out` (resized).
 template <typename Matrix>
 void read_doubles(const H5::Group& group, const std::string& name, int cols,
                   const std::string& where, Matrix& out) {
   at(where, [&] {
-    const H5::DataSet dataset = group.openDataSet(name);
+    const H5::DataSet dataset = open_member<H5::DataSet>(group, name, where);
     if (dataset.getTypeClass() != H5T_FLOAT) {
       throw DataError(where, "expected floating-point numbers");
     }
@@ -260,9 +283,6 @@ Trajectory read_demo(const H5::Group& group, const std::string& demo, const std:
       throw DataError(where,
                       fmt::format("unknown member of a demo group; valid: {}", kValidDatasets));
     }
-    if (at(where, [&] { return group.childObjType(member); }) != H5O_TYPE_DATASET) {
-      throw DataError(where, "expected a dataset");
-    }
     has[k] = true;
     const DatasetName& dataset = kDatasets[k];
     if (dataset.member == Member::ts) {
@@ -376,10 +396,9 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
   for (std::size_t i = 0; i < group_names.size(); ++i) {
     const std::string& demo = group_names[i];
     const std::string where = fmt::format("{}:/{}", name, demo);
-    if (at(where, [&] { return file.childObjType(demo); }) != H5O_TYPE_GROUP) {
-      throw DataError(where, "expected a group (one per demonstration)");
-    }
-    Trajectory traj = at(where, [&] { return read_demo(file.openGroup(demo), demo, name, xyzw); });
+    Trajectory traj = at(where, [&] {
+      return read_demo(open_member<H5::Group>(file, demo, where), demo, name, xyzw);
+    });
     check.add(traj, i);
     const Hdf5Deadline::Pause pause;  // the sink's work is not the library's
     sink(i, group_names.size(), std::move(traj));

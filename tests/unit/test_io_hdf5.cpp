@@ -337,6 +337,14 @@ TEST_CASE("HDF5 wrong layouts name the object", "[io_hdf5]") {
   {
     MemoryFile file;
     file.root_attributes();
+    file.group("d");
+    file.dataset("d/time", 10, 0, [](hsize_t r, hsize_t) { return double(r); });
+    file.group("d/position");  // a group where a dataset belongs
+    CHECK_THAT(error_of(file.image()), Equals("db.h5:/d/position: expected a dataset"));
+  }
+  {
+    MemoryFile file;
+    file.root_attributes();
     CHECK_THAT(error_of(file.image()), Equals("db.h5: no demonstrations (no groups under /)"));
   }
 }
