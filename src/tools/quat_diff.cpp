@@ -191,8 +191,13 @@ int run(const DiffArgs& d, const cli::Invocation& inv) {
   read.quat_order = d.quat_order;
   const std::string name_a = cli::display_name(d.a);
   const std::string name_b = cli::display_name(d.b);
+  // A file is read before stdin: in `producer | quat-diff - file` it is parsed while the
+  // producer still works.
+  const bool b_first = d.a == "-";
+  Database b;
+  if (b_first) b = select(io::read_trajectories(d.b, read), d.demo, name_b);
   const Database a = select(io::read_trajectories(d.a, read), d.demo, name_a);
-  const Database b = select(io::read_trajectories(d.b, read), d.demo, name_b);
+  if (!b_first) b = select(io::read_trajectories(d.b, read), d.demo, name_b);
   if ((a.size() == 1) != (b.size() == 1)) {
     const bool many_a = a.size() > 1;
     const Database& many = many_a ? a : b;

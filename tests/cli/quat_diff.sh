@@ -81,10 +81,17 @@ expect_status 2 quat-diff --per-sample err.csv t27.csv missing.csv
 expect_err_match '^quat-diff: error: .*missing.csv'
 [ ! -e err.csv ] || fail "--per-sample file written on an error"
 printf 't,px\n0,1\n' >broken.csv
+printf 't,qw\n0,1\n' >missing_columns.csv
 expect_status 2 quat-diff t27.csv broken.csv
 expect_err_match '^quat-diff: error: broken.csv'
 expect_status 2 quat-diff t27.csv
 expect_err_match '^quat-diff: error: '
+# With A on stdin the file B is read first (it is parsed while the pipe's producer works), so its
+# error is the one reported when both are bad; with B on stdin, A comes first as given.
+expect_status 2 quat-diff - broken.csv <missing_columns.csv
+expect_err_match '^quat-diff: error: broken.csv'
+expect_status 2 quat-diff broken.csv - <missing_columns.csv
+expect_err_match '^quat-diff: error: broken.csv'
 expect_status 2 quat-diff - - <t27.csv
 expect_err_match '^quat-diff: error: A and B cannot both be stdin'
 expect_status 2 quat-diff --tolerance-rad -1 t27.csv t36.csv
