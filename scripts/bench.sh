@@ -117,6 +117,12 @@ timed cdmp_fit "cdmp-fit traj.csv -o traj.json" "$traj_mb"
 timed cdmp_run "cdmp-run traj.json -o run.csv" "$traj_mb"
 timed quat_diff "quat-diff run.csv traj.csv" "$traj_mb" may-fail
 timed pipeline "cdmp-fit traj.csv | cdmp-run - | quat-diff - traj.csv" "$traj_mb" may-fail
+# Ten pipelines in a row, for a wall time finer than /usr/bin/time's 10 ms (per run: / 10), and
+# the same without the tools' huge-page heap (CDMP_HUGEPAGES=0, cli::tune_allocator) as the
+# baseline of that change.
+pipeline10="for i in 1 2 3 4 5 6 7 8 9 10; do cdmp-fit traj.csv | cdmp-run - | quat-diff - traj.csv >/dev/null; done"
+timed pipeline_x10 "$pipeline10" "$traj_mb" may-fail
+timed pipeline_x10_small_pages "export CDMP_HUGEPAGES=0; $pipeline10" "$traj_mb" may-fail
 # Batch fitting: a database of $batch demos x 1000 samples in HDF5.
 timed make_batch "make-synthetic slerp --count $batch --rate 499.5 -o batch.h5"
 batch_mb=$(size_mb "$work/batch.h5" 2>/dev/null || echo nan)
@@ -125,6 +131,8 @@ if PATH="$build:$PATH" cdmp-fit --help 2>/dev/null | grep -q -- '--jobs'; then
   timed fit_batch_jobs1 "cdmp-fit batch.h5 --no-provenance --jobs 1 -o batch1.json" "$batch_mb"
   timed fit_batch_jobs2 "cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2.json" "$batch_mb"
   timed fit_batch_identical "cmp batch1.json batch2.json"
+  timed fit_batch_jobs2_small_pages \
+    "CDMP_HUGEPAGES=0 cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2s.json" "$batch_mb"
 else
   echo "bench.sh: note: cdmp-fit has no --jobs option; batch fitting timed with one process" >&2
 fi
@@ -238,6 +246,13 @@ def pratio(what, a, b, note):
         ratios.append((what, a, b, wall[a] / wall[b], note))
 pratio("pipeline wall vs cat | cat | cat", "pipeline", "baseline_cat3", "process start-up floor")
 pratio("fit --jobs 2 vs --jobs 1", "fit_batch_jobs2", "fit_batch_jobs1", "target about 0.5")
+pratio("pipeline vs the same on 4 KiB pages", "pipeline_x10", "pipeline_x10_small_pages",
+       "CDMP_HUGEPAGES=0: what the huge-page heap saves")
+pratio("fit --jobs 2 vs the same on 4 KiB pages", "fit_batch_jobs2",
+       "fit_batch_jobs2_small_pages", "CDMP_HUGEPAGES=0")
+if "pipeline_x10" in wall:
+    ratios.append(("pipeline wall, one run (ms)", "pipeline_x10", "", wall["pipeline_x10"] * 100,
+                   "pipeline_x10 / 10, in ms; target well under 100"))
 
 header = [f"machine: {nproc} cores, {cpu}", f"commit: {commit}", f"date: {date}",
           ("mode: --quick (minimal time, figures meaningless)" if quick
