@@ -92,10 +92,11 @@ void scale_positions(Trajectory& demo, double scale) {
 
 // fit(), with the input file (and the demo, when it has a name) as the place of a DataError;
 // the library knows only the demo.
-CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, FitReport& report,
+// `report` may be null: the forcing residuals then cost nothing (a second pass over the demo).
+CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, FitReport* report,
                             const std::string& input) {
   try {
-    return fit(demo, options, &report);
+    return fit(demo, options, report);
   } catch (const DataError& e) {
     std::string what = e.what();
     if (!e.where().empty() && what.rfind(e.where() + ": ", 0) == 0) {
@@ -217,7 +218,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     Fitted& out = fitted[job.place];
     if (job.place > first_failed.load()) return;  // a failure before it decides the outcome
     try {
-      out.dmp = fit_with_place(job.demo, options, out.report, a.input);
+      out.dmp = fit_with_place(job.demo, options, want_residuals ? &out.report : nullptr, a.input);
       if (want_residuals) out.reproduction = reproduction_error(*out.dmp, job.demo);
       out.entry = io::format_dmp_entry(*out.dmp);
     } catch (...) {
