@@ -238,20 +238,23 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   bool reading_ended = false;
   std::size_t finished = 0;
   std::vector<std::thread> pool;
+  // Takes the first queued job and fits it; `lock` holds `mutex` before and after.
+  const auto fit_next = [&](std::unique_lock<std::mutex>& lock) {
+    Job job = std::move(queue.front());
+    queue.pop_front();
+    lock.unlock();
+    fit_one(job);
+    job.demo = Trajectory();  // freed before the lock is taken again
+    lock.lock();
+    ++finished;
+    changed.notify_all();
+  };
   const auto worker = [&] {
     std::unique_lock<std::mutex> lock(mutex);
     for (;;) {
       work_ready.wait(lock, [&] { return !queue.empty() || reading_ended; });
       if (queue.empty()) return;
-      Job job = std::move(queue.front());
-      queue.pop_front();
-      changed.notify_all();
-      lock.unlock();
-      fit_one(job);
-      job.demo = Trajectory();  // free it before waiting for the next
-      lock.lock();
-      ++finished;
-      changed.notify_all();
+      fit_next(lock);
     }
   };
   const auto stop_workers = [&] {
@@ -263,7 +266,9 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     for (std::thread& thread : pool) thread.join();
     pool.clear();
   };
-  // Two demos waiting per worker keep them busy while the reader is slower than them.
+  // The reading thread is one of the --jobs: it starts jobs - 1 workers and fits a demo itself
+  // whenever more than this many wait, so that neither the reading (which HDF5 allows one
+  // thread only) nor the fitting leaves a core idle.
   const std::size_t queue_limit = 2 * jobs;
 
   io::ReadOptions read;
@@ -275,7 +280,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
       progress.emplace(cli::Progress::on_stderr(kTool, "demo", fitted.size()));
       const std::size_t threads = std::min(jobs, fitted.size());
       if (threads > 1) {
-        for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
+        for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
       }
     }
     std::size_t place = names.size() - 1;
@@ -297,13 +302,12 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
       return;
     }
     std::unique_lock<std::mutex> lock(mutex);
-    changed.wait(lock, [&] {
-      progress->update(finished);  // this thread owns stderr's line
-      return queue.size() < queue_limit;
-    });
     queue.push_back(std::move(job));
-    lock.unlock();
     work_ready.notify_one();
+    while (queue.size() > queue_limit) fit_next(lock);
+    const std::size_t done = finished;
+    lock.unlock();
+    progress->update(done);  // this thread owns stderr's line
   };
   try {
     io::for_each_trajectory(a.input, read, sink);
@@ -312,9 +316,11 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     throw;
   }
   if (!pool.empty()) {
-    // The last redraw is always N/N when every demo was fitted.
+    // What is still queued is fitted here too; the last redraw is always N/N when every demo
+    // was fitted.
     std::unique_lock<std::mutex> lock(mutex);
     for (std::size_t done = kNone; done != queued;) {
+      while (!queue.empty()) fit_next(lock);
       changed.wait(lock, [&] { return finished != done; });
       done = finished;
       lock.unlock();
