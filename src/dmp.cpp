@@ -72,6 +72,38 @@ void Basis::init_bounds() {
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     min_above_(i) = i == n - 1 ? widths_(i) : std::min(min_above_(i + 1), widths_(i));
   }
+  // For a phase between two centers, c_{k-1} > x >= c_k, the largest exponent of Eq. 5 is at
+  // least that of the nearer of the two kernels, whose smallest value over the interval is where
+  // their exponents cross: -(s_k s_{k-1} (c_{k-1} - c_k) / (s_k + s_{k-1}))^2, s = sqrt(h). A
+  // kernel j further out has an exponent of at most -h_j (distance from c_j to the interval)^2.
+  // Kernels for which even these bounds are past the cutoff are never active in the interval; the
+  // window holds all others, so kernels_around can evaluate a fixed range instead of searching
+  // outwards (fewer branches in a control loop's step; the same kernels come out active, the others
+  // 0). The scan is O(N^2), so very large bases keep the search.
+  windows_.clear();
+  constexpr Eigen::Index kMaxWindowedKernels = 4096;
+  if (!decreasing_ || n > kMaxWindowedKernels) return;
+  windows_.assign(static_cast<std::size_t>(n), KernelRange{});
+  const double margin = 1e-6;  // in the exponent: keep kernels at the cutoff's edge (superset)
+  for (Eigen::Index k = 1; k < n; ++k) {
+    const double upper = centers_(k - 1);
+    const double lower = centers_(k);
+    const double sa = std::sqrt(widths_(k - 1));
+    const double sb = std::sqrt(widths_(k));
+    const double cross = sa * sb * (upper - lower) / (sa + sb);
+    const double least_top = -cross * cross;
+    Eigen::Index lo = k - 1;
+    Eigen::Index hi = k;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double gap =
+          j < k ? std::max(0.0, centers_(j) - upper) : std::max(0.0, lower - centers_(j));
+      if (-widths_(j) * gap * gap - least_top > kLogKernelCutoff - margin) {
+        lo = std::min(lo, j);
+        hi = std::max(hi, j);
+      }
+    }
+    windows_[static_cast<std::size_t>(k)] = {lo, hi - lo + 1};
+  }
 }
 
 void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
@@ -131,7 +163,16 @@ Basis::KernelRange Basis::kernels_around(double x, Eigen::Index k, double* psi, 
   Eigen::Index lo = 0;
   Eigen::Index hi = n - 1;
   double top = -INFINITY;
-  if (decreasing_ && std::isfinite(x)) {
+  if (!windows_.empty() && k >= 1 && k < n && std::isfinite(x)) {
+    // The precomputed window of the interval (init_bounds): every kernel that can be active.
+    const KernelRange window = windows_[static_cast<std::size_t>(k)];
+    lo = window.first;
+    hi = window.first + window.count - 1;
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      psi[i] = exponent(i);
+      top = std::max(top, psi[i]);
+    }
+  } else if (decreasing_ && std::isfinite(x)) {
     // Start from the kernels on both sides of x (c_{k-1} > x >= c_k).
     lo = std::max<Eigen::Index>(k - 1, 0);
     hi = std::min(k, n - 1);

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "cdmp/quaternion.hpp"
 #include "cdmp/trajectory.hpp"
@@ -84,6 +85,9 @@ class Basis {
   bool decreasing_ = false;    // centers strictly decreasing: active_regressors can bisect
   Eigen::VectorXd min_below_;  // (N) min_{j <= i} h_j: bounds the exponents of kernels 0..i
   Eigen::VectorXd min_above_;  // (N) min_{j >= i} h_j: bounds the exponents of kernels i..N-1
+  // windows_[k] for 1 <= k <= N-1: the kernels that can be within the cutoff for a phase with
+  // c_{k-1} > x >= c_k (empty when not computed: then the outward search is used).
+  std::vector<KernelRange> windows_;
 };
 
 /// A Cartesian DMP. Position per axis: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x),
