@@ -23,7 +23,7 @@ foreach(script IN LISTS CDMP_CLI_TESTS)
   endif()
   add_test(NAME cli.${name} COMMAND bash ${script})
   set_tests_properties(cli.${name} PROPERTIES
-    ENVIRONMENT "CDMP_BIN=${PROJECT_BINARY_DIR};CDMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CDMP_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli-tmp/${name}"
+    ENVIRONMENT "CDMP_BIN=${PROJECT_BINARY_DIR};CDMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CDMP_TMP=${CMAKE_CURRENT_BINARY_DIR}/cli-tmp/${name};CDMP_SANITIZED=$<BOOL:${CDMP_SANITIZE}>"
     TIMEOUT 300)
 endforeach()
 # The hostile matrix runs a few hundred tool runs, 100 MB inputs among them (slower under ASan).

@@ -47,7 +47,8 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
 
 /// Tunes glibc's allocator for what the tools do: read a file, build large arrays once, write,
 /// exit. Requests up to 32 MB come from the heap (not a mapping each), freed memory is kept for
-/// reuse, and the heap is grown once by 64 MB that is marked for transparent huge pages
+/// reuse, and the heap is grown once by 1 GB of address space (not memory: pages are only
+/// backed when touched) that is marked for transparent huge pages
 /// (madvise MADV_HUGEPAGE). On a virtual machine the first touch of every 4 KiB page is an
 /// expensive fault (about 10 us measured here; bench/README.md): a 2 MiB page takes one fault
 /// instead of 512. Called by run_main before anything else. Does nothing, and returns false, when

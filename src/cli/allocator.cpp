@@ -33,6 +33,7 @@ constexpr int kMmapThreshold = 32 << 20;
 // Extra bytes the heap grows by whenever it grows: the first growth, made here, gives the region
 // that is marked for transparent huge pages.
 constexpr int kTopPad = 1 << 30;
+constexpr int kDefaultTopPad = 128 << 10;  // glibc's, mallopt(3)
 // Free memory at the top of the heap is kept up to this size instead of given back at once.
 constexpr int kTrimThreshold = 256 << 20;
 constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
@@ -64,7 +65,12 @@ bool tune_allocator() {
   void* volatile probe = std::malloc(1 << 20);  // volatile: the compiler may not drop the pair
   std::free(probe);
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
-  if (end <= first + kHugePage) return false;
+  if (end <= first + kHugePage) {
+    // The heap could not grow so far (strict overcommit, a memory limit): glibc's default pad
+    // again, so that later growths do not each ask for kTopPad and fall back to mappings.
+    mallopt(M_TOP_PAD, kDefaultTopPad);
+    return false;
+  }
   // Fails harmlessly (EINVAL) where the kernel has no transparent huge pages.
   return madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) == 0;
 #else

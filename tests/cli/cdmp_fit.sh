@@ -138,6 +138,19 @@ cmp pick1.json pick4.json || fail "cdmp-fit --demo: --jobs 4 differs from --jobs
 check '[d["name"] for d in doc("pick1.json")["dmps"]] == ["demo_06", "demo_00"]' \
   "--demo selection from HDF5 with --jobs"
 
+# The huge-page heap (cli::tune_allocator) changes no output, and a limit on address space that
+# keeps it from growing (ulimit -v) only makes it step aside. Under ASan, whose shadow memory
+# needs far more address space than any such limit, only the first part runs.
+CDMP_HUGEPAGES=0 cdmp-fit db7.h5 --no-provenance --jobs 2 -o small_pages.json
+cmp jobs1.json small_pages.json || fail "CDMP_HUGEPAGES=0 changed the output"
+if [ "${CDMP_SANITIZED:-0}" = 1 ]; then
+  echo "note: the ulimit -v case is not run under a sanitizer"
+else
+  (ulimit -v 700000 && cdmp-fit db7.h5 --no-provenance --jobs 2 -o limited.json) ||
+    fail "cdmp-fit failed under ulimit -v 700000"
+  cmp jobs1.json limited.json || fail "cdmp-fit under ulimit -v changed the output"
+fi
+
 # --position-scale multiplies positions on input and is recorded.
 cdmp-fit demo.csv --position-scale 0.01 -o scaled.json
 check 'abs(dmp("scaled.json")["goal_p"][0] - 0.01 * dmp("by_path.json")["goal_p"][0]) < 1e-15' \
