@@ -182,6 +182,7 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status) {
   tune_allocator();
+  io::Hdf5Deadline::set_exit_status(failure_status);
   std::signal(SIGPIPE, SIG_DFL);
   int status = kExitOk;
   bool reported = false;  // an error line is on stderr

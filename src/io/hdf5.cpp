@@ -4,6 +4,7 @@
 // off: every failure becomes a DataError naming the object.
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -439,16 +440,72 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
 }
 
 namespace {
-// The message of an expired Hdf5Deadline, formatted before the alarm is set: the handler may only
+// The messages of an Hdf5Deadline, formatted before the handlers are set: a handler may only
 // write(2) and _exit(2).
 char deadline_message[1024];
 std::size_t deadline_length = 0;
+char crash_message[1024];
+std::size_t crash_length = 0;
+std::atomic<int> guard_exit_status{1};
 struct sigaction previous_alarm {};
+
+// The signals of a fault inside libhdf5 on a corrupted file (fuzz/known-libhdf5/). Not caught in a
+// sanitizer build, whose own handler reports where the fault is.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define CDMP_HDF5_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define CDMP_HDF5_SANITIZED 1
+#endif
+#endif
+#ifdef CDMP_HDF5_SANITIZED
+constexpr int kFaultSignals[] = {0};
+constexpr bool kCatchFaults = false;
+#else
+constexpr int kFaultSignals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
+constexpr bool kCatchFaults = true;
+#endif
+struct sigaction previous_fault[std::size(kFaultSignals)]{};
 
 extern "C" void on_hdf5_deadline(int) {
   const ssize_t written = ::write(STDERR_FILENO, deadline_message, deadline_length);
   static_cast<void>(written);
-  ::_exit(1);
+  ::_exit(guard_exit_status.load());
+}
+
+// The thread that reads: a fault in another one (a cdmp-fit worker) is not the library's.
+std::atomic<long> guarded_thread{0};
+
+extern "C" void on_hdf5_fault(int signal) {
+  // SA_RESETHAND has restored the default action: the signal raised again (delivered when the
+  // handler returns; a real fault would also recur) ends the process as without this handler.
+  if (::syscall(SYS_gettid) != guarded_thread.load()) {
+    ::raise(signal);
+    return;
+  }
+  const ssize_t written = ::write(STDERR_FILENO, crash_message, crash_length);
+  static_cast<void>(written);
+  ::_exit(guard_exit_status.load());
+}
+
+void catch_faults() {
+  if (!kCatchFaults) return;
+  guarded_thread.store(::syscall(SYS_gettid));
+  struct sigaction action {};
+  action.sa_handler = on_hdf5_fault;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // a fault in the handler itself ends the process as usual
+  for (std::size_t k = 0; k < std::size(kFaultSignals); ++k) {
+    ::sigaction(kFaultSignals[k], &action, &previous_fault[k]);
+  }
+}
+
+void release_faults() {
+  if (!kCatchFaults) return;
+  for (std::size_t k = 0; k < std::size(kFaultSignals); ++k) {
+    ::sigaction(kFaultSignals[k], &previous_fault[k], nullptr);
+  }
 }
 }  // namespace
 
@@ -459,24 +516,38 @@ Hdf5Deadline::Hdf5Deadline(const std::string& name, unsigned seconds) {
       program_invocation_short_name, name, seconds);
   deadline_length = std::min(text.size(), sizeof deadline_message);
   std::memcpy(deadline_message, text.data(), deadline_length);
+  const std::string crash =
+      fmt::format("{}: error: {}: the HDF5 library crashed reading this file (a corrupted file?)\n",
+                  program_invocation_short_name, name);
+  crash_length = std::min(crash.size(), sizeof crash_message);
+  std::memcpy(crash_message, crash.data(), crash_length);
   struct sigaction action {};
   action.sa_handler = on_hdf5_deadline;
   sigemptyset(&action.sa_mask);
   ::sigaction(SIGALRM, &action, &previous_alarm);
+  catch_faults();
   ::alarm(seconds);
 }
+
+void Hdf5Deadline::set_exit_status(int status) { guard_exit_status.store(status); }
 
 Hdf5Deadline::~Hdf5Deadline() {
   ::alarm(0);
   ::sigaction(SIGALRM, &previous_alarm, nullptr);
+  release_faults();
 }
 
-Hdf5Deadline::Pause::Pause() : left_(::alarm(0)) {}
+Hdf5Deadline::Pause::Pause() : left_(::alarm(0)) {
+  if (left_ > 0) release_faults();  // a fault in the caller's own work is not the library's
+}
 
 Hdf5Deadline::Pause::~Pause() {
   // alarm(0) gave the whole seconds that were left: at least 1 while an alarm was pending, 0 when
   // none was (then none is set).
-  if (left_ > 0) ::alarm(left_);
+  if (left_ > 0) {
+    catch_faults();
+    ::alarm(left_);
+  }
 }
 
 unsigned Hdf5Deadline::seconds_for(std::uintmax_t bytes) {

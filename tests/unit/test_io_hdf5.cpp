@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -542,4 +543,57 @@ TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[
     ::_exit(::alarm(0) == 0 ? 0 : 3);
   });
   CHECK(none_status == 0);
+}
+
+TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming the file",
+          "[io_hdf5]") {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  WARN("a sanitizer build leaves faults to the sanitizer: only the dev build checks this");
+#else
+  // A stand-in for libhdf5 overrunning a buffer on a corrupted file (fuzz/known-libhdf5/). Each
+  // child first drops Catch2's own handlers, as a tool has none.
+  const auto tool_signals = [] {
+    for (const int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(signal, SIG_DFL);
+  };
+  const auto [status, text] = in_child([&] {
+    tool_signals();
+    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    ::raise(SIGSEGV);
+  });
+  CHECK(status == 1);
+  CHECK_THAT(text, Contains("error: bad.h5: the HDF5 library crashed reading this file"));
+  CHECK(std::count(text.begin(), text.end(), '\n') == 1);
+  // The tool's failure status (quat-diff's is 2).
+  const auto [status2, text2] = in_child([&] {
+    tool_signals();
+    cdmp::io::Hdf5Deadline::set_exit_status(2);
+    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    ::raise(SIGBUS);
+  });
+  CHECK(status2 == 2);
+  // Not the library's: during a Pause, in another thread, after the guard. The fault then ends
+  // the process as it would have without the guard (killed by the signal).
+  const auto [paused, paused_text] = in_child([&] {
+    tool_signals();
+    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    const cdmp::io::Hdf5Deadline::Pause pause;
+    ::raise(SIGSEGV);
+  });
+  CHECK(paused == 128 + SIGSEGV);
+  CHECK(paused_text.empty());
+  const auto [other, other_text] = in_child([&] {
+    tool_signals();
+    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    std::thread worker([] { ::raise(SIGSEGV); });  // raise() signals the calling thread
+    worker.join();
+  });
+  CHECK(other == 128 + SIGSEGV);
+  CHECK(other_text.empty());
+  const auto [after, after_text] = in_child([&] {
+    tool_signals();
+    { const cdmp::io::Hdf5Deadline guard("bad.h5", 30); }
+    ::raise(SIGSEGV);
+  });
+  CHECK(after == 128 + SIGSEGV);
+#endif
 }

@@ -45,11 +45,14 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
                                       const ReadOptions& options = {});
 Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options);
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options);
-/// While alive, ends the process with a one-line error naming `name` (exit status 1) if the HDF5
-/// library has not returned within `seconds`: libhdf5 1.10 loops forever in its global heap on some
-/// corrupted files (found by fuzz-hdf5) and a library call cannot be interrupted any other way.
-/// read_trajectories and read_trajectories_from_bytes put one around every HDF5 read. Uses SIGALRM;
-/// one at a time per process.
+/// While alive, ends the process with a one-line error naming `name` (exit status 1, or the one
+/// set with set_exit_status) if the HDF5 library has not returned within `seconds`, or if the
+/// reading thread faults (SIGSEGV, SIGBUS, SIGFPE, SIGILL): libhdf5 1.10 loops forever in its
+/// global heap on some corrupted files and overruns its buffers on others (found by fuzz-hdf5;
+/// fuzz/known-libhdf5/), and a library call cannot be interrupted or repaired any other way.
+/// The faults are left to the sanitizer in a sanitizer build. read_trajectories,
+/// read_trajectories_from_bytes and for_each_trajectory put one around every HDF5 read. Uses
+/// SIGALRM and the fault signals; one at a time per process.
 class Hdf5Deadline {
  public:
   Hdf5Deadline(const std::string& name, unsigned seconds);
@@ -58,9 +61,12 @@ class Hdf5Deadline {
   Hdf5Deadline& operator=(const Hdf5Deadline&) = delete;
   /// The deadline for a file of `bytes`: 30 s plus 1 s per 10 MB (cdmp reads HDF5 at GB/s).
   static unsigned seconds_for(std::uintmax_t bytes);
+  /// The exit status of those ends (the tool's failure status: cli::run_main sets it).
+  static void set_exit_status(int status);
 
   /// While alive, the running deadline (if any) is stopped, then restarted with the time it had
-  /// left: for work between HDF5 calls that is not the library's (for_each_trajectory's sink).
+  /// left, and faults are not caught: for work between HDF5 calls that is not the library's
+  /// (for_each_trajectory's sink).
   class Pause {
    public:
     Pause();
