@@ -476,11 +476,15 @@ extern "C" void on_hdf5_deadline(int) {
 
 // The thread that reads: a fault in another one (a cdmp-fit worker) is not the library's.
 std::atomic<long> guarded_thread{0};
+// While a Pause is alive: the reading thread runs cdmp's own work, whose faults are not the
+// library's. A flag rather than a change of the handlers: there is a pause per demo, and this
+// costs no system call.
+std::atomic<bool> faults_paused{false};
 
 extern "C" void on_hdf5_fault(int signal) {
   // SA_RESETHAND has restored the default action: the signal raised again (delivered when the
   // handler returns; a real fault would also recur) ends the process as without this handler.
-  if (::syscall(SYS_gettid) != guarded_thread.load()) {
+  if (faults_paused.load() || ::syscall(SYS_gettid) != guarded_thread.load()) {
     ::raise(signal);
     return;
   }
@@ -492,6 +496,7 @@ extern "C" void on_hdf5_fault(int signal) {
 void catch_faults() {
   if (!kCatchFaults) return;
   guarded_thread.store(::syscall(SYS_gettid));
+  faults_paused.store(false);
   struct sigaction action {};
   action.sa_handler = on_hdf5_fault;
   sigemptyset(&action.sa_mask);
@@ -538,14 +543,14 @@ Hdf5Deadline::~Hdf5Deadline() {
 }
 
 Hdf5Deadline::Pause::Pause() : left_(::alarm(0)) {
-  if (left_ > 0) release_faults();  // a fault in the caller's own work is not the library's
+  if (left_ > 0) faults_paused.store(true);  // a fault in the caller's work is not the library's
 }
 
 Hdf5Deadline::Pause::~Pause() {
   // alarm(0) gave the whole seconds that were left: at least 1 while an alarm was pending, 0 when
   // none was (then none is set).
   if (left_ > 0) {
-    catch_faults();
+    faults_paused.store(false);
     ::alarm(left_);
   }
 }
