@@ -188,8 +188,9 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   const bool want_residuals = a.residuals || !a.residuals_file.empty();
 
   // Each demo is fitted on its own (fit() shares nothing) as soon as it has been read, while
-  // the next is read (io::for_each_trajectory): with --jobs N by N worker threads fed through a
-  // short queue, with one job by the reading thread itself. A demo is dropped once fitted, so
+  // the next is read (io::for_each_trajectory): with --jobs N by N - 1 worker threads fed through
+  // a short queue and by the reading thread itself when the queue is long; with one job by the
+  // reading thread alone. A demo is dropped once fitted, so
   // memory holds a few demos, not the file. Results are stored by output place, so the file is
   // the same for any number of jobs, and so are the errors: a read error first (the reading goes
   // on after a failed fit), then a missing --demo, then the failed fit that comes first in the
