@@ -3,18 +3,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "../sanitizers.hpp"
 #include "cdmp/cli.hpp"
-
-// A sanitizer has an allocator of its own: GCC says so with __SANITIZE_*__, clang with
-// __has_feature.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define CDMP_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define CDMP_SANITIZED 1
-#endif
-#endif
 
 #if defined(__GLIBC__) && defined(__linux__) && !defined(CDMP_SANITIZED)
 #define CDMP_TUNE_GLIBC_MALLOC 1

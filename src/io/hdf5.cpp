@@ -31,6 +31,7 @@ const hid_t kH5DefaultStack = H5E_DEFAULT;
 }  // namespace
 #pragma GCC diagnostic pop
 
+#include "../sanitizers.hpp"
 #include "../trajectory_validation.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
@@ -451,15 +452,7 @@ struct sigaction previous_alarm {};
 
 // The signals of a fault inside libhdf5 on a corrupted file (fuzz/known-libhdf5/). Not caught in a
 // sanitizer build, whose own handler reports where the fault is.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define CDMP_HDF5_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define CDMP_HDF5_SANITIZED 1
-#endif
-#endif
-#ifdef CDMP_HDF5_SANITIZED
+#ifdef CDMP_SANITIZED
 constexpr int kFaultSignals[] = {0};
 constexpr bool kCatchFaults = false;
 #else

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "../../src/io/printable.hpp"
+#include "../../src/sanitizers.hpp"
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/version.hpp"
@@ -430,13 +431,6 @@ TEST_CASE("Text from hostile files is quoted on one short line") {
   CHECK(quoted.find("(1048576 bytes)") != std::string::npos);
 }
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define CDMP_TEST_SANITIZED 1
-#endif
-#endif
-
 namespace {
 
 // Kilobytes of transparent huge pages in this process (/proc/self/smaps_rollup), or -1.
@@ -482,7 +476,7 @@ int tuned_child(bool expect_huge, const char* setting) {
 TEST_CASE("tune_allocator puts the tools' large arrays on huge pages", "[cli]") {
   // CDMP_HUGEPAGES=0 turns it off, for the baselines of scripts/bench.sh.
   CHECK(tuned_child(false, "0") == 0);
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(CDMP_TEST_SANITIZED)
+#ifdef CDMP_SANITIZED
   CHECK(tuned_child(false, nullptr) == 0);  // the sanitizer's allocator is left alone
 #else
   const std::string mode = thp_mode();

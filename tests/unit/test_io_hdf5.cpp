@@ -16,6 +16,7 @@
 #include <thread>
 #include <utility>
 
+#include "../../src/sanitizers.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
@@ -547,7 +548,7 @@ TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[
 
 TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming the file",
           "[io_hdf5]") {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef CDMP_SANITIZED
   WARN("a sanitizer build leaves faults to the sanitizer: only the dev build checks this");
 #else
   // A stand-in for libhdf5 overrunning a buffer on a corrupted file (fuzz/known-libhdf5/). Each
