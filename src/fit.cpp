@@ -11,14 +11,11 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "least_squares.hpp"
 
 namespace cdmp {
 
 namespace {
-
-// Below this reciprocal condition number of the normal matrix, the weights are dominated by
-// rounding (double precision has 1e-16): the problem needs a ridge or fewer kernels.
-constexpr double kMinReciprocalCondition = 1e-14;
 
 constexpr Eigen::Index kMinFitSamples = 4;
 
@@ -267,18 +264,11 @@ class NormalEquations {
   // The weights (N x columns), lambda = ridge * trace / N (FitOptions::ridge).
   Eigen::MatrixXd solve(double ridge) {
     const Eigen::Index n = basis_.size();
-    if (ridge > 0.0) {
-      normal_.diagonal().array() += ridge * normal_.trace() / static_cast<double>(n);
-    }
-    const Eigen::LLT<Eigen::MatrixXd> llt(normal_);
-    if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
-      throw NumericalError(
-          "the least-squares problem for " + std::to_string(n) +
-          " basis functions is singular or ill-conditioned (reciprocal condition " +
-          num(llt.info() == Eigen::Success ? llt.rcond() : 0.0) +
-          "): use fewer basis functions, more samples or a ridge > 0");
-    }
-    return llt.solve(rhs_.transpose());
+    return detail::solve_normal_equations(normal_, rhs_.transpose(), ridge, [n](double rcond) {
+      return "the least-squares problem for " + std::to_string(n) +
+             " basis functions is singular or ill-conditioned (reciprocal condition " + num(rcond) +
+             "): use fewer basis functions, more samples or a ridge > 0";
+    });
   }
 
  private:
@@ -296,6 +286,19 @@ void check_ridge(double ridge) {
 }
 
 }  // namespace
+
+Eigen::MatrixXd detail::solve_normal_equations(
+    Eigen::MatrixXd& normal, const Eigen::Ref<const Eigen::MatrixXd>& rhs, double ridge,
+    const std::function<std::string(double rcond)>& refused) {
+  if (ridge > 0.0) {
+    normal.diagonal().array() += ridge * normal.trace() / static_cast<double>(normal.rows());
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(normal);
+  if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
+    throw NumericalError(refused(llt.info() == Eigen::Success ? llt.rcond() : 0.0));
+  }
+  return llt.solve(rhs);
+}
 
 MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
                        const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge) {

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +10,7 @@
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/rollout.hpp"
+#include "least_squares.hpp"
 
 namespace cdmp {
 
@@ -55,10 +55,6 @@ Eigen::VectorXd duration_shares(const Eigen::VectorXd& ts) {
   return w;
 }
 
-// rollout()'s rule (cdmp/rollout.hpp): a remaining time below this share of dt is rounding from
-// accumulating t, not a step to take.
-constexpr double kTimeRoundingShare = 1e-9;
-
 // X^T W Y (N x C) over the regressor rows of Eq. 25 at phases xs, each row over the kernels within
 // 1e-12 of the largest only (Basis::active_regressors: N * 1e-12 relative at most).
 Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
@@ -72,10 +68,6 @@ Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
   }
   return rhs;
 }
-
-// Below this reciprocal condition number the re-fit's normal matrix is singular: what fit.cpp
-// refuses (double precision has 1e-16).
-constexpr double kMinReciprocalCondition = 1e-14;
 
 // The stencils of angular_derivatives (cdmp/differentiate.hpp) on a grid of T >= 4 samples
 // t_j = j dt (up to rounding): the same nodes, with the weights computed once from the nominal
@@ -172,15 +164,12 @@ MatrixX3 refit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
       rhs.row(a) += row(a) * f.transpose();
     }
   }
-  if (ridge > 0.0) normal.diagonal().array() += ridge * normal.trace() / static_cast<double>(n);
-  const Eigen::LLT<Eigen::MatrixXd> llt(normal);
-  if (llt.info() != Eigen::Success || !(llt.rcond() >= kMinReciprocalCondition)) {
-    throw NumericalError(fmt::format(
+  return detail::solve_normal_equations(normal, rhs, ridge, [n](double rcond) {
+    return fmt::format(
         "the re-fit of the generalized orientation with {} basis functions is singular or "
         "ill-conditioned (reciprocal condition {:.3g}): use fewer basis functions or a ridge > 0",
-        n, llt.info() == Eigen::Success ? llt.rcond() : 0.0));
-  }
-  return llt.solve(rhs);
+        n, rcond);
+  });
 }
 
 }  // namespace
@@ -267,9 +256,9 @@ void PreparedDatabase::integrate(const CartesianDmp& dmp, double dt, Rollout& ou
   for (;;) {
     ts.push_back(runner.state().t);
     out.qs.push_back(runner.state().q);
-    const double remaining = dmp.tau - runner.state().t;
-    if (remaining <= kTimeRoundingShare * dt) break;
-    runner.step(remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt);
+    const double h = step_towards(runner.state().t, dmp.tau, dt);
+    if (h == 0.0) break;
+    runner.step(h);
   }
   out.ts = Eigen::Map<const Eigen::VectorXd>(ts.data(), static_cast<Eigen::Index>(ts.size()));
   out.steps.resize(out.qs.size() - 1);

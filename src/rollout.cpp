@@ -194,6 +194,12 @@ void DmpRunner::step_rk4(double dt) {
   state_.t += dt;
 }
 
+double step_towards(double t, double end, double dt) {
+  const double remaining = end - t;
+  if (remaining <= kTimeRoundingShare * dt) return 0.0;
+  return remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt;
+}
+
 CartesianDmp apply_overrides(const CartesianDmp& dmp, const Overrides& overrides) {
   CartesianDmp out = dmp;
   const auto finite = [](const Eigen::Vector3d& v, const char* what) {
@@ -246,10 +252,8 @@ Trajectory rollout(const CartesianDmp& dmp, const RunOptions& options, const Ove
   const double dt = options.dt;
   states.reserve(static_cast<std::size_t>(end / dt) + 2);
   record();
-  for (;;) {
-    const double remaining = end - runner.state().t;
-    if (remaining <= kTimeRoundingShare * dt) break;
-    runner.step(remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt);
+  for (double h; (h = step_towards(runner.state().t, end, dt)) > 0.0;) {
+    runner.step(h);
     record();
   }
   if (options.until_converged) {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string_view>
 #include <system_error>
+#include <utility>
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
@@ -60,14 +61,12 @@ bool is_hdf5_file(const std::string& path) {
 }  // namespace
 
 Database read_trajectories(const std::string& path, const ReadOptions& options) {
-  const std::string name = cli::display_name(path);
-  if (is_hdf5_file(path)) {
-    std::error_code error;
-    const std::uintmax_t size = std::filesystem::file_size(path, error);
-    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(error ? 0 : size));
-    return read_hdf5_file(path, name, options);
-  }
-  return read_trajectories_from_bytes(cli::read_all(path), name, options);
+  Database db;
+  for_each_trajectory(path, options, [&db](std::size_t, std::size_t count, Trajectory&& demo) {
+    db.reserve(count);
+    db.push_back(std::move(demo));
+  });
+  return db;
 }
 
 void for_each_trajectory(const std::string& path, const ReadOptions& options,

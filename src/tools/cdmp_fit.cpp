@@ -190,13 +190,12 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // Each demo is fitted on its own (fit() shares nothing) as soon as it has been read, while
   // the next is read (io::for_each_trajectory): with --jobs N by N - 1 worker threads fed through
   // a short queue and by the reading thread itself when the queue is long; with one job by the
-  // reading thread alone. A demo is dropped once fitted, so
-  // memory holds a few demos, not the file. Results are stored by output place, so the file is
-  // the same for any number of jobs, and so are the errors: a read error first (the reading goes
-  // on after a failed fit), then a missing --demo, then the failed fit that comes first in the
-  // output (after a failure, only demos placed before it are still fitted).
+  // reading thread alone. A demo is dropped once fitted, so memory holds a few demos, not the
+  // file. Results are stored by output place, so the file is the same for any number of jobs,
+  // and so are the errors: a read error first (the reading goes on after a failed fit), then a
+  // missing --demo, then the failed fit that comes first in the output (after a failure, only
+  // demos placed before it are still fitted).
   struct Fitted {
-    std::string name;
     Eigen::Index samples = 0;
     bool read = false;
     std::optional<CartesianDmp> dmp;
@@ -292,7 +291,6 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     }
     if (a.position_scale != 1.0) scale_positions(demo, a.position_scale);
     Fitted& out = fitted[place];
-    out.name = demo.name;
     out.samples = demo.size();
     out.read = true;
     ++queued;
@@ -352,17 +350,18 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     file.dmps.push_back(std::move(*f.dmp));
     entries.push_back(std::move(f.entry));
     if (!want_residuals) continue;
+    const CartesianDmp& dmp = file.dmps.back();
     const Reproduction& r = f.reproduction;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", f.name, f.samples,
-                       file.dmps.back().tau, r.rms_position, r.max_position, r.rms_orientation,
-                       r.max_orientation, report.rms_position, report.max_position,
-                       report.rms_orientation, report.max_orientation);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", dmp.name, f.samples, dmp.tau,
+                       r.rms_position, r.max_position, r.rms_orientation, r.max_orientation,
+                       report.rms_position, report.max_position, report.rms_orientation,
+                       report.max_orientation);
     constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
     lines.push_back(fmt::format(
         "{}: demo {}: {} samples, tau {:.6g} s: position RMS {:.4g} mm max {:.4g} mm, "
         "orientation RMS {:.4g} deg max {:.4g} deg; forcing residual RMS {:.4g} (position), "
         "{:.4g} (orientation)",
-        kTool, f.name, f.samples, file.dmps.back().tau, 1e3 * r.rms_position, 1e3 * r.max_position,
+        kTool, dmp.name, f.samples, dmp.tau, 1e3 * r.rms_position, 1e3 * r.max_position,
         kDegPerRad * r.rms_orientation, kDegPerRad * r.max_orientation, report.rms_position,
         report.rms_orientation));
   }
