@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cdmp/error.hpp"
+#include "gaussian_kernels.hpp"
 
 namespace cdmp {
 
@@ -156,30 +157,22 @@ Basis::KernelRange Basis::active_kernels(double x, double* psi, double& sum,
 
 Basis::KernelRange Basis::kernels_around(double x, Eigen::Index k, double* psi, double& sum) const {
   const Eigen::Index n = centers_.size();
-  const auto exponent = [&](Eigen::Index i) {  // Eq. 5: -h_i (x - c_i)^2
-    const double d = x - centers_(i);
-    return -widths_(i) * d * d;
-  };
   Eigen::Index lo = 0;
   Eigen::Index hi = n - 1;
-  double top = -INFINITY;
   if (!windows_.empty() && k >= 1 && k < n && std::isfinite(x)) {
     // The precomputed window of the interval (init_bounds): every kernel that can be active.
     const KernelRange window = windows_[static_cast<std::size_t>(k)];
     lo = window.first;
     hi = window.first + window.count - 1;
-    for (Eigen::Index i = lo; i <= hi; ++i) {
-      psi[i] = exponent(i);
-      top = std::max(top, psi[i]);
-    }
   } else if (decreasing_ && std::isfinite(x)) {
+    const auto exponent = [&](Eigen::Index i) {  // Eq. 5: -h_i (x - c_i)^2
+      const double d = x - centers_(i);
+      return -widths_(i) * d * d;
+    };
     // Start from the kernels on both sides of x (c_{k-1} > x >= c_k).
     lo = std::max<Eigen::Index>(k - 1, 0);
     hi = std::min(k, n - 1);
-    for (Eigen::Index i = lo; i <= hi; ++i) {
-      psi[i] = exponent(i);
-      top = std::max(top, psi[i]);
-    }
+    double top = std::max(exponent(lo), exponent(hi));
     // Outwards: every kernel j < lo has c_j > c_lo >= x... so -h_j (x - c_j)^2 <=
     // -min_below(lo - 1) (x - c_{lo-1})^2, and likewise above hi; stop when that bound is past
     // the cutoff of the largest exponent so far (the true largest is only larger).
@@ -187,30 +180,19 @@ Basis::KernelRange Basis::kernels_around(double x, Eigen::Index k, double* psi, 
       const double d = x - centers_(lo - 1);
       if (-min_below_(lo - 1) * d * d - top <= kLogKernelCutoff) break;
       --lo;
-      psi[lo] = exponent(lo);
-      top = std::max(top, psi[lo]);
+      top = std::max(top, exponent(lo));
     }
     while (hi + 1 < n) {
       const double d = x - centers_(hi + 1);
       if (-min_above_(hi + 1) * d * d - top <= kLogKernelCutoff) break;
       ++hi;
-      psi[hi] = exponent(hi);
-      top = std::max(top, psi[hi]);
-    }
-  } else {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      psi[i] = exponent(i);
-      top = std::max(top, psi[i]);
+      top = std::max(top, exponent(hi));
     }
   }
-  // The largest exponent is factored out (the normalization does not see it), so exp(0) = 1 is
-  // in the sum, which can never underflow.
-  sum = 0.0;
-  for (Eigen::Index i = lo; i <= hi; ++i) {
-    const double e = psi[i] - top;
-    psi[i] = e > kLogKernelCutoff ? std::exp(e) : 0.0;
-    sum += psi[i];
-  }
+  // Eq. 5 over [lo, hi]. The largest exponent is factored out (the normalization does not see
+  // it), so exp(0) = 1 is in the sum, which can never underflow.
+  sum = detail::gaussian_kernels(centers_.data() + lo, widths_.data() + lo, x, hi - lo + 1,
+                                 kLogKernelCutoff, psi + lo);
   return {lo, hi - lo + 1};
 }
 

@@ -1,9 +1,12 @@
 // Phase (Eq. 3) and basis (Eqs. 4, 5, 25).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <random>
 #include <utility>
 #include <vector>
 
+#include "../../src/gaussian_kernels.hpp"
 #include "cdmp/dmp.hpp"
 #include "cdmp/error.hpp"
 
@@ -196,5 +199,60 @@ TEST_CASE("active_kernels from any hint are active_regressors before the normali
         if (start == kept) kept = hint;
       }
     }
+  }
+}
+
+TEST_CASE(
+    "the kernels of the AVX2 path are std::exp within 1.5 2^-52 relative, with the same zeros",
+    "[dmp]") {
+  // On a CPU without AVX2 + FMA both sides are the scalar code and must be equal; say which ran.
+  INFO("AVX2 path: " << (cdmp::detail::gaussian_kernels_vectorized() ? "yes" : "no"));
+  std::mt19937_64 rng(20161115);
+  std::uniform_real_distribution<double> phase_of(-0.1, 1.3);
+  double worst = 0.0;  // the largest error seen, in units of 2^-52 of the reference
+  int checked = 0;
+  for (const int n : {2, 5, 10, 50, 200}) {
+    const cdmp::Basis basis(n, 2.0);
+    std::vector<double> fast(static_cast<std::size_t>(n));
+    std::vector<double> reference(static_cast<std::size_t>(n));
+    for (int trial = 0; trial < 4000; ++trial) {
+      const double x = phase_of(rng);
+      // Every range of kernels: lengths 1..n (lane tails of 1, 2 and 3) at every offset.
+      const Eigen::Index count = 1 + trial % n;
+      const Eigen::Index first = (trial / n) % (n - count + 1);
+      const double* c = basis.centers().data() + first;
+      const double* h = basis.widths().data() + first;
+      const double sum = cdmp::detail::gaussian_kernels(c, h, x, count,
+                                                        cdmp::Basis::kLogKernelCutoff, fast.data());
+      const double sum_reference = cdmp::detail::gaussian_kernels_scalar(
+          c, h, x, count, cdmp::Basis::kLogKernelCutoff, reference.data());
+      CHECK(std::abs(sum - sum_reference) <=
+            4.0 * static_cast<double>(count) * 0x1p-52 * sum_reference);
+      for (Eigen::Index i = 0; i < count; ++i) {
+        const double want = reference[static_cast<std::size_t>(i)];
+        const double got = fast[static_cast<std::size_t>(i)];
+        if (want == 0.0) {
+          CHECK(got == 0.0);
+          continue;
+        }
+        worst = std::max(worst, std::abs(got - want) / want / 0x1p-52);
+        ++checked;
+      }
+    }
+  }
+  INFO("worst error " << worst << " x 2^-52 relative over " << checked << " kernels");
+  CHECK(checked > 50000);
+  CHECK(worst <= 1.5);
+}
+
+TEST_CASE("the kernels of a NaN or infinite phase are zeros, never NaN", "[dmp]") {
+  const cdmp::Basis basis(10, 2.0);
+  std::vector<double> psi(10, -1.0);
+  for (const double x : {NAN, INFINITY, -INFINITY}) {
+    const double sum =
+        cdmp::detail::gaussian_kernels(basis.centers().data(), basis.widths().data(), x, 10,
+                                       cdmp::Basis::kLogKernelCutoff, psi.data());
+    CHECK(sum == 0.0);
+    for (const double v : psi) CHECK(v == 0.0);
   }
 }
