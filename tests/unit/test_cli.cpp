@@ -443,21 +443,21 @@ long anon_huge_kb() {
   return -1;
 }
 
-// tune_allocator() in a child process (it changes the process' allocator for good), then 8 MB
-// allocated and touched: exit 0 if the result matches `expect_huge` (huge pages in use after it
-// returned true; false returned otherwise), 1 if not.
+// tune_allocator() in a fresh process (it changes the process' allocator for good, and a forked
+// child of this test binary inherits a heap that earlier tests left with free memory, which could
+// serve the block from small pages): this binary again, running only the hidden test case below.
+// Returns its exit status: 0 when the result matched `expect_huge`.
 int tuned_child(bool expect_huge, const char* setting) {
   std::fflush(nullptr);
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     if (setting != nullptr) ::setenv("CDMP_HUGEPAGES", setting, 1);
-    const long before = anon_huge_kb();
-    const bool marked = cdmp::cli::tune_allocator();
-    std::vector<char> block(8 << 20, 1);
-    const long after = anon_huge_kb();
-    const bool huge = before >= 0 && after - before >= 2048;
-    ::_exit(marked == expect_huge && huge == expect_huge && block[12345] == 1 ? 0 : 1);
+    ::setenv("CDMP_TEST_EXPECT_HUGE", expect_huge ? "1" : "0", 1);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, STDOUT_FILENO);  // the child's Catch report; failures say so
+    ::execl("/proc/self/exe", "cdmp_unit_tests", "[.tune_allocator_child]", nullptr);
+    ::_exit(127);
   }
   int status = 0;
   REQUIRE(::waitpid(pid, &status, 0) == pid);
@@ -472,6 +472,22 @@ int tuned_child(bool expect_huge, const char* setting) {
 }
 
 }  // namespace
+
+// Run only by tuned_child, in a process of its own: tune_allocator(), then 8 MB allocated and
+// touched; huge pages in use after it returned true, neither when it returned false.
+TEST_CASE("tune_allocator child", "[.tune_allocator_child]") {
+  const char* expect = std::getenv("CDMP_TEST_EXPECT_HUGE");
+  REQUIRE(expect != nullptr);
+  const bool expect_huge = std::string(expect) == "1";
+  const long before = anon_huge_kb();
+  const bool marked = cdmp::cli::tune_allocator();
+  std::vector<char> block(8 << 20, 1);
+  const long after = anon_huge_kb();
+  REQUIRE(before >= 0);
+  CHECK(marked == expect_huge);
+  CHECK((after - before >= 2048) == expect_huge);
+  CHECK(block[12345] == 1);
+}
 
 TEST_CASE("tune_allocator puts the tools' large arrays on huge pages", "[cli]") {
   // CDMP_HUGEPAGES=0 turns it off, for the baselines of scripts/bench.sh.
