@@ -553,6 +553,30 @@ unsigned Hdf5Deadline::seconds_for(std::uintmax_t bytes) {
   return static_cast<unsigned>(std::min<std::uintmax_t>(30 + bytes / kBytesPerSecond, 1u << 30));
 }
 
+namespace {
+
+// The file access of a file read demo by demo: each demo's object headers are read once, so
+// libhdf5's metadata cache (which by default grows towards 32 MB, kept to the end) is held at
+// 1 MiB: the heap of `cdmp-fit` on 1000 demos stays a few MB instead of growing by about 40 MB,
+// whose first touch costs more than the re-reads the small cache could cause.
+H5::FileAccPropList streaming_access() {
+  H5::FileAccPropList fapl;
+  H5AC_cache_config_t config;
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  if (H5Pget_mdc_config(fapl.getId(), &config) < 0) return fapl;
+  config.set_initial_size = true;
+  config.initial_size = 1 << 20;
+  config.min_size = 1 << 20;
+  config.max_size = 1 << 20;
+  config.incr_mode = H5C_incr__off;
+  config.flash_incr_mode = H5C_flash_incr__off;
+  config.decr_mode = H5C_decr__off;
+  if (H5Pset_mdc_config(fapl.getId(), &config) < 0) return H5::FileAccPropList();
+  return fapl;
+}
+
+}  // namespace
+
 Database read_hdf5_file(const std::string& path, const std::string& name,
                         const ReadOptions& options) {
   Database db;
@@ -565,7 +589,7 @@ void read_hdf5_file_each(const std::string& path, const std::string& name,
   quiet_hdf5();
   H5::H5File file;
   try {
-    file.openFile(path, H5F_ACC_RDONLY);
+    file.openFile(path, H5F_ACC_RDONLY, streaming_access());
   } catch (const H5::Exception&) {
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
