@@ -98,6 +98,10 @@ class AtomicOutput {
   std::ostream& stream();
   void commit();
   const std::string& path() const { return path_; }
+  /// True when the text goes to a temporary file renamed over the target by commit(), so that
+  /// nothing reaches the target before: a writer may then send its output on piece by piece.
+  /// False for stdout and for targets written in place, which see every write at once.
+  bool replaces() const { return !temp_path_.empty(); }
 
  private:
   class FdBuffer;  // a stream buffer over a file descriptor that keeps the errno of a failure

@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
@@ -403,18 +404,14 @@ std::string format_dmp_entry(const CartesianDmp& dmp) {
   return out;
 }
 
-std::string format_dmp_json(const DmpFile& file, const std::vector<std::string>& entries) {
-  if (entries.size() != file.dmps.size()) {
-    throw UsageError(fmt::format("format_dmp_json: {} formatted entries for {} DMPs",
-                                 entries.size(), file.dmps.size()));
-  }
+DmpJsonWriter::DmpJsonWriter(const std::optional<DmpProvenance>& provenance) {
   Json j;
   j["format"] = kDmpFormatName;
   j["version"] = kDmpFormatVersion;
   j["quaternion_order"] = "wxyz";
   j["omega_frame"] = "world";
-  if (file.provenance) {
-    const DmpProvenance& p = *file.provenance;
+  if (provenance) {
+    const DmpProvenance& p = *provenance;
     Json jp;
     jp["tool"] = p.tool;
     jp["version"] = p.version;
@@ -431,50 +428,43 @@ std::string format_dmp_json(const DmpFile& file, const std::vector<std::string>&
     }
     j["provenance"] = jp;
   }
-  std::set<std::string> names;
-  for (const CartesianDmp& dmp : file.dmps) {
-    if (!names.insert(dmp.name).second) {
-      throw DataError("", fmt::format("two DMPs are named \"{}\"; names must be unique", dmp.name));
-    }
-  }
-  // emit()'s layout of the whole object, with "dmps" (the last member) spliced in from the
-  // entries: "[]" when empty, else one element per line at kEntryIndent.
-  std::string out = "{\n";
+  // emit()'s layout of the whole object, with "dmps" (the last member) made of the entries: "[]"
+  // when there are none, else one element per line at kEntryIndent.
+  head_ = "{\n";
   for (const auto& [key, value] : j.items()) {
-    out += "  " + Json(key).dump() + ": ";
-    emit(value, 2, out);
-    out += ",\n";
+    head_ += "  " + Json(key).dump() + ": ";
+    emit(value, 2, head_);
+    head_ += ",\n";
   }
-  out += "  \"dmps\": ";
-  if (entries.empty()) {
-    out += "[]";
-  } else {
-    const std::string pad(kEntryIndent, ' ');
-    out += "[\n";
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-      if (i) out += ",\n";
-      out += pad + entries[i];
-    }
-    out += "\n  ]";
+  head_ += "  \"dmps\": ";
+}
+
+void DmpJsonWriter::begin(std::ostream& out) const { out << head_; }
+
+void DmpJsonWriter::add(std::ostream& out, const std::string& name, const std::string& entry) {
+  if (!names_.insert(name).second && duplicate_.empty()) duplicate_ = name;
+  out << (count_ == 0 ? "[\n" : ",\n") << std::string(kEntryIndent, ' ') << entry;
+  ++count_;
+}
+
+void DmpJsonWriter::finish(std::ostream& out) const {
+  if (!duplicate_.empty()) {
+    throw DataError("", fmt::format("two DMPs are named \"{}\"; names must be unique", duplicate_));
   }
-  out += "\n}\n";
-  return out;
+  out << (count_ == 0 ? "[]" : "\n  ]") << "\n}\n";
 }
 
 std::string format_dmp_json(const DmpFile& file) {
-  std::vector<std::string> entries;
-  entries.reserve(file.dmps.size());
-  for (const CartesianDmp& dmp : file.dmps) entries.push_back(format_dmp_entry(dmp));
-  return format_dmp_json(file, entries);
+  DmpJsonWriter writer(file.provenance);
+  std::ostringstream out;
+  writer.begin(out);
+  for (const CartesianDmp& dmp : file.dmps) writer.add(out, dmp.name, format_dmp_entry(dmp));
+  writer.finish(out);
+  return out.str();
 }
 
 void write_dmp_json(const std::string& path, const DmpFile& file) {
   cli::write_file_atomically(path, format_dmp_json(file));
-}
-
-void write_dmp_json(const std::string& path, const DmpFile& file,
-                    const std::vector<std::string>& entries) {
-  cli::write_file_atomically(path, format_dmp_json(file, entries));
 }
 
 DmpFile parse_dmp_json(const std::string& text, const std::string& name) {

@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -186,6 +187,22 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     }
   }
   const bool want_residuals = a.residuals || !a.residuals_file.empty();
+  std::optional<io::DmpProvenance> provenance;
+  if (inv.provenance) {
+    io::DmpProvenance& p = provenance.emplace();
+    p.tool = kTool;
+    p.version = kVersion;
+    p.command_line = inv.command_line;
+    p.settings["input"] = cli::display_name(a.input);
+    p.settings["position_scale"] = a.position_scale;
+    p.settings["basis"] = std::int64_t{options.n_basis};
+    p.settings["ridge"] = options.ridge;
+    p.settings["smoothing_sigma_s"] =
+        options.smoothing.enabled ? options.smoothing.bandwidth_s : 0.0;
+    p.settings["smoothing_degree"] = std::int64_t{options.smoothing.degree};
+    p.settings["recorded_derivatives"] = options.use_recorded_derivatives;
+  }
+  io::DmpJsonWriter writer(provenance);
 
   // Each demo is fitted on its own (fit() shares nothing) as soon as it has been read, while
   // the next is read (io::for_each_trajectory): with --jobs N by N - 1 worker threads fed through
@@ -194,11 +211,13 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // file. Results are stored by output place, so the file is the same for any number of jobs,
   // and so are the errors: a read error first (the reading goes on after a failed fit), then a
   // missing --demo, then the failed fit that comes first in the output (after a failure, only
-  // demos placed before it are still fitted).
+  // demos placed before it are still fitted), then a DMP file that cannot be made.
   struct Fitted {
     Eigen::Index samples = 0;
     bool read = false;
-    std::optional<CartesianDmp> dmp;
+    bool finished = false;  // fit_one is done with it (guarded by `mutex` with --jobs)
+    std::string name;       // of the fitted DMP
+    double tau = 0.0;
     std::string entry;  // the DMP's JSON text (io::format_dmp_entry), made where it was fitted
     FitReport report;
     Reproduction reproduction;
@@ -218,15 +237,60 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     Fitted& out = fitted[job.place];
     if (job.place > first_failed.load()) return;  // a failure before it decides the outcome
     try {
-      out.dmp = fit_with_place(job.demo, options, want_residuals ? &out.report : nullptr, a.input);
-      if (want_residuals) out.reproduction = reproduction_error(*out.dmp, job.demo);
-      out.entry = io::format_dmp_entry(*out.dmp);
+      const CartesianDmp dmp =
+          fit_with_place(job.demo, options, want_residuals ? &out.report : nullptr, a.input);
+      if (want_residuals) out.reproduction = reproduction_error(dmp, job.demo);
+      out.entry = io::format_dmp_entry(dmp);
+      out.name = dmp.name;
+      out.tau = dmp.tau;
     } catch (...) {
       out.error = std::current_exception();
       std::size_t seen = first_failed.load();
       while (job.place < seen && !first_failed.compare_exchange_weak(seen, job.place)) {
       }
     }
+  };
+
+  // The DMP file is written entry by entry, in output order, as soon as the fits before it are
+  // done, when its target is a file that commit() replaces (cli::AtomicOutput::replaces): the
+  // text then never waits whole in memory, and writing it overlaps the fitting. Stdout and
+  // devices get it all at once at the end. The target is opened at the first entry; when that
+  // fails the text is held and the error comes at the end, after the read and fit errors.
+  std::optional<cli::AtomicOutput> output;
+  bool output_tried = false;
+  std::ostringstream held;     // the text while it is not streamed
+  std::ostream* text = &held;  // where the writer writes
+  std::size_t next_entry = 0;  // the first output place not yet written
+  bool writing = false;        // a thread is writing: the others leave the ready entries to it
+  writer.begin(held);
+  // Writes the finished entries from next_entry on, up to one not fitted (yet). With --jobs it
+  // is called with `lock` holding `mutex` and writes without it.
+  const auto write_ready = [&](std::unique_lock<std::mutex>* lock) {
+    if (writing) return;
+    writing = true;
+    while (next_entry < fitted.size() && fitted[next_entry].finished &&
+           !fitted[next_entry].entry.empty()) {
+      Fitted& f = fitted[next_entry++];
+      if (lock != nullptr) lock->unlock();
+      if (!output_tried) {
+        output_tried = true;
+        try {
+          output.emplace(a.output);
+        } catch (const IoError&) {
+          // Tried again at the end, where this error takes its place after the others.
+        }
+        if (output && output->replaces()) {
+          text = &output->stream();
+          const std::string head = held.str();
+          text->write(head.data(), static_cast<std::streamsize>(head.size()));
+          held.str("");
+        }
+      }
+      writer.add(*text, f.name, f.entry);
+      std::string().swap(f.entry);  // written: its memory goes back
+      if (lock != nullptr) lock->lock();
+    }
+    writing = false;
   };
 
   // The workers (--jobs > 1) and what they share with the reading thread, guarded by `mutex`.
@@ -246,8 +310,10 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     fit_one(job);
     job.demo = Trajectory();  // freed before the lock is taken again
     lock.lock();
+    fitted[job.place].finished = true;
     ++finished;
     changed.notify_all();
+    write_ready(&lock);
   };
   const auto worker = [&] {
     std::unique_lock<std::mutex> lock(mutex);
@@ -297,6 +363,8 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     Job job{place, std::move(demo)};
     if (pool.empty()) {
       fit_one(job);
+      out.finished = true;
+      write_ready(nullptr);
       progress->update(queued);
       return;
     }
@@ -337,54 +405,42 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   }
   if (first_failed.load() != kNone) std::rethrow_exception(fitted[first_failed.load()].error);
 
-  io::DmpFile file;
   std::string csv =
       "demo,samples,tau,rms_position_m,max_position_m,rms_orientation_rad,max_orientation_rad,"
       "rms_forcing_position,max_forcing_position,rms_forcing_orientation,"
       "max_forcing_orientation\n";
   std::vector<std::string> lines;
-  std::vector<std::string> entries;
-  entries.reserve(fitted.size());
-  for (Fitted& f : fitted) {
+  for (const Fitted& f : fitted) {
+    if (!want_residuals) break;
     const FitReport& report = f.report;
-    file.dmps.push_back(std::move(*f.dmp));
-    entries.push_back(std::move(f.entry));
-    if (!want_residuals) continue;
-    const CartesianDmp& dmp = file.dmps.back();
     const Reproduction& r = f.reproduction;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", dmp.name, f.samples, dmp.tau,
-                       r.rms_position, r.max_position, r.rms_orientation, r.max_orientation,
-                       report.rms_position, report.max_position, report.rms_orientation,
-                       report.max_orientation);
+    csv +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", f.name, f.samples, f.tau, r.rms_position,
+                    r.max_position, r.rms_orientation, r.max_orientation, report.rms_position,
+                    report.max_position, report.rms_orientation, report.max_orientation);
     constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
     lines.push_back(fmt::format(
         "{}: demo {}: {} samples, tau {:.6g} s: position RMS {:.4g} mm max {:.4g} mm, "
         "orientation RMS {:.4g} deg max {:.4g} deg; forcing residual RMS {:.4g} (position), "
         "{:.4g} (orientation)",
-        kTool, dmp.name, f.samples, dmp.tau, 1e3 * r.rms_position, 1e3 * r.max_position,
+        kTool, f.name, f.samples, f.tau, 1e3 * r.rms_position, 1e3 * r.max_position,
         kDegPerRad * r.rms_orientation, kDegPerRad * r.max_orientation, report.rms_position,
         report.rms_orientation));
   }
 
-  if (inv.provenance) {
-    io::DmpProvenance p;
-    p.tool = kTool;
-    p.version = kVersion;
-    p.command_line = inv.command_line;
-    p.settings["input"] = cli::display_name(a.input);
-    p.settings["position_scale"] = a.position_scale;
-    p.settings["basis"] = std::int64_t{options.n_basis};
-    p.settings["ridge"] = options.ridge;
-    p.settings["smoothing_sigma_s"] =
-        options.smoothing.enabled ? options.smoothing.bandwidth_s : 0.0;
-    p.settings["smoothing_degree"] = std::int64_t{options.smoothing.degree};
-    p.settings["recorded_derivatives"] = options.use_recorded_derivatives;
-    file.provenance = p;
-  }
+  // Every demo is fitted and the workers are gone: what is not written yet (--demo places
+  // before the reading reached them) is written now, by this thread alone.
+  write_ready(nullptr);
+  writer.finish(*text);
   // The residuals file first: the DMP file on stdout may feed a pipe that should only see it
   // complete, and neither appears when the other could not be made.
   if (!a.residuals_file.empty()) cli::write_file_atomically(a.residuals_file, csv);
-  io::write_dmp_json(a.output, file, entries);
+  if (!output) output.emplace(a.output);  // the error of a target that cannot be made, if so
+  if (text == &held) {
+    const std::string whole = held.str();
+    output->stream().write(whole.data(), static_cast<std::streamsize>(whole.size()));
+  }
+  output->commit();
   if (a.residuals && a.residuals_file.empty()) {
     for (const std::string& line : lines) fmt::print(stderr, "{}\n", line);
   }

@@ -137,6 +137,41 @@ cmp pick1.json pick2.json || fail "cdmp-fit --demo: --jobs 2 differs from --jobs
 cmp pick1.json pick4.json || fail "cdmp-fit --demo: --jobs 4 differs from --jobs 1"
 check '[d["name"] for d in doc("pick1.json")["dmps"]] == ["demo_06", "demo_00"]' \
   "--demo selection from HDF5 with --jobs"
+# The DMP file is written entry by entry while the demos are fitted, into a temporary file
+# renamed at the end (stdout gets it whole at the end): a failure after some entries were
+# written leaves no temporary file and an existing file as it was, and a target that cannot be
+# made is reported after the read and fit errors.
+make-synthetic slerp --count 16 --duration 1 --rate 500 -o db16.h5
+"$python" - <<'PY'
+import shutil
+import h5py
+shutil.copy("db16.h5", "late_bad.h5")
+with h5py.File("late_bad.h5", "r+") as f:
+    position = f["demo_14/position"][...]
+    position[::2, 0] = 1e308
+    position[1::2, 0] = -1e308
+    f["demo_14/position"][...] = position  # 14 entries of -N 150, about 0.3 MB, come first
+PY
+cp pick1.json kept.json
+for jobs in 1 2; do
+  expect_status 1 cdmp-fit late_bad.h5 -N 150 --jobs $jobs  # stdout: last.out
+  [ -s last.out ] && fail "a failed fit (--jobs $jobs) wrote part of the DMP file to stdout"
+  expect_status 1 cdmp-fit late_bad.h5 -N 150 --jobs $jobs -o kept.json
+  cmp kept.json pick1.json || fail "a failed fit (--jobs $jobs) changed the existing output file"
+  for bad in two_bad late_error; do
+    expect_status 1 cdmp-fit $bad.h5 --jobs $jobs -o kept.json
+    cmp kept.json pick1.json || fail "$bad.h5 (--jobs $jobs) changed the existing output file"
+    ls -a | grep -q '^\.kept\.json\.tmp' && fail "$bad.h5 (--jobs $jobs) left a temporary file"
+    expect_status 1 cdmp-fit $bad.h5 --jobs $jobs
+    [ -s last.out ] && fail "$bad.h5 (--jobs $jobs) wrote part of the DMP file to stdout"
+  done
+  expect_status 1 cdmp-fit late_error.h5 --jobs $jobs -o no_such_folder/x.json
+  expect_err_match "late_error.h5:/demo_05: missing dataset 'orientation'"
+  expect_status 1 cdmp-fit db7.h5 --jobs $jobs -o no_such_folder/x.json
+  expect_err_match "cannot create no_such_folder/x.json"
+  cdmp-fit db7.h5 --no-provenance --jobs $jobs >stdout.json
+  cmp stdout.json jobs1.json || fail "cdmp-fit --jobs $jobs: stdout differs from the file"
+done
 
 # The huge-page heap (cli::tune_allocator) changes no output, and a limit on address space that
 # keeps it from growing (ulimit -v) only makes it step aside. Under ASan, whose shadow memory

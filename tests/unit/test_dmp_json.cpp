@@ -12,6 +12,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
@@ -359,13 +360,21 @@ TEST_CASE("a fitted DMP written and read back runs to identical numbers", "[dmp_
   }
 }
 
-TEST_CASE("DMPs formatted one by one make the same file", "[dmp_json]") {
+TEST_CASE("DMPs written one by one make the same file", "[dmp_json]") {
   using Catch::Matchers::StartsWith;
   const DmpFile file = sample_file();
   std::vector<std::string> entries;
   for (const cdmp::CartesianDmp& dmp : file.dmps)
     entries.push_back(cdmp::io::format_dmp_entry(dmp));
-  const std::string text = cdmp::io::format_dmp_json(file, entries);
+  const auto write = [](const DmpFile& f, const std::vector<std::string>& texts) {
+    cdmp::io::DmpJsonWriter writer(f.provenance);
+    std::ostringstream out;
+    writer.begin(out);
+    for (std::size_t i = 0; i < texts.size(); ++i) writer.add(out, f.dmps[i].name, texts[i]);
+    writer.finish(out);
+    return out.str();
+  };
+  const std::string text = write(file, entries);
   CHECK(text == cdmp::io::format_dmp_json(file));
   // The layout: one member per line, a DMP object at 4 spaces inside "dmps", rows of numbers on
   // one line, the array closed at 2 spaces.
@@ -377,12 +386,12 @@ TEST_CASE("DMPs formatted one by one make the same file", "[dmp_json]") {
   require_same_file(file, cdmp::io::parse_dmp_json(text, "entries.json"));
   // No DMPs: an empty array.
   DmpFile empty;
-  CHECK(cdmp::io::format_dmp_json(empty, {}) ==
+  CHECK(write(empty, {}) ==
         "{\n  \"format\": \"cdmp-dmp\",\n  \"version\": 1,\n  \"quaternion_order\": \"wxyz\",\n"
         "  \"omega_frame\": \"world\",\n  \"dmps\": []\n}\n");
-  // Entries that do not match the DMPs, and names still checked.
-  CHECK_THROWS_AS(cdmp::io::format_dmp_json(file, {entries[0]}), cdmp::UsageError);
+  CHECK(cdmp::io::format_dmp_json(empty) == write(empty, {}));
+  // Names are checked when the file is finished.
   DmpFile twice = file;
   twice.dmps[1].name = twice.dmps[0].name;
-  CHECK_THROWS_AS(cdmp::io::format_dmp_json(twice, entries), cdmp::DataError);
+  CHECK_THROWS_WITH(write(twice, entries), Catch::Matchers::Contains("two DMPs are named"));
 }

@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <ostream>
+#include <set>
 #include <string>
 #include <variant>
 #include <vector>
@@ -56,16 +58,32 @@ std::string format_dmp_json(const DmpFile& file);
 /// format their DMPs in parallel (cdmp-fit --jobs). Throws like format_dmp_json.
 std::string format_dmp_entry(const CartesianDmp& dmp);
 
-/// format_dmp_json with the DMPs already formatted: entries[i] = format_dmp_entry(file.dmps[i])
-/// (their names are still checked for uniqueness). Throws UsageError when the sizes differ.
-std::string format_dmp_json(const DmpFile& file, const std::vector<std::string>& entries);
+/// Writes a DMP file entry by entry, as format_dmp_json lays it out (the same bytes), so that a
+/// writer can send each DMP on as soon as it is made instead of holding the whole file
+/// (cdmp-fit): begin() writes the members before "dmps", each add() one entry, finish() the end.
+/// The stream is only written to; its errors are the caller's.
+class DmpJsonWriter {
+ public:
+  /// Makes the members before "dmps" ("format", "version", the orders, the provenance if any).
+  /// Throws NumericalError when a provenance setting is not finite.
+  explicit DmpJsonWriter(const std::optional<DmpProvenance>& provenance);
+  void begin(std::ostream& out) const;
+  /// Appends `entry`, the format_dmp_entry text of the DMP named `name`.
+  void add(std::ostream& out, const std::string& name, const std::string& entry);
+  /// Closes "dmps" and the file. Throws DataError (and writes nothing) when two entries had the
+  /// same name.
+  void finish(std::ostream& out) const;
+
+ private:
+  std::string head_;
+  std::set<std::string> names_;
+  std::string duplicate_;  // the first name added twice
+  std::size_t count_ = 0;
+};
 
 /// Write `file` to `path` ("-" = stdout) atomically: an existing file is replaced only when the
 /// whole text was written.
 void write_dmp_json(const std::string& path, const DmpFile& file);
-/// write_dmp_json with the DMPs already formatted (format_dmp_json(file, entries)).
-void write_dmp_json(const std::string& path, const DmpFile& file,
-                    const std::vector<std::string>& entries);
 
 /// Parse DMP JSON text; `name` is the file name used in messages ("new.json").
 DmpFile parse_dmp_json(const std::string& text, const std::string& name);
