@@ -128,8 +128,16 @@ timed make_batch "make-synthetic slerp --count $batch --rate 499.5 -o batch.h5"
 batch_mb=$(size_mb "$work/batch.h5" 2>/dev/null || echo nan)
 timed fit_batch "cdmp-fit batch.h5 -o batch.json" "$batch_mb"
 if PATH="$build:$PATH" cdmp-fit --help 2>/dev/null | grep -q -- '--jobs'; then
-  timed fit_batch_jobs1 "cdmp-fit batch.h5 --no-provenance --jobs 1 -o batch1.json" "$batch_mb"
-  timed fit_batch_jobs2 "cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2.json" "$batch_mb"
+  # Three interleaved rounds (the table takes the median of each step): --jobs 1, --jobs 2, and
+  # the baseline of what two cores give on this machine: two --jobs 1 processes at once, each on
+  # the whole file (their wall time / 2 is the best time a file can take on two cores).
+  two_processes="cdmp-fit batch.h5 --no-provenance -o two1.json & "
+  two_processes+="cdmp-fit batch.h5 --no-provenance -o two2.json && wait \$!"
+  for round in 1 2 3; do
+    timed fit_batch_jobs1 "cdmp-fit batch.h5 --no-provenance --jobs 1 -o batch1.json" "$batch_mb"
+    timed fit_batch_jobs2 "cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2.json" "$batch_mb"
+    timed fit_batch_two_processes "$two_processes" "$batch_mb"
+  done
   timed fit_batch_identical "cmp batch1.json batch2.json"
   timed fit_batch_jobs2_small_pages \
     "CDMP_HUGEPAGES=0 cdmp-fit batch.h5 --no-provenance --jobs 2 -o batch2s.json" "$batch_mb"
@@ -153,7 +161,7 @@ fi
 cpu=$(awk -F': ' '/^model name/ {print $2; exit}' /proc/cpuinfo 2>/dev/null || true)
 python3 - "$out" "$(nproc)" "${cpu:-unknown}" "$commit" "$(date -u +%Y-%m-%dT%H:%M:%SZ)" \
   "$quick" "$reps" <<'PY'
-import csv, glob, json, os, sys
+import csv, glob, json, os, statistics, sys
 
 out, nproc, cpu, commit, date, quick, reps = sys.argv[1:8]
 quick = quick == "1"
@@ -240,12 +248,21 @@ ratio("query 1000 vs 11 demos, 1-D", "BM_query_scaling/n1:1000/n2:0",
 procs = []
 with open(os.path.join(out, "processes.csv")) as f:
     procs = list(csv.DictReader(f))
-wall = {p["step"]: float(p["wall_s"]) for p in procs if p["wall_s"] not in ("", "nan")}
+walls = {}  # a step timed more than once (the --jobs rounds) counts with its median
+for p in procs:
+    if p["wall_s"] not in ("", "nan"):
+        walls.setdefault(p["step"], []).append(float(p["wall_s"]))
+wall = {step: statistics.median(times) for step, times in walls.items()}
 def pratio(what, a, b, note):
     if a in wall and b in wall and wall[b] > 0:
         ratios.append((what, a, b, wall[a] / wall[b], note))
 pratio("pipeline wall vs cat | cat | cat", "pipeline", "baseline_cat3", "process start-up floor")
 pratio("fit --jobs 2 vs --jobs 1", "fit_batch_jobs2", "fit_batch_jobs1", "target about 0.5")
+if "fit_batch_two_processes" in wall and "fit_batch_jobs2" in wall:
+    ratios.append(("fit --jobs 2 vs two --jobs 1 processes at once, per file", "fit_batch_jobs2",
+                   "fit_batch_two_processes / 2",
+                   wall["fit_batch_jobs2"] / (wall["fit_batch_two_processes"] / 2),
+                   "1.0: --jobs 2 is as fast as two cores of this machine allow"))
 pratio("pipeline vs the same on 4 KiB pages", "pipeline_x10", "pipeline_x10_small_pages",
        "CDMP_HUGEPAGES=0: what the huge-page heap saves")
 pratio("fit --jobs 2 vs the same on 4 KiB pages", "fit_batch_jobs2",
