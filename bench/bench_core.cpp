@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "../src/gaussian_kernels.hpp"
 #include "bench_common.hpp"
 #include "cdmp/dmp.hpp"
 #include "cdmp/quaternion.hpp"
@@ -165,6 +166,33 @@ void BM_basis_regressors(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_basis_regressors)->ArgName("N")->Arg(10)->Arg(50)->Arg(200);
+
+// The kernels of Eq. 5 that a step of an N = 50 DMP evaluates (its window: 11 kernels around the
+// phase), by the entry point the basis uses (the AVX2 path where the CPU has it; the label says
+// which) and by the scalar std::exp path, its baseline in the same run.
+void BM_gaussian_kernels(benchmark::State& state, bool scalar) {
+  const cdmp::Basis basis(50, 2.0);
+  constexpr Eigen::Index kFirst = 20;
+  constexpr Eigen::Index kCount = 11;
+  const double* c = basis.centers().data() + kFirst;
+  const double* h = basis.widths().data() + kFirst;
+  const auto xs = random_scalars(basis.centers()(kFirst + 6), basis.centers()(kFirst + 4));
+  std::vector<double> psi(kCount);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const double x = xs[i++ & (kInputs - 1)];
+    const double cutoff = cdmp::Basis::kLogKernelCutoff;
+    benchmark::DoNotOptimize(
+        scalar ? cdmp::detail::gaussian_kernels_scalar(c, h, x, kCount, cutoff, psi.data())
+               : cdmp::detail::gaussian_kernels(c, h, x, kCount, cutoff, psi.data()));
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(scalar                                        ? "std::exp"
+                 : cdmp::detail::gaussian_kernels_vectorized() ? "avx2"
+                                                               : "std::exp");
+}
+BENCHMARK_CAPTURE(BM_gaussian_kernels, dispatched, false);
+BENCHMARK_CAPTURE(BM_gaussian_kernels, baseline_scalar, true);
 
 // ---- step and rollout ------------------------------------------------------------------------
 

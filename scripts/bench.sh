@@ -209,6 +209,10 @@ ratio("step() vs reference step", "BM_step/euler/N:50",
       "BM_baseline_reference_step/N:50/banded:0", "1 = no library overhead over the plain loop")
 ratio("banded reference step vs step()", "BM_baseline_reference_step/N:50/banded:1",
       "BM_step/euler/N:50", "what evaluating only the active kernels saves")
+ratio("step() vs banded reference step", "BM_step/euler/N:50",
+      "BM_baseline_reference_step/N:50/banded:1", "the same kernels, evaluated the plain way")
+ratio("kernels of a step vs the same with std::exp", "BM_gaussian_kernels/dispatched",
+      "BM_gaussian_kernels/baseline_scalar", "the AVX2 path where the CPU has it (see label)")
 ratio("step() in std::exp calls", "BM_step/euler/N:50", "BM_baseline_exp",
       "step cost in units of one exp")
 ratio("step() vs trivial loop", "BM_step/euler/N:50", "BM_baseline_trivial_loop", "")
