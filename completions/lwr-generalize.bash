@@ -16,6 +16,7 @@ _lwr_generalize() {
     --query-table) COMPREPLY=($(compgen -f -- "$cur")); return ;;
     -o|--output) COMPREPLY=($(compgen -f -- "$cur")); return ;;
     --trajectory) COMPREPLY=($(compgen -f -- "$cur")); return ;;
+    --difference-vectors) COMPREPLY=($(compgen -f -- "$cur")); return ;;
     --format) COMPREPLY=($(compgen -W "auto csv hdf5" -- "$cur")); return ;;
     --dt) COMPREPLY=(); return ;;
     --method) COMPREPLY=($(compgen -W "paper naive" -- "$cur")); return ;;
@@ -36,7 +37,7 @@ _lwr_generalize() {
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --output --position-scale --quat-order --queries --query --query-table --quiet --ridge --scale --servo-dt --smooth --trajectory --version --weighting -N -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --difference-vectors --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --output --position-scale --quat-order --queries --query --query-table --quiet --ridge --scale --servo-dt --smooth --trajectory --version --weighting -N -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

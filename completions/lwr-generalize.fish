@@ -7,6 +7,7 @@ complete -c lwr-generalize -l queries -r -F -d 'CSV of queries: a header naming 
 complete -c lwr-generalize -l query-table -r -F -d 'CSV with a \'demo\' column and one column per query dimension, giving each demo of a CSV database its query'
 complete -c lwr-generalize -s o -l output -r -F -d 'DMP parameter file (JSON) of all queries; with --leave-one-out the CSV report (\'-\' is stdout)'
 complete -c lwr-generalize -l trajectory -r -F -d 'Also write the rollout of every generalized DMP (at --dt) to this file'
+complete -c lwr-generalize -l difference-vectors -r -F -d 'Also write, per query, the difference vectors of Eq. 19 of every demo in the kernel to the nearest demo\'s DMP and the fitted r(x) of Eq. 21 (half-angle quaternion logs) to this CSV file (--method paper)'
 complete -c lwr-generalize -l format -x -a 'auto csv hdf5' -d 'output format: auto (HDF5 for an output name ending in .h5 or .hdf5, else CSV), csv or hdf5'
 complete -c lwr-generalize -l dt -x -d 'Time step of --trajectory and of the leave-one-out rollouts, s'
 complete -c lwr-generalize -l method -x -a 'paper naive' -d 'Orientation shape: paper (difference vectors to the nearest demo, Eqs. 18-26) or naive (weighted quaternion components, normalized)'

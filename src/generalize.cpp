@@ -381,8 +381,19 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   std::vector<const lwr::NormalEquations*> eq_ptr;
   std::vector<double> ks;
   std::vector<Eigen::VectorXd> zs;
+  if (diagnostics) {
+    diagnostics->differences.assign(paper ? nb.size() : 0, {});
+    diagnostics->rs.resize(0, 3);
+  }
   for (std::size_t i = 0; i < nb.size(); ++i) {
     const Demo& d = at(nb[i].index);
+    GeneralizeDiagnostics::DemoDifferences* kept =
+        diagnostics && paper ? &diagnostics->differences[i] : nullptr;
+    if (kept) {
+      kept->ts = d.ts;
+      kept->xs = d.xs;
+      kept->rs.resize(d.ts.size(), 3);
+    }
     ks.push_back(nb[i].weight);
     zs.push_back(lwr::local_regressors(options.local_model, queries_.col(nb[i].index), query,
                                        index_.scale(), h));
@@ -404,6 +415,7 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
         const Eigen::Vector3d diff = log_difference(d.qs[static_cast<std::size_t>(j)],
                                                     rollout_k.at(d.ts(j) * to_k));  // Eq. 19
         e.rhs.block(r.first, 3, r.count, 3).noalias() += (w * row) * diff.transpose();
+        if (kept) kept->rs.row(j) = diff.transpose();
       }
     }
     e.gram.triangularView<Eigen::StrictlyUpper>() = e.gram.transpose();
@@ -431,6 +443,7 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
     // generalized goal and as much at rest as the nearest demo's own DMP.
     const double to_k = demo_k.dmp.tau / out.tau;
     const Eigen::Vector3d r_end = log_difference(out.goal_o, rollout_k.qs.back());
+    if (diagnostics) diagnostics->rs.resize(ts.size(), 3);
     for (Eigen::Index j = 0; j < ts.size(); ++j) {
       const auto ju = static_cast<std::size_t>(j);
       const Basis::KernelRange k = out.basis.active_regressors(phase(ts(j), out.tau, alpha_x), phi);
@@ -438,6 +451,7 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
           vs.middleRows(k.first, k.count).transpose() * phi.segment(k.first, k.count);  // Eq. 21
       const Quat q_k = rollout_k.at(ts(j) * to_k);
       qs[ju] = qexp(r) * q_k;  // Eq. 26
+      if (diagnostics) diagnostics->rs.row(j) = r.transpose();
       const double m = end_weight(ts(j));
       blended[ju] = m == 0.0 ? qs[ju] : qexp(r + m * (r_end - r)) * q_k;
     }

@@ -78,6 +78,19 @@ struct GeneralizeDiagnostics {
   std::vector<Quat> qs;
   /// The same after blending into the generalized start and goal: the re-fit's data. (T)
   std::vector<Quat> qs_blended;
+
+  /// The difference vectors of one neighbour (the paper's method).
+  struct DemoDifferences {
+    Eigen::VectorXd ts;  ///< (T_i) the demo's time stamps from its start, s
+    Eigen::VectorXd xs;  ///< (T_i) its phases (Eq. 20)
+    /// (T_i x 3) r_ij = qlog_short(q_ij * conj(q_k(x_ij))) (Eq. 19; half-angle log, Eq. 8)
+    MatrixX3 rs;
+  };
+  /// The paper's method: the difference vectors of every neighbour, in the order of
+  /// `neighbours` (the data of Eq. 22), and the fitted r(x) of Eq. 21 at `ts` (T x 3, half-angle,
+  /// before blending), so that qs[j] = qexp(rs.row(j)) * q_k (Eq. 26). Empty for the naive method.
+  std::vector<DemoDifferences> differences;
+  MatrixX3 rs;
 };
 
 /// A database prepared for generalization. Every demo needs a query of the same dimension.

@@ -30,6 +30,7 @@ struct Args {
   std::string query_table;
   std::string output = "-";
   std::string trajectory;
+  std::string difference_vectors;
   io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
   double dt = 0.001;
   GeneralizeMethod method = GeneralizeMethod::paper;
@@ -177,6 +178,11 @@ void configure(CLI::App& app, Args& a) {
   app.add_option("--trajectory", a.trajectory,
                  "Also write the rollout of every generalized DMP (at --dt) to this file")
       ->type_name("FILE");
+  app.add_option("--difference-vectors", a.difference_vectors,
+                 "Also write, per query, the difference vectors of Eq. 19 of every demo in the "
+                 "kernel to the nearest demo's DMP and the fitted r(x) of Eq. 21 (half-angle "
+                 "quaternion logs) to this CSV file (--method paper)")
+      ->type_name("FILE");
   cli::add_format_option(app, a.format);
   app.add_option("--dt", a.dt, "Time step of --trajectory and of the leave-one-out rollouts, s")
       ->capture_default_str()
@@ -255,9 +261,45 @@ std::string csv_quote(const std::string& s) {
   return out + "\"";
 }
 
+// The rows of --difference-vectors for one query: kind "demo" for r_ij of Eq. 19 of each demo in
+// the kernel (name = the demo, t its own time stamps, phase Eq. 20), kind "model" for r(x) of
+// Eq. 21 at the servo samples of the generalized movement (name = the query); both half-angle
+// logs (Eq. 8) relative to the nearest demo's DMP q_k.
+void append_differences(std::string& csv, const std::string& query,
+                        const PreparedDatabase& prepared, const GeneralizeDiagnostics& diagnostics,
+                        const CartesianDmp& generalized) {
+  const auto field = [](const std::string& text) {  // quoted only when it has to be
+    return text.find_first_of(",\"\r\n") == std::string::npos ? text : csv_quote(text);
+  };
+  const std::string head = field(query) + "," + field(prepared.demo_name(diagnostics.nearest));
+  const auto row = [&](const char* kind, const std::string& name, double t, double x,
+                       const auto& r) {
+    csv +=
+        fmt::format("{},{},{},{},{},{},{},{}\n", head, kind, field(name), t, x, r(0), r(1), r(2));
+  };
+  for (std::size_t i = 0; i < diagnostics.differences.size(); ++i) {
+    const GeneralizeDiagnostics::DemoDifferences& d = diagnostics.differences[i];
+    const std::string& name = prepared.demo_name(diagnostics.neighbours[i].index);
+    for (Eigen::Index j = 0; j < d.ts.size(); ++j) row("demo", name, d.ts(j), d.xs(j), d.rs.row(j));
+  }
+  const double alpha_x = generalized.constants.alpha_x;
+  for (Eigen::Index j = 0; j < diagnostics.ts.size(); ++j) {
+    const double t = diagnostics.ts(j);
+    row("model", query, t, phase(t, generalized.tau, alpha_x), diagnostics.rs.row(j));
+  }
+}
+
 int run(const Args& a, const cli::Invocation& inv) {
   if (!a.leave_one_out && a.query.empty() && a.queries_file.empty()) {
     throw UsageError("give --query, --queries FILE or --leave-one-out");
+  }
+  if (!a.difference_vectors.empty() && a.leave_one_out) {
+    throw UsageError(
+        "--difference-vectors is written for --query or --queries, not with "
+        "--leave-one-out");
+  }
+  if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
+    throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
   }
   PrepareOptions prep;
   prep.fit = a.fit;
@@ -355,13 +397,25 @@ int run(const Args& a, const cli::Invocation& inv) {
   }
   io::DmpFile file;
   Database rollouts;
+  std::string differences;  // --difference-vectors: the CSV text
+  if (!a.difference_vectors.empty()) {
+    if (inv.provenance) {
+      for (const std::string& line : cli::provenance_lines(inv)) differences += "# " + line + "\n";
+    }
+    differences += "query,nearest,kind,name,t,phase,qlog_x,qlog_y,qlog_z\n";
+  }
   cli::Progress progress = cli::Progress::on_stderr(kTool, "query", queries.size(), !a.quiet);
   for (const NamedQuery& q : queries) {
+    GeneralizeDiagnostics diagnostics;
     try {
-      file.dmps.push_back(prepared.generalize(q.query, options, q.name));
+      file.dmps.push_back(prepared.generalize(
+          q.query, options, q.name, -1, a.difference_vectors.empty() ? nullptr : &diagnostics));
     } catch (const DataError& e) {
       if (q.place.empty()) throw;
       throw DataError(q.place, fmt::format("query '{}': {}", q.name, e.what()));
+    }
+    if (!a.difference_vectors.empty()) {
+      append_differences(differences, q.name, prepared, diagnostics, file.dmps.back());
     }
     progress.update(file.dmps.size());
     if (!a.trajectory.empty()) {
@@ -390,6 +444,7 @@ int run(const Args& a, const cli::Invocation& inv) {
     file.provenance = p;
   }
   print_bandwidth();
+  if (!a.difference_vectors.empty()) cli::write_file_atomically(a.difference_vectors, differences);
   if (!a.trajectory.empty()) {
     io::WriteOptions w;
     w.format = cli::resolve_format(a.format, a.trajectory);

@@ -38,6 +38,35 @@ make-synthetic slerp --count 11 --truth 76.5 --rate 1000 -o truth_high.csv
 expect_status 0 cdmp-run many.json --demo high --dt 0.001 -o high.csv
 expect_status 0 quat-diff high.csv truth_high.csv --tolerance-rad 1e-3
 
+# --difference-vectors: per query the r_ij of Eq. 19 of every demo in the kernel to the nearest
+# demo's DMP and r(x) of Eq. 21 at the servo samples (half-angle logs). "low" (13.5 deg, bandwidth
+# 18) sees the demos at 0, 9, 18 and 27 deg; the nearest is the one at 9 (first on the tie).
+expect_status 0 lwr-generalize db.h5 --queries queries.csv --difference-vectors dv.csv \
+  --no-provenance -o dv.json --quiet
+lwr-generalize db.h5 --queries queries.csv --no-provenance -o plain.json --quiet
+cmp -s dv.json plain.json || fail "--difference-vectors changed the DMP file"
+[ "$(sed -n 1p dv.csv)" = "query,nearest,kind,name,t,phase,qlog_x,qlog_y,qlog_z" ] ||
+  fail "dv.csv: unexpected header '$(sed -n 1p dv.csv)'"
+[ "$(awk -F, '$1 == "low" && $3 == "demo" { print $4 }' dv.csv | sort -u | tr '\n' ' ')" = \
+  "demo_00 demo_01 demo_02 demo_03 " ] || fail "dv.csv: not the demos in the kernel of 'low'"
+[ "$(awk -F, '$1 == "low" { print $2 }' dv.csv | sort -u)" = demo_01 ] ||
+  fail "dv.csv: the nearest demo of 'low' is not demo_01"
+[ "$(awk -F, '$1 == "low" && $3 == "model"' dv.csv | wc -l)" -eq 2001 ] ||
+  fail "dv.csv: r(x) of 'low' is not at the 2001 servo samples of 2 s"
+# At the end each demo is half its angle from the nearest demo (to the fit error): 9 deg apart
+# per demo, 0.0785 rad of half-angle.
+awk -F, '$1 == "low" && $3 == "demo" { last[$4] = sqrt($7 * $7 + $8 * $8 + $9 * $9) }
+  END { want["demo_00"] = 1; want["demo_01"] = 0; want["demo_02"] = 1; want["demo_03"] = 2
+        for (d in want) { e = last[d] - want[d] * 9 * 3.14159265358979 / 360
+          if (e < 0) e = -e; if (e > 1e-3) { print d, last[d]; bad = 1 } }
+        exit bad }' dv.csv || fail "dv.csv: difference vectors at the end are not half the angles"
+for bad in "--method naive" "--leave-one-out"; do
+  # shellcheck disable=SC2086 # two words on purpose
+  expect_status 2 lwr-generalize db.h5 --query 40.5 $bad --difference-vectors none.csv -o none.json
+  expect_err_match '^lwr-generalize: error: .*--difference-vectors'
+  [ ! -e none.csv ] && [ ! -e none.json ] || fail "$bad --difference-vectors left a file"
+done
+
 # The naive method, the literal median, a given and an automatic bandwidth all run.
 expect_status 0 lwr-generalize db.h5 --query 40.5 --method naive --mean median -o naive.json
 expect_status 0 lwr-generalize db.h5 --query 40.5 --bandwidth 13.5 -o given.json

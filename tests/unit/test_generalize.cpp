@@ -222,6 +222,66 @@ TEST_CASE("at a demo's own query with only that demo in the kernel, the demo com
   CHECK(distance(dmp.goal_o, db.demo_dmp(4).goal_o) < 1e-15);
 }
 
+TEST_CASE("the diagnostics give the difference vectors of Eq. 19 and the r(x) of Eq. 21",
+          "[generalize]") {
+  const auto& db = paper_prepared();
+  const auto f = paper_family();
+  GeneralizeOptions options;  // bandwidth 18 deg: the demos at 27, 36, 45 and 54 deg
+  GeneralizeDiagnostics diag;
+  const CartesianDmp dmp = db.generalize(q1(40.5), options, "q", -1, &diag);
+  REQUIRE(diag.neighbours.size() == 4);
+  REQUIRE(diag.differences.size() == diag.neighbours.size());
+  const Eigen::Index k = diag.nearest;
+  const double angle_k = db.queries()(0, k);
+  for (std::size_t i = 0; i < diag.neighbours.size(); ++i) {
+    const auto& d = diag.differences[i];
+    const double angle_i = db.queries()(0, diag.neighbours[i].index);
+    INFO("demo at " << angle_i << " deg, nearest at " << angle_k << " deg");
+    REQUIRE(d.ts.size() == 1001);  // 2 s at 500 Hz
+    REQUIRE(d.xs.size() == d.ts.size());
+    REQUIRE(d.rs.rows() == d.ts.size());
+    // Against the exact family (written out above, not the code under test): r_ij is the
+    // half-angle log from the nearest demo to demo i at equal time (equal durations), to within
+    // the nearest demo's fit error; at the end it is half their angle apart.
+    double worst = 0.0;
+    for (Eigen::Index j = 0; j < d.ts.size(); ++j) {
+      const double t = d.ts(j);
+      CHECK(d.xs(j) == Approx(phase(t, f.duration, 2.0)).epsilon(1e-12));
+      const Eigen::Vector3d exact = log_difference(truth_q(f, q1(angle_i), f.duration, t),
+                                                   truth_q(f, q1(angle_k), f.duration, t));
+      worst = std::max(worst, (d.rs.row(j).transpose() - exact).norm());
+    }
+    CHECK(worst < 1e-3);
+    CHECK(2.0 * d.rs.row(d.rs.rows() - 1).norm() ==
+          Approx(std::abs(angle_i - angle_k) * kDeg).margin(2e-3));
+  }
+  // r(x) at the servo samples: Eq. 26 composes it with the nearest demo's DMP, which starts at
+  // its q0; the rotation left after taking r(x) away is that DMP's rollout at equal phase.
+  REQUIRE(diag.rs.rows() == diag.ts.size());
+  const CartesianDmp& dmp_k = db.demo_dmp(k);
+  CHECK(distance(diag.qs[0], qexp(diag.rs.row(0).transpose()) * dmp_k.q0) < 1e-12);
+  RunOptions run;
+  run.dt = 0.001;
+  const Trajectory rollout_k = rollout(dmp_k, run);
+  double worst_k = 0.0;
+  int compared = 0;  // the servo samples that fall on a step of the rollout
+  for (Eigen::Index j = 0; j < diag.ts.size(); ++j) {
+    const Quat q_k = qexp(-diag.rs.row(j).transpose()) * diag.qs[static_cast<std::size_t>(j)];
+    const double t_k = diag.ts(j) * dmp_k.tau / dmp.tau;
+    const auto step = static_cast<Eigen::Index>(std::lround(t_k / run.dt));
+    if (step >= rollout_k.size() || std::abs(rollout_k.ts(step) - t_k) > 1e-9) continue;
+    worst_k = std::max(worst_k, distance(q_k, rollout_k.qs[static_cast<std::size_t>(step)]));
+    ++compared;
+  }
+  CHECK(compared > 1000);
+  CHECK(worst_k < 1e-9);
+  // The naive method has no difference vectors.
+  options.method = GeneralizeMethod::naive;
+  db.generalize(q1(40.5), options, "q", -1, &diag);
+  CHECK(diag.differences.empty());
+  CHECK(diag.rs.rows() == 0);
+}
+
 TEST_CASE("2-D query family with positions: position within 1 mm at interior queries",
           "[generalize]") {
   const synthetic::SlerpFamily f = grid_family();
