@@ -2,7 +2,7 @@
 # of cdmp in shell pipelines:
 #   make-synthetic slerp   the 11 minimum-jerk SLERP demos and the exact trajectory of every query
 #   lwr-generalize         generalization to the midpoints between neighbouring demos
-#   cdmp-fit | cdmp-run    the nearest demo's DMP, for the rotation-difference vectors of Fig. 3
+#   cdmp-fit | cdmp-run    the nearest demo's DMP, for the database's difference vectors of Fig. 3
 #   quat-diff              the error of Eq. 9 at every sample
 # Usage: make [-j2] [BIN=folder-of-tools] [OUT=build-folder] [variables below]
 #   make table    the numbers only (results.csv, table.txt); make figures; make all (both)
@@ -105,24 +105,25 @@ $(OUT)/plot/db-q.dat: $(OUT)/db.csv
 $(OUT)/plot/gen-q.dat: $(OUT)/$(FIG_V)/gen.csv
 	@mkdir -p $(@D)
 	$(BLOCKS) -v cols=t,qw,qx,qy,qz $< > $@
-# Fig. 3: the nearest demo k of the query (the first on a tie) as its DMP, rolled out at the demos'
-# rate (every demo lasts DURATION, so equal time is equal phase); the database's difference
-# vectors to it (blue) and the generalized trajectory's (red).
-$(OUT)/plot/nearest.txt: $(OUT)/db-queries.csv $(OUT)/queries.csv
+# Fig. 3: lwr-generalize --difference-vectors gives, for the query, the nearest demo k (the first
+# on a tie) and the fitted r(x) of Eq. 21 (red). The database's difference vectors to k (blue)
+# are recomputed for every demo, not only those in the kernel: k's DMP by cdmp-fit | cdmp-run at
+# the demos' rate (every demo lasts DURATION, so equal time is equal phase), then lib/diffvec.awk.
+$(OUT)/plot/dv.csv: $(OUT)/db.h5 $(OUT)/queries.csv
 	@mkdir -p $(@D)
-	s=$$(awk -F, '$$1 == "$(FIG3_Q)" { print $$2 }' $(OUT)/queries.csv); \
-	awk -F, -v s=$$s '/^#/ || $$1 == "demo" { next } { d = s - $$2; if (d < 0) d = -d; \
-	  if (best == "" || d < bd) { best = $$1; bd = d } } END { print best }' $(OUT)/db-queries.csv > $@
+	$(LWR_GENERALIZE) $(OUT)/db.h5 --query $(call angle_of,$(FIG3_Q)) -N $(BASIS) -q \
+	  --bandwidth $$(awk 'BEGIN { printf "%.17g", $(FIG_BW) * $(SPACING) }') \
+	  --difference-vectors $@ -o $(OUT)/plot/dv.json
+$(OUT)/plot/nearest.txt: $(OUT)/plot/dv.csv
+	awk -F, '$$3 == "model" { print $$2; exit }' $< > $@
 $(OUT)/plot/nearest-dmp.csv: $(OUT)/db.h5 $(OUT)/plot/nearest.txt
 	$(CDMP_FIT) $(OUT)/db.h5 --demo $$(cat $(OUT)/plot/nearest.txt) -N $(BASIS) | \
 	  $(CDMP_RUN) - --dt $$(awk 'BEGIN { printf "%.17g", 1 / $(RATE) }') --no-derivatives -o $@
-$(OUT)/plot/nearest-dmp-gen.csv: $(OUT)/db.h5 $(OUT)/plot/nearest.txt
-	$(CDMP_FIT) $(OUT)/db.h5 --demo $$(cat $(OUT)/plot/nearest.txt) -N $(BASIS) | \
-	  $(CDMP_RUN) - --dt $(DT) --no-derivatives -o $@
 $(OUT)/plot/dv-db.dat: $(OUT)/db.csv $(OUT)/plot/nearest-dmp.csv
 	$(DIFFVEC) $^ > $@
-$(OUT)/plot/dv-gen.dat: $(OUT)/$(FIG_V)/gen.csv $(OUT)/plot/nearest-dmp-gen.csv
-	$(DIFFVEC) -v demo=$(FIG3_Q) $^ > $@
+$(OUT)/plot/dv-gen.dat: $(OUT)/plot/dv.csv
+	awk -F, '$$3 == "model" { print "r(x)", $$5, $$7, $$8, $$9, sqrt($$7 * $$7 + $$8 * $$8 + $$9 * $$9) }' \
+	  $< > $@
 $(OUT)/plot/err.dat: $(OUT)/$(FIG_V)/rows.csv
 	for q in $(QUERIES); do $(BLOCKS) -v cols=t,d_rad $(OUT)/$(FIG_V)/err-$$q.csv | sed "s/^trajectory/$$q/"; \
 	  printf '\n\n'; done > $@
