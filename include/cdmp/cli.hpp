@@ -102,6 +102,9 @@ class AtomicOutput {
   /// nothing reaches the target before: a writer may then send its output on piece by piece.
   /// False for stdout and for targets written in place, which see every write at once.
   bool replaces() const { return !temp_path_.empty(); }
+  /// The temporary file commit() renames over the target, when replaces(): a writer that needs a
+  /// path of its own (libhdf5) writes there instead of into stream(). Empty otherwise.
+  const std::string& temp_path() const { return temp_path_; }
 
  private:
   class FdBuffer;  // a stream buffer over a file descriptor that keeps the errno of a failure

@@ -596,8 +596,11 @@ void read_hdf5_file_each(const std::string& path, const std::string& name,
   read_open_file(file, name, options, sink);
 }
 
-std::string format_hdf5(const Database& db, const WriteOptions& options) {
-  quiet_hdf5();
+namespace {
+
+// The group name of every demo of `db`, checked for what HDF5 and the format need (a valid name,
+// members of one length). An unnamed demo (a CSV without a demo column) gets its place's name.
+std::vector<std::string> checked_group_names(const Database& db) {
   if (db.empty()) throw DataError("", "no demonstrations to write");
   std::vector<std::string> group_names;
   for (std::size_t i = 0; i < db.size(); ++i) {
@@ -607,7 +610,6 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
       throw DataError(
           "", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.')", demo));
     }
-    // An unnamed demo (a CSV without a demo column) gets the name of its place.
     group_names.push_back(demo.empty() ? fmt::format("demo_{}", i) : demo);
     bool ok =
         traj.ps.rows() == traj.size() && static_cast<Eigen::Index>(traj.qs.size()) == traj.size();
@@ -619,6 +621,39 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
       throw DataError("", fmt::format("demo {} ('{}'): members of different lengths", i, demo));
     }
   }
+  return group_names;
+}
+
+// The file creation properties of every file written: links in creation order, so that demos
+// read back in the order written.
+H5::FileCreatPropList creation_order() {
+  H5::FileCreatPropList fcpl;
+  H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  return fcpl;
+}
+
+// The root attributes and every demo of `db` into the open, empty `file`.
+void write_contents(const H5::H5File& file, const Database& db,
+                    const std::vector<std::string>& group_names, const WriteOptions& options) {
+  const H5::Group root = file.openGroup("/");
+  write_string_attribute(root, "format", kFormatName);
+  const int version = static_cast<int>(kFormatVersion);
+  root.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
+      .write(H5::PredType::NATIVE_INT, &version);
+  write_string_attribute(root, "quaternion_order", "wxyz");
+  if (!options.provenance.empty()) {
+    write_string_attribute(root, "command", fmt::format("{}", fmt::join(options.provenance, "\n")));
+  }
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    write_demo(file, db[i], group_names[i], options.derivatives);
+  }
+}
+
+}  // namespace
+
+std::string format_hdf5(const Database& db, const WriteOptions& options) {
+  quiet_hdf5();
+  const std::vector<std::string> group_names = checked_group_names(db);
   try {
     // The core driver grows its buffer by `increment` with a copy each time: start it at about
     // the size of the data so that it grows once or twice, not once per MiB.
@@ -631,22 +666,8 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
     H5::FileAccPropList fapl;
     // No backing store: the file exists only as the image taken below.
     H5Pset_fapl_core(fapl.getId(), increment, false);
-    H5::FileCreatPropList fcpl;
-    H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
-    H5::H5File file(image_name(), H5F_ACC_EXCL, fcpl, fapl);
-    const H5::Group root = file.openGroup("/");
-    write_string_attribute(root, "format", kFormatName);
-    const int version = static_cast<int>(kFormatVersion);
-    root.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
-        .write(H5::PredType::NATIVE_INT, &version);
-    write_string_attribute(root, "quaternion_order", "wxyz");
-    if (!options.provenance.empty()) {
-      write_string_attribute(root, "command",
-                             fmt::format("{}", fmt::join(options.provenance, "\n")));
-    }
-    for (std::size_t i = 0; i < db.size(); ++i) {
-      write_demo(file, db[i], group_names[i], options.derivatives);
-    }
+    H5::H5File file(image_name(), H5F_ACC_EXCL, creation_order(), fapl);
+    write_contents(file, db, group_names, options);
     file.flush(H5F_SCOPE_GLOBAL);
     const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
     if (size < 0) throw IoError("cannot take the image of the HDF5 file");
@@ -657,6 +678,18 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
     return image;
   } catch (const H5::Exception& e) {
     throw IoError(fmt::format("cannot write HDF5: {}", e.getDetailMsg()));
+  }
+}
+
+void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options) {
+  quiet_hdf5();
+  const std::vector<std::string> group_names = checked_group_names(db);
+  try {
+    H5::H5File file(path, H5F_ACC_TRUNC, creation_order());
+    write_contents(file, db, group_names, options);
+    file.close();  // a failure to write the last blocks is an error here, not lost in a destructor
+  } catch (const H5::Exception& e) {
+    throw IoError(fmt::format("cannot write HDF5 {}: {}", path, e.getDetailMsg()));
   }
 }
 

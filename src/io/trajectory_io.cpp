@@ -85,7 +85,18 @@ void for_each_trajectory(const std::string& path, const ReadOptions& options,
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
   const bool hdf5 = cli::resolve_format(options.format, path) == TrajectoryFormat::hdf5;
-  cli::write_file_atomically(path, hdf5 ? format_hdf5(db, options) : format_csv(db, options));
+  if (!hdf5) {
+    cli::write_file_atomically(path, format_csv(db, options));
+    return;
+  }
+  cli::AtomicOutput out(path);
+  if (out.replaces()) {
+    write_hdf5_file(out.temp_path(), db, options);
+  } else {
+    const std::string image = format_hdf5(db, options);
+    out.stream().write(image.data(), static_cast<std::streamsize>(image.size()));
+  }
+  out.commit();
 }
 
 }  // namespace cdmp::io

@@ -342,12 +342,17 @@ void write_outputs(Database db, const OutputArgs& o, const std::vector<std::stri
   write.format = cli::resolve_format(o.format, o.output);
   write.derivatives = !o.no_derivatives;
   write.provenance = provenance;
-  const std::string bytes = write.format == io::TrajectoryFormat::hdf5 ? io::format_hdf5(db, write)
-                                                                       : io::format_csv(db, write);
   cli::AtomicOutput out(o.output);
   std::unique_ptr<cli::AtomicOutput> table;
   if (!o.query_table.empty()) table = std::make_unique<cli::AtomicOutput>(o.query_table);
-  out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (write.format == io::TrajectoryFormat::hdf5 && out.replaces()) {
+    io::write_hdf5_file(out.temp_path(), db, write);  // no image of the file in memory
+  } else {
+    const std::string bytes = write.format == io::TrajectoryFormat::hdf5
+                                  ? io::format_hdf5(db, write)
+                                  : io::format_csv(db, write);
+    out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
   if (table) table->stream() << format_query_table(db, columns, provenance);
   out.commit();
   if (table) table->commit();

@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <thread>
@@ -216,6 +217,32 @@ TEST_CASE("HDF5 round trip through a file", "[io_hdf5]") {
   options.format = cdmp::io::TrajectoryFormat::automatic;  // resolved by the name
   cdmp::io::write_trajectories(path, db, options);
   require_same_bits(db, cdmp::io::read_trajectories(path));
+  std::remove(path.c_str());
+}
+
+TEST_CASE("HDF5 written by path (no image in memory) reads as the image does, atomically",
+          "[io_hdf5]") {
+  const cdmp::Database db = sample_database();
+  const std::string path = "test_io_hdf5_direct.h5";
+  cdmp::io::write_hdf5_file(path, db, hdf5_options());
+  require_same_bits(cdmp::io::read_hdf5(cdmp::io::format_hdf5(db, hdf5_options()), "m.h5", {}),
+                    cdmp::io::read_trajectories(path));
+  // write_trajectories goes through a temporary file: a database that cannot be written leaves
+  // the existing file as it was and no temporary file.
+  const auto size_of = [](const std::string& p) { return std::filesystem::file_size(p); };
+  const auto before = size_of(path);
+  cdmp::Database bad = db;
+  bad[1].name = "a/b";
+  cdmp::io::WriteOptions options = hdf5_options();
+  options.format = cdmp::io::TrajectoryFormat::automatic;
+  CHECK_THROWS_AS(cdmp::io::write_trajectories(path, bad, options), cdmp::DataError);
+  CHECK(size_of(path) == before);
+  require_same_bits(db, cdmp::io::read_trajectories(path));
+  for (const auto& entry : std::filesystem::directory_iterator(".")) {
+    CHECK(entry.path().filename().string().rfind(".test_io_hdf5_direct.h5.tmp", 0) ==
+          std::string::npos);
+  }
+  CHECK_THROWS_AS(cdmp::io::write_trajectories("no_such_folder/x.h5", db, options), cdmp::IoError);
   std::remove(path.c_str());
 }
 

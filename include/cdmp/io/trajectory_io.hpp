@@ -99,12 +99,18 @@ Database read_hdf5_file(const std::string& path, const std::string& name,
 void read_hdf5_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink);
 
-/// Write a database to `path` ("-" = stdout) atomically, in options.format.
+/// Write a database to `path` ("-" = stdout) atomically, in options.format. HDF5 for a file that
+/// is replaced at the end (cli::AtomicOutput::replaces) is written by write_hdf5_file into the
+/// temporary file; for stdout and devices its image is made in memory first.
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options);
 
 /// The bytes of the file write_trajectories would write.
 std::string format_csv(const Database& db, const WriteOptions& options);
 std::string format_hdf5(const Database& db, const WriteOptions& options);
+/// format_hdf5 written straight into the file `path` (created, or truncated) by libhdf5's file
+/// driver, with no image of the file in memory; not atomic by itself (write_trajectories gives it
+/// the temporary file of cli::AtomicOutput). Throws like format_hdf5.
+void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options);
 
 /// A query table: CSV with a `demo` column and one column per query dimension (any names, kept
 /// in order). Returns demo name -> query, plus the column names.
