@@ -341,17 +341,33 @@ void write_string_attribute(const H5::H5Object& object, const char* key, const s
   object.createAttribute(key, type, H5::DataSpace(H5S_SCALAR)).write(type, value);
 }
 
+// Objects are written without their times of creation and modification (which libhdf5 stores
+// by default), so that the same database makes the same bytes, whenever it is written.
+void untimed(hid_t object_creation) {
+  if (H5Pset_obj_track_times(object_creation, false) < 0) {
+    throw IoError("cannot set the HDF5 object creation properties");
+  }
+}
+
 void write_doubles(const H5::Group& group, const char* name, const double* data, hsize_t rows,
                    hsize_t cols) {
   const hsize_t dims[2] = {rows, cols};
   const H5::DataSpace space(cols == 0 ? 1 : 2, dims);
-  group.createDataSet(name, H5::PredType::IEEE_F64LE, space)
+  H5::DSetCreatPropList dcpl;
+  untimed(dcpl.getId());
+  group.createDataSet(name, H5::PredType::IEEE_F64LE, space, dcpl)
       .write(data, H5::PredType::NATIVE_DOUBLE);
 }
 
 void write_demo(const H5::H5File& file, const Trajectory& traj, const std::string& group_name,
                 bool derivatives) {
-  const H5::Group group = file.createGroup(group_name);
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  if (gcpl < 0) throw IoError("cannot make the HDF5 group creation properties");
+  untimed(gcpl);
+  const hid_t id = H5Gcreate2(file.getId(), group_name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw IoError(fmt::format("cannot create HDF5 group '{}'", group_name));
+  const H5::Group group(id);  // closes it
   const auto t = static_cast<hsize_t>(traj.size());
   write_doubles(group, "time", traj.ts.data(), t, 0);
   const RowsX3 ps = traj.ps;
@@ -625,10 +641,11 @@ std::vector<std::string> checked_group_names(const Database& db) {
 }
 
 // The file creation properties of every file written: links in creation order, so that demos
-// read back in the order written.
+// read back in the order written, and no times.
 H5::FileCreatPropList creation_order() {
   H5::FileCreatPropList fcpl;
   H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  untimed(fcpl.getId());  // the root group
   return fcpl;
 }
 

@@ -129,6 +129,15 @@ expect_status 1 quat-diff --demo demo_02 --overlap --tolerance-rad 1e-3 vt0.csv 
 expect_status 2 make-synthetic valve --truth 1,2
 expect_err_match '^make-synthetic: error: --truth: a valve query is one start angle'
 
+# --- HDF5 bytes: the same database makes the same file, whenever and however it is written ------
+# (no object times; written by libhdf5's file driver to a file, as an image in memory to stdout)
+make-synthetic slerp --count 3 --rate 50 --no-provenance -o same1.h5
+sleep 1.1  # libhdf5's object times have whole seconds
+make-synthetic slerp --count 3 --rate 50 --no-provenance -o same2.h5
+make-synthetic slerp --count 3 --rate 50 --no-provenance --format hdf5 >same3.h5
+cmp same1.h5 same2.h5 || fail "two runs wrote different HDF5 bytes"
+cmp same1.h5 same3.h5 || fail "HDF5 to a file and to stdout differ"
+
 # --- errors: one line naming the problem, no output left behind ---------------------------------
 expect_status 2 make-synthetic slerp --truth 1,2,3 -o bad.csv
 expect_err_match "^make-synthetic: error: --truth '1,2,3': a query has 1 or 2 values"
