@@ -361,13 +361,13 @@ void write_doubles(const H5::Group& group, const char* name, const double* data,
 
 void write_demo(const H5::H5File& file, const Trajectory& traj, const std::string& group_name,
                 bool derivatives) {
-  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-  if (gcpl < 0) throw IoError("cannot make the HDF5 group creation properties");
-  untimed(gcpl);
-  const hid_t id = H5Gcreate2(file.getId(), group_name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
-  H5Pclose(gcpl);
+  const H5::PropList gcpl(H5P_GROUP_CREATE);  // a new list of that class, closed by its destructor
+  untimed(gcpl.getId());
+  const hid_t id =
+      H5Gcreate2(file.getId(), group_name.c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
   if (id < 0) throw IoError(fmt::format("cannot create HDF5 group '{}'", group_name));
-  const H5::Group group(id);  // closes it
+  const H5::Group group(id);
+  H5Idec_ref(id);  // H5::Group(id) took a reference of its own: the group's is the only one left
   const auto t = static_cast<hsize_t>(traj.size());
   write_doubles(group, "time", traj.ts.data(), t, 0);
   const RowsX3 ps = traj.ps;
@@ -489,6 +489,8 @@ std::atomic<long> guarded_thread{0};
 // library's. A flag rather than a change of the handlers: there is a pause per demo, and this
 // costs no system call.
 std::atomic<bool> faults_paused{false};
+// An Hdf5Deadline is alive: only then is the alarm timer this class's to stop and restart.
+std::atomic<bool> deadline_armed{false};
 
 extern "C" void on_hdf5_fault(int signal) {
   // SA_RESETHAND has restored the default action: the signal raised again (delivered when the
@@ -540,18 +542,20 @@ Hdf5Deadline::Hdf5Deadline(const std::string& name, unsigned seconds) {
   sigemptyset(&action.sa_mask);
   ::sigaction(SIGALRM, &action, &previous_alarm);
   catch_faults();
+  deadline_armed.store(true);
   ::alarm(seconds);
 }
 
 void Hdf5Deadline::set_exit_status(int status) { guard_exit_status.store(status); }
 
 Hdf5Deadline::~Hdf5Deadline() {
+  deadline_armed.store(false);
   ::alarm(0);
   ::sigaction(SIGALRM, &previous_alarm, nullptr);
   release_faults();
 }
 
-Hdf5Deadline::Pause::Pause() : left_(::alarm(0)) {
+Hdf5Deadline::Pause::Pause() : left_(deadline_armed.load() ? ::alarm(0) : 0) {
   if (left_ > 0) faults_paused.store(true);  // a fault in the caller's work is not the library's
 }
 
@@ -644,7 +648,9 @@ std::vector<std::string> checked_group_names(const Database& db) {
 // read back in the order written, and no times.
 H5::FileCreatPropList creation_order() {
   H5::FileCreatPropList fcpl;
-  H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+  if (H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0) {
+    throw IoError("cannot set the HDF5 file creation properties");
+  }
   untimed(fcpl.getId());  // the root group
   return fcpl;
 }
@@ -698,7 +704,8 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
   }
 }
 
-void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options) {
+void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options,
+                     const std::string& name) {
   quiet_hdf5();
   const std::vector<std::string> group_names = checked_group_names(db);
   try {
@@ -706,7 +713,8 @@ void write_hdf5_file(const std::string& path, const Database& db, const WriteOpt
     write_contents(file, db, group_names, options);
     file.close();  // a failure to write the last blocks is an error here, not lost in a destructor
   } catch (const H5::Exception& e) {
-    throw IoError(fmt::format("cannot write HDF5 {}: {}", path, e.getDetailMsg()));
+    throw IoError(
+        fmt::format("cannot write HDF5 {}: {}", name.empty() ? path : name, e.getDetailMsg()));
   }
 }
 

@@ -91,7 +91,7 @@ void write_trajectories(const std::string& path, const Database& db, const Write
   }
   cli::AtomicOutput out(path);
   if (out.replaces()) {
-    write_hdf5_file(out.temp_path(), db, options);
+    write_hdf5_file(out.temp_path(), db, options, path);
   } else {
     const std::string image = format_hdf5(db, options);
     out.stream().write(image.data(), static_cast<std::streamsize>(image.size()));

@@ -2,6 +2,7 @@
 // files of the wrong layout, of another format or version, truncated or garbage. Malformed files
 // are built here with HDF5's C API, independently of the writer under test.
 #include <signal.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -220,11 +221,25 @@ TEST_CASE("HDF5 round trip through a file", "[io_hdf5]") {
   std::remove(path.c_str());
 }
 
+namespace {
+
+// Files, groups, datasets and attributes libhdf5 has open in this process (not the datatypes:
+// the C++ API keeps its predefined types open for good).
+long open_hdf5_objects() {
+  return static_cast<long>(
+      H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_FILE | H5F_OBJ_GROUP | H5F_OBJ_DATASET | H5F_OBJ_ATTR));
+}
+
+}  // namespace
+
 TEST_CASE("HDF5 written by path (no image in memory) reads as the image does, atomically",
           "[io_hdf5]") {
   const cdmp::Database db = sample_database();
   const std::string path = "test_io_hdf5_direct.h5";
   cdmp::io::write_hdf5_file(path, db, hdf5_options());
+  // Everything it opened is closed, so the file is complete on disk before it is renamed (an
+  // object left open keeps libhdf5 from closing the file until the process ends).
+  CHECK(open_hdf5_objects() == 0);
   require_same_bits(cdmp::io::read_hdf5(cdmp::io::format_hdf5(db, hdf5_options()), "m.h5", {}),
                     cdmp::io::read_trajectories(path));
   // write_trajectories goes through a temporary file: a database that cannot be written leaves
@@ -243,6 +258,10 @@ TEST_CASE("HDF5 written by path (no image in memory) reads as the image does, at
           std::string::npos);
   }
   CHECK_THROWS_AS(cdmp::io::write_trajectories("no_such_folder/x.h5", db, options), cdmp::IoError);
+  cdmp::io::write_trajectories(path, db, options);
+  CHECK(open_hdf5_objects() == 0);
+  const std::string image = cdmp::io::format_hdf5(db, hdf5_options());
+  CHECK(open_hdf5_objects() == 0);
   std::remove(path.c_str());
 }
 
@@ -571,6 +590,20 @@ TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[
     ::_exit(::alarm(0) == 0 ? 0 : 3);
   });
   CHECK(none_status == 0);
+  // Without a deadline a pause leaves another user's interval timer alone (libFuzzer's -timeout
+  // stopped working after the first demo of the first input when it did not).
+  const auto [foreign_status, foreign_text] = in_child([] {
+    ::signal(SIGALRM, SIG_IGN);
+    itimerval timer{};
+    timer.it_interval.tv_sec = 7;
+    timer.it_value.tv_sec = 7;
+    if (::setitimer(ITIMER_REAL, &timer, nullptr) != 0) ::_exit(4);
+    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    itimerval after{};
+    ::getitimer(ITIMER_REAL, &after);
+    ::_exit(after.it_interval.tv_sec == 7 && after.it_value.tv_sec >= 5 ? 0 : 3);
+  });
+  CHECK(foreign_status == 0);
 }
 
 TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming the file",

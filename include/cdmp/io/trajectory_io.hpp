@@ -66,7 +66,8 @@ class Hdf5Deadline {
 
   /// While alive, the running deadline (if any) is stopped, then restarted with the time it had
   /// left, and faults are not caught: for work between HDF5 calls that is not the library's
-  /// (for_each_trajectory's sink).
+  /// (for_each_trajectory's sink). Without a deadline of this class it does nothing, so that
+  /// another user of the process' alarm timer (libFuzzer's -timeout) keeps its timer.
   class Pause {
    public:
     Pause();
@@ -109,8 +110,10 @@ std::string format_csv(const Database& db, const WriteOptions& options);
 std::string format_hdf5(const Database& db, const WriteOptions& options);
 /// format_hdf5 written straight into the file `path` (created, or truncated) by libhdf5's file
 /// driver, with no image of the file in memory; not atomic by itself (write_trajectories gives it
-/// the temporary file of cli::AtomicOutput). Throws like format_hdf5.
-void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options);
+/// the temporary file of cli::AtomicOutput). Throws like format_hdf5; messages name the file
+/// `name` (the target of that temporary file), or `path` when it is empty.
+void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options,
+                     const std::string& name = "");
 
 /// A query table: CSV with a `demo` column and one column per query dimension (any names, kept
 /// in order). Returns demo name -> query, plus the column names.
