@@ -88,7 +88,8 @@ struct GeneralizeDiagnostics {
   };
   /// The paper's method: the difference vectors of every neighbour, in the order of
   /// `neighbours` (the data of Eq. 22), and the fitted r(x) of Eq. 21 at `ts` (T x 3, half-angle,
-  /// before blending), so that qs[j] = qexp(rs.row(j)) * q_k (Eq. 26). Empty for the naive method.
+  /// before blending), so that qs[j] = +-qexp(rs.row(j)) * q_k (Eq. 26; qs is made
+  /// sign-continuous after). Empty for the naive method.
   std::vector<DemoDifferences> differences;
   MatrixX3 rs;
 };

@@ -442,14 +442,15 @@ DmpJsonWriter::DmpJsonWriter(const std::optional<DmpProvenance>& provenance) {
 void DmpJsonWriter::begin(std::ostream& out) const { out << head_; }
 
 void DmpJsonWriter::add(std::ostream& out, const std::string& name, const std::string& entry) {
-  if (!names_.insert(name).second && duplicate_.empty()) duplicate_ = name;
+  if (!names_.insert(name).second && !duplicate_) duplicate_ = name;
   out << (count_ == 0 ? "[\n" : ",\n") << std::string(kEntryIndent, ' ') << entry;
   ++count_;
 }
 
 void DmpJsonWriter::finish(std::ostream& out) const {
-  if (!duplicate_.empty()) {
-    throw DataError("", fmt::format("two DMPs are named \"{}\"; names must be unique", duplicate_));
+  if (duplicate_) {
+    throw DataError("",
+                    fmt::format("two DMPs are named \"{}\"; names must be unique", *duplicate_));
   }
   out << (count_ == 0 ? "[]" : "\n  ]") << "\n}\n";
 }

@@ -258,37 +258,45 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // fails the text is held and the error comes at the end, after the read and fit errors.
   std::optional<cli::AtomicOutput> output;
   bool output_tried = false;
-  std::ostringstream held;     // the text while it is not streamed
-  std::ostream* text = &held;  // where the writer writes
-  std::size_t next_entry = 0;  // the first output place not yet written
-  bool writing = false;        // a thread is writing: the others leave the ready entries to it
+  std::ostringstream held;         // the text while it is not streamed
+  std::ostream* text = &held;      // where the writer writes
+  std::size_t next_entry = 0;      // the first output place not yet written
+  bool writing = false;            // a thread is writing: the others leave the ready entries to it
+  std::exception_ptr write_error;  // what stopped the writing (rethrown after the other errors)
   writer.begin(held);
   // Writes the finished entries from next_entry on, up to one not fitted (yet). With --jobs it
   // is called with `lock` holding `mutex` and writes without it.
+  // An error while writing (no memory) is kept, not thrown in a worker thread, and ends the
+  // writing; the DMP file is then not made.
   const auto write_ready = [&](std::unique_lock<std::mutex>* lock) {
-    if (writing) return;
+    if (writing || write_error) return;
     writing = true;
     while (next_entry < fitted.size() && fitted[next_entry].finished &&
            !fitted[next_entry].entry.empty()) {
       Fitted& f = fitted[next_entry++];
       if (lock != nullptr) lock->unlock();
-      if (!output_tried) {
-        output_tried = true;
-        try {
-          output.emplace(a.output);
-        } catch (const IoError&) {
-          // Tried again at the end, where this error takes its place after the others.
+      try {
+        if (!output_tried) {
+          output_tried = true;
+          try {
+            output.emplace(a.output);
+          } catch (const IoError&) {
+            // Tried again at the end, where this error takes its place after the others.
+          }
+          if (output && output->replaces()) {
+            text = &output->stream();
+            const std::string head = held.str();
+            text->write(head.data(), static_cast<std::streamsize>(head.size()));
+            held.str("");
+          }
         }
-        if (output && output->replaces()) {
-          text = &output->stream();
-          const std::string head = held.str();
-          text->write(head.data(), static_cast<std::streamsize>(head.size()));
-          held.str("");
-        }
+        writer.add(*text, f.name, f.entry);
+        std::string().swap(f.entry);  // written: its memory goes back
+      } catch (...) {
+        write_error = std::current_exception();
       }
-      writer.add(*text, f.name, f.entry);
-      std::string().swap(f.entry);  // written: its memory goes back
       if (lock != nullptr) lock->lock();
+      if (write_error) break;
     }
     writing = false;
   };
@@ -431,11 +439,13 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // Every demo is fitted and the workers are gone: what is not written yet (--demo places
   // before the reading reached them) is written now, by this thread alone.
   write_ready(nullptr);
+  if (write_error) std::rethrow_exception(write_error);
   writer.finish(*text);
-  // The residuals file first: the DMP file on stdout may feed a pipe that should only see it
-  // complete, and neither appears when the other could not be made.
-  if (!a.residuals_file.empty()) cli::write_file_atomically(a.residuals_file, csv);
+  // The residuals file is committed first, the DMP file on stdout may feed a pipe that should
+  // only see it complete, and neither appears when the other could not be made: the DMP file's
+  // target is made before the residuals are written.
   if (!output) output.emplace(a.output);  // the error of a target that cannot be made, if so
+  if (!a.residuals_file.empty()) cli::write_file_atomically(a.residuals_file, csv);
   if (text == &held) {
     const std::string whole = held.str();
     output->stream().write(whole.data(), static_cast<std::streamsize>(whole.size()));

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "../io/printable.hpp"
 #include "cdmp/cli.hpp"
@@ -268,8 +269,14 @@ std::string csv_quote(const std::string& s) {
 void append_differences(std::string& csv, const std::string& query,
                         const PreparedDatabase& prepared, const GeneralizeDiagnostics& diagnostics,
                         const CartesianDmp& generalized) {
-  const auto field = [](const std::string& text) {  // quoted only when it has to be
-    return text.find_first_of(",\"\r\n") == std::string::npos ? text : csv_quote(text);
+  // Quoted when it has to be: a separator, a quote or a line break inside, a '#' first (the
+  // readers' comment mark) or blanks around it (which the readers trim).
+  const auto field = [](const std::string& text) {
+    const bool plain =
+        text.find_first_of(",\"\r\n") == std::string::npos &&
+        (text.empty() || (text.front() != '#' && text.front() != ' ' && text.front() != '\t' &&
+                          text.back() != ' ' && text.back() != '\t'));
+    return plain ? text : csv_quote(text);
   };
   const std::string head = field(query) + "," + field(prepared.demo_name(diagnostics.nearest));
   const auto row = [&](const char* kind, const std::string& name, double t, double x,
@@ -297,6 +304,14 @@ int run(const Args& a, const cli::Invocation& inv) {
     throw UsageError(
         "--difference-vectors is written for --query or --queries, not with "
         "--leave-one-out");
+  }
+  for (const auto& [option, file] :
+       {std::pair<const char*, const std::string*>{"--difference-vectors", &a.difference_vectors},
+        {"--trajectory", &a.trajectory}}) {
+    if (*file == "-" && a.output == "-") {
+      throw UsageError(
+          fmt::format("{} - and the DMP file cannot both go to stdout; use -o", option));
+    }
   }
   if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
     throw UsageError("--difference-vectors needs --method paper (the naive method has none)");

@@ -158,6 +158,9 @@ for jobs in 1 2; do
   [ -s last.out ] && fail "a failed fit (--jobs $jobs) wrote part of the DMP file to stdout"
   expect_status 1 cdmp-fit late_bad.h5 -N 150 --jobs $jobs -o kept.json
   cmp kept.json pick1.json || fail "a failed fit (--jobs $jobs) changed the existing output file"
+  ls -a | grep -q '^\.kept\.json\.tmp' && fail "a failed fit (--jobs $jobs) left a temporary file"
+  expect_status 1 cdmp-fit db7.h5 --jobs $jobs --residuals-file res_x.csv -o no_such_folder/x.json
+  [ ! -e res_x.csv ] || fail "--residuals-file written although the DMP file could not be made"
   for bad in two_bad late_error; do
     expect_status 1 cdmp-fit $bad.h5 --jobs $jobs -o kept.json
     cmp kept.json pick1.json || fail "$bad.h5 (--jobs $jobs) changed the existing output file"

@@ -60,6 +60,10 @@ awk -F, '$1 == "low" && $3 == "demo" { last[$4] = sqrt($7 * $7 + $8 * $8 + $9 * 
         for (d in want) { e = last[d] - want[d] * 9 * 3.14159265358979 / 360
           if (e < 0) e = -e; if (e > 1e-3) { print d, last[d]; bad = 1 } }
         exit bad }' dv.csv || fail "dv.csv: difference vectors at the end are not half the angles"
+for both in --difference-vectors --trajectory; do
+  expect_status 2 lwr-generalize db.h5 --query 40.5 $both -
+  expect_err_match "^lwr-generalize: error: $both - and the DMP file cannot both go to stdout"
+done
 for bad in "--method naive" "--leave-one-out"; do
   # shellcheck disable=SC2086 # two words on purpose
   expect_status 2 lwr-generalize db.h5 --query 40.5 $bad --difference-vectors none.csv -o none.json

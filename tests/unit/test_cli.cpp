@@ -474,7 +474,7 @@ int tuned_child(bool expect_huge, const char* setting) {
 }  // namespace
 
 // Run only by tuned_child, in a process of its own: tune_allocator(), then 8 MB allocated and
-// touched; huge pages in use after it returned true, neither when it returned false.
+// touched; huge pages in use after it returned true.
 TEST_CASE("tune_allocator child", "[.tune_allocator_child]") {
   const char* expect = std::getenv("CDMP_TEST_EXPECT_HUGE");
   REQUIRE(expect != nullptr);
@@ -485,7 +485,8 @@ TEST_CASE("tune_allocator child", "[.tune_allocator_child]") {
   const long after = anon_huge_kb();
   REQUIRE(before >= 0);
   CHECK(marked == expect_huge);
-  CHECK((after - before >= 2048) == expect_huge);
+  // Without the tuning the block may still get huge pages (THP "always"): only checked with it.
+  if (expect_huge) CHECK(after - before >= 2048);
   CHECK(block[12345] == 1);
 }
 

@@ -213,7 +213,9 @@ TEST_CASE(
   int checked = 0;
   for (const int n : {2, 5, 10, 50, 200}) {
     const cdmp::Basis basis(n, 2.0);
-    std::vector<double> fast(static_cast<std::size_t>(n));
+    // Three more places than a range can fill, marked: nothing past [0, count) may be written.
+    constexpr double kUntouched = -12345.0;
+    std::vector<double> fast(static_cast<std::size_t>(n) + 3);
     std::vector<double> reference(static_cast<std::size_t>(n));
     for (int trial = 0; trial < 4000; ++trial) {
       const double x = phase_of(rng);
@@ -222,8 +224,12 @@ TEST_CASE(
       const Eigen::Index first = (trial / n) % (n - count + 1);
       const double* c = basis.centers().data() + first;
       const double* h = basis.widths().data() + first;
+      std::fill(fast.begin(), fast.end(), kUntouched);
       const double sum = cdmp::detail::gaussian_kernels(c, h, x, count,
                                                         cdmp::Basis::kLogKernelCutoff, fast.data());
+      for (std::size_t i = static_cast<std::size_t>(count); i < fast.size(); ++i) {
+        if (fast[i] != kUntouched) FAIL("kernel " << i << " of " << count << " written");
+      }
       const double sum_reference = cdmp::detail::gaussian_kernels_scalar(
           c, h, x, count, cdmp::Basis::kLogKernelCutoff, reference.data());
       CHECK(std::abs(sum - sum_reference) <=

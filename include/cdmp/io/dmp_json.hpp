@@ -77,7 +77,7 @@ class DmpJsonWriter {
  private:
   std::string head_;
   std::set<std::string> names_;
-  std::string duplicate_;  // the first name added twice
+  std::optional<std::string> duplicate_;  // the first name added twice
   std::size_t count_ = 0;
 };
 
