@@ -34,7 +34,9 @@ std::string format_short(double value) {
 // A norm with enough digits that its distance from 1 shows: 0.62, 1.0000015.
 std::string format_norm(double norm) {
   const double off = std::abs(norm - 1.0);
-  const int digits = off > 0.0 ? std::max(3, static_cast<int>(std::ceil(-std::log10(off))) + 2) : 3;
+  const int digits = off > 0.0 && std::isfinite(off)
+                         ? std::max(3, static_cast<int>(std::ceil(-std::log10(off))) + 2)
+                         : 3;
   return fmt::format("{:.{}g}", norm, std::min(digits, 17));
 }
 
@@ -126,9 +128,11 @@ void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& optio
     const double norm = q.norm();
     if (norm == 0.0) throw DataError(locate(demo, Member::qs, j), "quaternion is zero");
     if (std::abs(norm - 1.0) > options.norm_tolerance) {
-      throw DataError(locate(demo, Member::qs, j),
-                      fmt::format("quaternion norm {} is not 1 (tolerance {})", format_norm(norm),
-                                  format_short(options.norm_tolerance)));
+      // stableNorm: components near 1e155 and beyond square to inf, but their norm is finite.
+      throw DataError(
+          locate(demo, Member::qs, j),
+          fmt::format("quaternion norm {} is not 1 (tolerance {})",
+                      format_norm(q.coeffs().stableNorm()), format_short(options.norm_tolerance)));
     }
     if (std::abs(norm - 1.0) > kUnitAsIs) q.coeffs() /= norm;
   }

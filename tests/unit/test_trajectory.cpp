@@ -124,6 +124,12 @@ TEST_CASE("validate rejects zero and non-unit quaternions", "[trajectory]") {
   Trajectory just_beyond = rotation_about_z(3);
   just_beyond.qs[0] = quat_wxyz(1.0 + 1.5e-6, 0.0, 0.0, 0.0);
   CHECK_THAT(message_of(just_beyond), Contains("quaternion norm 1.0000015 is not 1"));
+  // Finite components whose squares overflow (found by fuzz-hdf5: the message's digit count was
+  // computed from an infinite norm, undefined behaviour).
+  Trajectory huge = rotation_about_z(3);
+  huge.qs[1] = quat_wxyz(1e200, 0.0, 0.0, -1e200);
+  CHECK_THAT(message_of(huge),
+             Equals("x.csv, sample 1: quaternion norm 1.41e+200 is not 1 (tolerance 1e-6)"));
   cdmp::ValidationOptions loose;
   loose.norm_tolerance = 0.5;
   CHECK_THAT(message_of(two, loose), Contains("(tolerance 0.5)"));
