@@ -3,6 +3,11 @@
 # bounded time: the suite's long mode, not the default CI run.
 # Usage: scripts/fuzz.sh [SECONDS per target, default 60] [READER...]   (readers: csv json hdf5)
 # Crashes are written to build/fuzz/crashes/; each one found becomes a regression test.
+# The fuzzer keeps going after a crash, a timeout or a memory blow-up (libFuzzer's fork mode), and
+# each input it kept is run again and sorted by where its report points: into libhdf5 (the first
+# frame of code, past the sanitizer's and the allocator's, is an H5 function: a known class of
+# bugs of Debian's libhdf5, see fuzz/known-libhdf5/README.md) or into cdmp. Exit status 1 when
+# cdmp is at fault or a fuzzer could not run, else 0; the libhdf5 ones are listed either way.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 top=$(dirname "$here")
@@ -16,6 +21,27 @@ cmake --build --preset fuzz -j 2 --target fuzz-csv fuzz-json fuzz-hdf5 make-synt
 out="$top/build/fuzz"
 mkdir -p "$out/crashes"
 status=0
+export LSAN_OPTIONS=suppressions="$top/fuzz/lsan.supp"
+# HDF5 itself asks malloc for (size_t)-1 on some corrupted files and copes with the NULL: let
+# ASan return NULL too instead of reporting it (found by fuzz-hdf5, inside libhdf5).
+export ASAN_OPTIONS=allocator_may_return_null=1
+limits=(-max_len=65536 -rss_limit_mb=2048 -malloc_limit_mb=16384 -timeout=20)
+
+# where REPORT: "libhdf5" when the first frame of code in a sanitizer or libFuzzer report is a
+# function of libhdf5 (H5..., also its C++ API H5::...), else "cdmp". Frames of the sanitizer
+# runtime, its interceptors and the allocator are skipped; a report without frames is cdmp's.
+where() {
+  awk '
+    / #[0-9]+ 0x[0-9a-f]+ in / {
+      sub(/.* in /, ""); name = $1
+      if (name ~ /^(__asan|__interceptor_|__sanitizer|__ubsan|__lsan|__libc_|__GI_|fuzzer::)/) next
+      if (name ~ /^\(/) next  # no symbol: a frame of libc or of the signal return
+      if (name ~ /^(malloc|calloc|realloc|free|memcpy|memmove|memset|strlen|strnlen|operator)$/) next
+      print (name ~ /^H5/ ? "libhdf5" : "cdmp"); found = 1; exit
+    }
+    END { if (!found) print "cdmp" }' "$1"
+}
+
 for reader in "${readers[@]}"; do
   corpus="$out/corpus-$reader"
   mkdir -p "$corpus"
@@ -37,12 +63,33 @@ for reader in "${readers[@]}"; do
       ;;
   esac
   echo "== fuzz-$reader: $seconds s" >&2
-  # HDF5 itself asks malloc for (size_t)-1 on some corrupted files and copes with the NULL: let
-  # ASan return NULL too instead of reporting it (found by fuzz-hdf5, inside libhdf5).
-  LSAN_OPTIONS=suppressions="$top/fuzz/lsan.supp" ASAN_OPTIONS=allocator_may_return_null=1 \
-    "$out/fuzz/fuzz-$reader" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -malloc_limit_mb=16384 -timeout=20 \
-    -artifact_prefix="$out/crashes/$reader-" -print_final_stats=1 "$corpus" 2>"$out/fuzz-$reader.log" ||
+  started="$out/.fuzz-$reader.started"
+  : >"$started"
+  ran=0
+  "$out/fuzz/fuzz-$reader" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
+    -max_total_time="$seconds" "${limits[@]}" -artifact_prefix="$out/crashes/$reader-" \
+    "$corpus" 2>"$out/fuzz-$reader.log" || ran=$?
+  grep -E '^#[0-9]+: cov: .* exec/s' "$out/fuzz-$reader.log" | tail -n 1 | sed "s/^/fuzz-$reader: /" >&2
+  found=$(find "$out/crashes" -name "$reader-*" -newer "$started" -not -name '*.report' | sort)
+  if [ "$ran" -ne 0 ] && [ -z "$found" ]; then
+    echo "fuzz.sh: error: fuzz-$reader exited $ran without an input to show for it:" >&2
+    tail -n 20 "$out/fuzz-$reader.log" >&2
     status=1
-  grep -E 'stat::number_of_executed_units|stat::peak_rss_mb' "$out/fuzz-$reader.log" | sed "s/^/fuzz-$reader: /" >&2
+    continue
+  fi
+  for input in $found; do
+    "$out/fuzz/fuzz-$reader" "${limits[@]}" "$input" >"$input.report" 2>&1 || true
+    kind=$(grep -m1 -oE 'ERROR: [A-Za-z]+: [a-z-]+|runtime error|detected memory leaks|timeout' \
+      "$input.report" || true)
+    if [ -z "$kind" ]; then
+      # Kept by the fuzzer but harmless alone (it failed after what earlier inputs left, or
+      # near a memory limit): listed, not counted.
+      echo "fuzz-$reader: not reproduced alone: $input (report: $input.report)" >&2
+      continue
+    fi
+    at=$(where "$input.report")
+    echo "fuzz-$reader: $at: $kind: $input (report: $input.report)" >&2
+    [ "$at" = libhdf5 ] || status=1
+  done
 done
 exit $status
