@@ -16,7 +16,10 @@ endif()
 
 add_library(cdmp_sanitizers INTERFACE)
 if(CDMP_SANITIZE)
+  # float-cast-overflow (a double out of an integer's range, cast) is part of clang's
+  # "undefined" but not of GCC's: named, so the GCC build checks it too (fuzz-hdf5 found one).
   target_compile_options(cdmp_sanitizers INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  target_link_options(cdmp_sanitizers INTERFACE -fsanitize=address,undefined)
+    -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(cdmp_sanitizers INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
