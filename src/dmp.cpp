@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <utility>
 
 #include "cdmp/error.hpp"
@@ -111,7 +112,7 @@ void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
   // Exponents of Eq. 5; the normalization psi_i / sum psi_j is unchanged by a common factor, so
   // the largest exponent is factored out: exp(0) = 1 is in the sum, which can never underflow.
   const Eigen::Index n = centers_.size();
-  double top = -INFINITY;
+  double top = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < n; ++i) {
     const double d = x - centers_(i);
     out(i) = -widths_(i) * d * d;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define CDMP_GAUSSIAN_KERNELS_AVX2 1
@@ -12,7 +13,7 @@ namespace cdmp::detail {
 
 double gaussian_kernels_scalar(const double* centers, const double* widths, double x,
                                Eigen::Index count, double cutoff, double* psi) {
-  double top = -INFINITY;
+  double top = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < count; ++i) {
     const double d = x - centers[i];
     psi[i] = -widths[i] * d * d;  // Eq. 5: -h_i (x - c_i)^2
@@ -100,7 +101,7 @@ __attribute__((target("avx2,fma"))) double gaussian_kernels_avx2(const double* c
   // masked lanes get the exponent -inf, which neither wins the max nor passes the cutoff.
   const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
   const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(count - whole), lane);
-  const __m256d minus_inf = _mm256_set1_pd(-INFINITY);
+  const __m256d minus_inf = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
   // Pass 1: the exponents and their largest (max_pd keeps its second operand for NaN, so a NaN
   // exponent never becomes the top, as std::max in the scalar code).
   __m256d tops = minus_inf;
