@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <utility>
 
 #include "cdmp/error.hpp"
@@ -109,22 +108,12 @@ void Basis::init_bounds() {
 }
 
 void Basis::regressors(double x, Eigen::Ref<Eigen::VectorXd> out) const {
-  // Exponents of Eq. 5; the normalization psi_i / sum psi_j is unchanged by a common factor, so
-  // the largest exponent is factored out: exp(0) = 1 is in the sum, which can never underflow.
-  const Eigen::Index n = centers_.size();
-  double top = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double d = x - centers_(i);
-    out(i) = -widths_(i) * d * d;
-    if (out(i) > top) top = out(i);
-  }
-  double sum = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    // exp of anything below kExpUnderflow is exactly 0, but glibc takes a slow path to say so.
-    const double e = out(i) - top;
-    out(i) = e < kExpUnderflow ? 0.0 : std::exp(e);
-    sum += out(i);
-  }
+  // Every kernel of Eq. 5 with the largest factored out (the normalization does not see it, and
+  // exp(0) = 1 in the sum can never underflow), by std::exp: the reference the active ranges and
+  // the vectorized kernels are tested against. Below kExpUnderflow exp is exactly 0, and glibc
+  // takes a slow path to say so.
+  const double sum = detail::gaussian_kernels_scalar(centers_.data(), widths_.data(), x, size(),
+                                                     kExpUnderflow, out.data());
   out *= x / sum;  // Eq. 4 / Eq. 25: psi_i(x) x / sum_j psi_j(x)
 }
 
