@@ -84,19 +84,23 @@ void for_each_trajectory(const std::string& path, const ReadOptions& options,
 }
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
-  const bool hdf5 = cli::resolve_format(options.format, path) == TrajectoryFormat::hdf5;
-  if (!hdf5) {
-    cli::write_file_atomically(path, format_csv(db, options));
+  if (cli::resolve_format(options.format, path) != TrajectoryFormat::hdf5) {
+    cli::write_file_atomically(path, format_csv(db, options));  // formatted before any file
     return;
   }
   cli::AtomicOutput out(path);
-  if (out.replaces()) {
-    write_hdf5_file(out.temp_path(), db, options, path);
-  } else {
-    const std::string image = format_hdf5(db, options);
-    out.stream().write(image.data(), static_cast<std::streamsize>(image.size()));
-  }
+  write_trajectories(out, db, options);
   out.commit();
+}
+
+void write_trajectories(cli::AtomicOutput& out, const Database& db, const WriteOptions& options) {
+  const bool hdf5 = cli::resolve_format(options.format, out.path()) == TrajectoryFormat::hdf5;
+  if (hdf5 && out.replaces()) {
+    write_hdf5_file(out.temp_path(), db, options, out.path());  // no image of the file in memory
+    return;
+  }
+  const std::string bytes = hdf5 ? format_hdf5(db, options) : format_csv(db, options);
+  out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 }  // namespace cdmp::io

@@ -345,14 +345,7 @@ void write_outputs(Database db, const OutputArgs& o, const std::vector<std::stri
   cli::AtomicOutput out(o.output);
   std::unique_ptr<cli::AtomicOutput> table;
   if (!o.query_table.empty()) table = std::make_unique<cli::AtomicOutput>(o.query_table);
-  if (write.format == io::TrajectoryFormat::hdf5 && out.replaces()) {
-    io::write_hdf5_file(out.temp_path(), db, write, o.output);  // no image of the file in memory
-  } else {
-    const std::string bytes = write.format == io::TrajectoryFormat::hdf5
-                                  ? io::format_hdf5(db, write)
-                                  : io::format_csv(db, write);
-    out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  }
+  io::write_trajectories(out, db, write);
   if (table) table->stream() << format_query_table(db, columns, provenance);
   out.commit();
   if (table) table->commit();

@@ -12,6 +12,10 @@
 
 #include "cdmp/trajectory.hpp"
 
+namespace cdmp::cli {
+class AtomicOutput;
+}  // namespace cdmp::cli
+
 namespace cdmp::io {
 
 enum class TrajectoryFormat { automatic, csv, hdf5 };
@@ -100,13 +104,20 @@ Database read_hdf5_file(const std::string& path, const std::string& name,
 void read_hdf5_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink);
 
-/// Write a database to `path` ("-" = stdout) atomically, in options.format. HDF5 for a file that
-/// is replaced at the end (cli::AtomicOutput::replaces) is written by write_hdf5_file into the
-/// temporary file; for stdout and devices its image is made in memory first.
+/// Write a database to `path` ("-" = stdout) atomically, in options.format.
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options);
+/// write_trajectories into an open output, which the caller commits (make-synthetic commits it
+/// with its query table). HDF5 for a file that is replaced at the end
+/// (cli::AtomicOutput::replaces) is written by write_hdf5_file into the temporary file; for
+/// stdout and devices its image is made in memory first.
+void write_trajectories(cli::AtomicOutput& out, const Database& db, const WriteOptions& options);
 
 /// The bytes of the file write_trajectories would write.
 std::string format_csv(const Database& db, const WriteOptions& options);
+/// `text` as one field of a CSV line, as format_csv writes a demo name: in double quotes (inner
+/// quotes doubled) when it holds a comma, a quote or a line break, starts with '#' or has blanks
+/// around it, so that the CSV reader reads it back as itself; else as it is.
+std::string csv_field(const std::string& text);
 std::string format_hdf5(const Database& db, const WriteOptions& options);
 /// format_hdf5 written straight into the file `path` (created, or truncated) by libhdf5's file
 /// driver, with no image of the file in memory; not atomic by itself (write_trajectories gives it
