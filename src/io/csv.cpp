@@ -417,10 +417,11 @@ Trajectory make_trajectory(const DemoRows& rows, const Layout& layout) {
 // ---------------------------------------------------------------------------------------------
 // Writing.
 
-/// Whether a demo name must be quoted to read back as itself.
+/// Whether a field must be quoted to read back as itself (a line break in it is quoted too, as
+/// RFC 4180 writes it, though this reader reads line by line).
 bool needs_quotes(const std::string& name) {
-  return name.find_first_of(",\"") != std::string::npos || name.front() == '#' ||
-         trim(name).size() != name.size();
+  return name.find_first_of(",\"\r\n") != std::string::npos ||
+         (!name.empty() && name.front() == '#') || trim(name).size() != name.size();
 }
 
 /// The shortest text that reads back as the same double (fmt's "{}"): bit-exact round trips.
@@ -558,6 +559,12 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
                      return fmt::format("{}:{}: demo '{}'", name, at.front(), db[demo].name);
                    });
   return db;
+}
+
+std::string csv_field(const std::string& text) {
+  std::string out;
+  append_name(out, text);
+  return out;
 }
 
 std::string format_csv(const Database& db, const WriteOptions& options) {

@@ -269,20 +269,13 @@ std::string csv_quote(const std::string& s) {
 void append_differences(std::string& csv, const std::string& query,
                         const PreparedDatabase& prepared, const GeneralizeDiagnostics& diagnostics,
                         const CartesianDmp& generalized) {
-  // Quoted when it has to be: a separator, a quote or a line break inside, a '#' first (the
-  // readers' comment mark) or blanks around it (which the readers trim).
-  const auto field = [](const std::string& text) {
-    const bool plain =
-        text.find_first_of(",\"\r\n") == std::string::npos &&
-        (text.empty() || (text.front() != '#' && text.front() != ' ' && text.front() != '\t' &&
-                          text.back() != ' ' && text.back() != '\t'));
-    return plain ? text : csv_quote(text);
-  };
-  const std::string head = field(query) + "," + field(prepared.demo_name(diagnostics.nearest));
+  using io::csv_field;
+  const std::string head =
+      csv_field(query) + "," + csv_field(prepared.demo_name(diagnostics.nearest));
   const auto row = [&](const char* kind, const std::string& name, double t, double x,
                        const auto& r) {
-    csv +=
-        fmt::format("{},{},{},{},{},{},{},{}\n", head, kind, field(name), t, x, r(0), r(1), r(2));
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", head, kind, csv_field(name), t, x, r(0), r(1),
+                       r(2));
   };
   for (std::size_t i = 0; i < diagnostics.differences.size(); ++i) {
     const GeneralizeDiagnostics::DemoDifferences& d = diagnostics.differences[i];
