@@ -44,7 +44,7 @@ run fit-db.json cdmp-fit db.h5
 run fit-db-csv.json cdmp-fit db.csv --basis 30
 run fit-valve.json cdmp-fit valve.h5 --no-smooth --ridge 1e-6
 run fit-truth-nosmooth.json cdmp-fit truth.csv --no-smooth --basis 80
-run fit-residuals.json cdmp-fit db.h5 --residuals residuals.csv --no-provenance
+run fit-residuals.json cdmp-fit db.h5 --residuals --residuals-file residuals.csv --no-provenance
 run fit-residuals.csv cat residuals.csv
 run fit-jobs2.json cdmp-fit db.h5 --jobs 2 --no-provenance
 for f in "$robot"/*.csv; do
