@@ -39,19 +39,44 @@ if(CDMP_STATIC_HDF5)
 endif()
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
-# The core library: every .cpp under src/ (one file per concept, see include/cdmp/).
-file(GLOB_RECURSE CDMP_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+# Three layers, one direction (ARCHITECTURE.md): core <- io <- tools/common <- tools. Each target
+# lists its sources; tests/cli/layers.sh fails when an #include points the wrong way.
+
+# cdmp::core, the maths: Eigen in its public headers, fmt privately for messages.
+set(CDMP_CORE_SOURCES
+  src/core/compare.cpp src/core/differentiate.cpp src/core/dmp.cpp src/core/fit.cpp
+  src/core/gaussian_kernels.cpp src/core/generalize.cpp src/core/lwr.cpp src/core/quaternion.cpp
+  src/core/rollout.cpp src/core/smoothing.cpp src/core/synthetic.cpp src/core/trajectory.cpp)
 add_library(cdmp_core STATIC ${CDMP_CORE_SOURCES})
 add_library(cdmp::core ALIAS cdmp_core)
-target_include_directories(cdmp_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(cdmp_core PRIVATE ${HDF5_DEFINITIONS})
-target_link_libraries(cdmp_core
-  PUBLIC Eigen3::Eigen fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE ${HDF5_LIBRARIES} cdmp_warnings)
-target_link_libraries(cdmp_core PUBLIC cdmp_sanitizers)
+set_target_properties(cdmp_core PROPERTIES OUTPUT_NAME cdmp-core EXPORT_NAME core
+                      POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cdmp_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cdmp_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt $<BUILD_INTERFACE:cdmp_warnings>)
+target_link_libraries(cdmp_core PUBLIC $<BUILD_INTERFACE:cdmp_sanitizers>)
+
+# cdmp::io, the file formats: core plus HDF5, nlohmann-json and fmt, all private.
+set(CDMP_IO_SOURCES
+  src/io/csv.cpp src/io/dmp_json.cpp src/io/file.cpp src/io/hdf5.cpp src/io/trajectory_io.cpp)
+add_library(cdmp_io STATIC ${CDMP_IO_SOURCES})
+add_library(cdmp::io ALIAS cdmp_io)
+set_target_properties(cdmp_io PROPERTIES OUTPUT_NAME cdmp-io EXPORT_NAME io
+                      POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cdmp_io PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(cdmp_io PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(cdmp_io
+  PUBLIC cdmp_core
+  PRIVATE ${HDF5_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt $<BUILD_INTERFACE:cdmp_warnings>)
+
+# tools/common: CLI11, run_main, the options the tools share, provenance, progress and every
+# process-wide matter (the HDF5 deadline's signal handlers, the allocator's tuning). Not installed.
+add_library(cdmp_tools_common STATIC
+  tools/common/allocator.cpp tools/common/cli.cpp tools/common/hdf5_deadline.cpp)
+target_include_directories(cdmp_tools_common PUBLIC ${PROJECT_SOURCE_DIR}/tools
+                           ${PROJECT_BINARY_DIR}/include)
+target_link_libraries(cdmp_tools_common
+  PUBLIC cdmp_io CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json PRIVATE cdmp_warnings)
 
 # Version header: the project version and the library versions, for --version.
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/cdmp/version.hpp @ONLY)
@@ -60,14 +85,41 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/cdmp/version.h
 file(GLOB CDMP_MAN1 CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.1)
 file(GLOB CDMP_MAN5 CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.5)
 
-# One thin executable per tool: tools/<name>/main.cpp.
+# One folder per tool: tools/<name>/ holds the tool's code (a library, so tests can run the tool
+# in-process) and its thin main.cpp.
 set(CDMP_TOOLS cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
 foreach(tool IN LISTS CDMP_TOOLS)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/tools/${tool}/main.cpp)
-    add_executable(${tool} tools/${tool}/main.cpp)
-    target_link_libraries(${tool} PRIVATE cdmp::core cdmp_warnings)
-    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  endif()
+  string(REPLACE "-" "_" code ${tool})
+  add_library(cdmp_tool_${code} STATIC tools/${tool}/${code}.cpp)
+  target_link_libraries(cdmp_tool_${code} PUBLIC cdmp_tools_common PRIVATE cdmp_warnings)
+  add_executable(${tool} tools/${tool}/main.cpp)
+  target_link_libraries(${tool} PRIVATE cdmp_tool_${code} cdmp_warnings)
+  install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
+
+# The libraries as a package: headers, cdmp::core and cdmp::io, a CMake config
+# (find_package(cdmp)) and pkg-config files (cdmp-core, cdmp-io). tests/cli/downstream.sh builds
+# a project against them.
+include(CMakePackageConfigHelpers)
+install(TARGETS cdmp_core cdmp_io EXPORT cdmpTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/cdmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(CDMP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cdmp)
+install(EXPORT cdmpTargets NAMESPACE cdmp:: FILE cdmpTargets.cmake DESTINATION ${CDMP_CMAKE_DIR})
+configure_package_config_file(cmake/cdmpConfig.cmake.in ${PROJECT_BINARY_DIR}/cdmpConfig.cmake
+                              INSTALL_DESTINATION ${CDMP_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cdmpConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cdmpConfig.cmake ${PROJECT_BINARY_DIR}/cdmpConfigVersion.cmake
+        DESTINATION ${CDMP_CMAKE_DIR})
+list(JOIN HDF5_LIBRARIES " " CDMP_IO_PC_LIBS)
+string(APPEND CDMP_IO_PC_LIBS " -lfmt")
+# The prefix relative to the pkg-config folder, so that the files hold for any install prefix.
+file(RELATIVE_PATH CDMP_PC_UP /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" CDMP_PC_UP "${CDMP_PC_UP}")
+foreach(pc cdmp-core cdmp-io)
+  configure_file(cmake/${pc}.pc.in ${PROJECT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endforeach()
 
 install(FILES ${CDMP_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
@@ -108,6 +160,7 @@ endif()
 if(CDMP_FUZZ)
   # The library itself gets coverage instrumentation, so the fuzzer sees into the readers.
   target_compile_options(cdmp_core PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(cdmp_io PRIVATE -fsanitize=fuzzer-no-link)
   add_subdirectory(fuzz)
 endif()
 if(CDMP_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)

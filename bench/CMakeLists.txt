@@ -4,7 +4,7 @@
 find_package(benchmark REQUIRED)
 
 add_library(cdmp_bench_common STATIC bench_common.cpp)
-target_link_libraries(cdmp_bench_common PUBLIC cdmp::core benchmark::benchmark
+target_link_libraries(cdmp_bench_common PUBLIC cdmp::io benchmark::benchmark
                       PRIVATE cdmp_warnings)
 
 foreach(part core fit io generalize)

@@ -2,7 +2,7 @@
 # scripts/fuzz.sh runs each for a bounded time.
 foreach(reader csv json hdf5)
   add_executable(fuzz-${reader} fuzz_${reader}.cpp)
-  target_link_libraries(fuzz-${reader} PRIVATE cdmp::core)
+  target_link_libraries(fuzz-${reader} PRIVATE cdmp::io)
   target_compile_options(fuzz-${reader} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz-${reader} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate bash, zsh and fish completions from the tools' own option tables.
 
-Each tool prints its configured CLI11 app as JSON with `--cdmp-options-json` (cdmp/cli.hpp,
+Each tool prints its configured CLI11 app as JSON with `--cdmp-options-json` (tools/common/cli.hpp,
 run_main); this script turns that into completions/<tool>.bash, completions/_<tool> (zsh) and
 completions/<tool>.fish. The files are committed; cli.completions regenerates them into a scratch
 folder and fails when they differ from the committed ones.

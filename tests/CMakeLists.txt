@@ -4,7 +4,7 @@ include(Catch)
 # Unit tests: one file per public header, all in one Catch2 binary.
 file(GLOB CDMP_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(cdmp_unit_tests ${CDMP_UNIT_TEST_SOURCES})
-target_link_libraries(cdmp_unit_tests PRIVATE cdmp::core Catch2::Catch2 cdmp_warnings ${HDF5_LIBRARIES})
+target_link_libraries(cdmp_unit_tests PRIVATE cdmp_tools_common Catch2::Catch2 cdmp_warnings ${HDF5_LIBRARIES})
 # The HDF5 tests build malformed files with HDF5's C API, independently of the library's writer.
 target_include_directories(cdmp_unit_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(cdmp_unit_tests PRIVATE ${HDF5_DEFINITIONS})

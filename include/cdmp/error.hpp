@@ -1,5 +1,5 @@
 // Typed errors of the core library. The library throws these and never prints or exits;
-// a tool turns them into one line on stderr and an exit status (see cdmp/cli.hpp).
+// a tool turns them into one line on stderr and an exit status (tools/common/cli.hpp).
 #pragma once
 
 #include <stdexcept>

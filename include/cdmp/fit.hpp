@@ -1,4 +1,4 @@
-// Learning a Cartesian DMP from one demonstration (design.md "Fitting"), and the pieces of it
+// Learning a Cartesian DMP from one demonstration (README; man/cdmp-fit.1), and the pieces of it
 // that the generalization (Sec. IV, Eq. 22) reuses over the samples of several demonstrations.
 #pragma once
 

@@ -13,11 +13,11 @@
 #include <string_view>
 #include <unordered_set>
 
-#include "../trajectory_validation.hpp"
-#include "cdmp/cli.hpp"
+#include "cdmp/detail/trajectory_validation.hpp"
+#include "cdmp/io/file.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
-#include "printable.hpp"
+#include "cdmp/io/printable.hpp"
 
 namespace cdmp::io {
 
@@ -250,73 +250,64 @@ struct Layout {
   int width = kSlotsFixed;
 };
 
-Layout parse_header(const std::vector<Field>& fields, const std::string& where,
-                    QuatOrder quat_order) {
-  Layout layout;
-  std::vector<std::optional<ColumnName>> columns;
-  std::vector<int> named_at(kSlotsFixed + 12, -1);  // first field of each fixed/derivative column
+// Where each column of a header is: the first field of each fixed and derivative column, of the
+// generic quaternion columns q0..q3 and of the query columns s0, s1, ...
+struct HeaderFields {
+  std::vector<int> named_at = std::vector<int>(kSlotsFixed + 12, -1);
   std::array<int, 4> generic_at{-1, -1, -1, -1};
   std::vector<int> query_at;
   bool any_named_quat = false;
   bool any_generic_quat = false;
-  for (std::size_t f = 0; f < fields.size(); ++f) {
-    const std::string name = field_string(fields[f]);
-    const auto column = classify(name);
-    if (!column) {
-      throw DataError(where, fmt::format("unknown column '{}'; valid columns: {}",
-                                         detail::printable(name), kValidColumns));
-    }
-    const int field = static_cast<int>(f);
-    for (std::size_t g = 0; g < f; ++g) {
-      if (layout.names[g] == name) {
-        throw DataError(where, fmt::format("column '{}' appears twice (fields {} and {})",
-                                           detail::printable(name), g + 1, f + 1));
-      }
-    }
-    layout.names.push_back(name);
-    columns.push_back(column);
-    switch (column->role) {
-      case Role::demo:
-        layout.demo_field = field;
-        break;
-      case Role::ignored:
-        break;
-      case Role::time:
-        named_at[kSlotTime] = field;
-        break;
-      case Role::position:
-        named_at[kSlotPosition + column->index] = field;
-        break;
-      case Role::quat_named:
-        named_at[kSlotOrientation + column->index] = field;
-        any_named_quat = true;
-        break;
-      case Role::quat_generic:
-        generic_at[column->index] = field;
-        any_generic_quat = true;
-        break;
-      case Role::derivative:
-        named_at[kSlotsFixed + column->index] = field;
-        break;
-      case Role::query:
-        // A header of n fields has at most n query columns: a larger index means a gap, found
-        // here before a column such as s924988498 sizes a table of a billion entries (fuzzing).
-        if (column->index >= static_cast<int>(fields.size())) {
-          throw DataError(where, fmt::format("query columns must be s0, s1, ... without gaps; "
-                                             "column s{} is beyond the {} columns of the header",
-                                             column->index, fields.size()));
-        }
-        if (column->index >= static_cast<int>(query_at.size()))
-          query_at.resize(column->index + 1, -1);
-        query_at[column->index] = field;
-        break;
-    }
-  }
+};
 
-  if (any_named_quat && any_generic_quat) {
+// Records column `column` of field `field` of a header of `count` fields.
+void record_column(const ColumnName& column, int field, std::size_t count, const std::string& where,
+                   Layout& layout, HeaderFields& at) {
+  switch (column.role) {
+    case Role::demo:
+      layout.demo_field = field;
+      break;
+    case Role::ignored:
+      break;
+    case Role::time:
+      at.named_at[kSlotTime] = field;
+      break;
+    case Role::position:
+      at.named_at[kSlotPosition + column.index] = field;
+      break;
+    case Role::quat_named:
+      at.named_at[kSlotOrientation + column.index] = field;
+      at.any_named_quat = true;
+      break;
+    case Role::quat_generic:
+      at.generic_at[column.index] = field;
+      at.any_generic_quat = true;
+      break;
+    case Role::derivative:
+      at.named_at[kSlotsFixed + column.index] = field;
+      break;
+    case Role::query:
+      // A header of n fields has at most n query columns: a larger index means a gap, found
+      // here before a column such as s924988498 sizes a table of a billion entries (fuzzing).
+      if (column.index >= static_cast<int>(count)) {
+        throw DataError(where, fmt::format("query columns must be s0, s1, ... without gaps; "
+                                           "column s{} is beyond the {} columns of the header",
+                                           column.index, count));
+      }
+      if (column.index >= static_cast<int>(at.query_at.size()))
+        at.query_at.resize(column.index + 1, -1);
+      at.query_at[column.index] = field;
+      break;
+  }
+}
+
+// The generic columns q0..q3 in the orientation slots (w, x, y, z) by the stated order, and every
+// fixed column present.
+void resolve_fixed_columns(HeaderFields& at, QuatOrder quat_order, const std::string& where) {
+  if (at.any_named_quat && at.any_generic_quat) {
     throw DataError(where, "both qw, qx, qy, qz and q0, q1, q2, q3 columns; give one quaternion");
   }
-  if (any_generic_quat) {
+  if (at.any_generic_quat) {
     if (quat_order == QuatOrder::unstated) {
       throw DataError(where,
                       "columns q0, q1, q2, q3 need the quaternion order: pass --quat-order "
@@ -325,54 +316,83 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     // Orientation slots are w, x, y, z; xyzw files hold w in q3.
     static constexpr int kFromXyzw[4] = {1, 2, 3, 0};
     for (int k = 0; k < 4; ++k) {
-      if (generic_at[k] < 0) throw DataError(where, fmt::format("missing column 'q{}'", k));
+      if (at.generic_at[k] < 0) throw DataError(where, fmt::format("missing column 'q{}'", k));
       const int component = quat_order == QuatOrder::wxyz ? k : kFromXyzw[k];
-      named_at[kSlotOrientation + component] = generic_at[k];
+      at.named_at[kSlotOrientation + component] = at.generic_at[k];
     }
   }
   std::vector<std::string> missing;
   const char* fixed_names[kSlotsFixed] = {"t", "px", "py", "pz", "qw", "qx", "qy", "qz"};
   for (int s = 0; s < kSlotsFixed; ++s) {
-    if (named_at[s] < 0) missing.emplace_back(fixed_names[s]);
+    if (at.named_at[s] < 0) missing.emplace_back(fixed_names[s]);
   }
   if (!missing.empty()) {
     throw DataError(where, fmt::format("missing column{} {}", missing.size() > 1 ? "s" : "",
                                        fmt::join(missing, ", ")));
   }
+}
 
-  layout.slot.assign(fields.size(), -1);
-  for (int s = 0; s < kSlotsFixed; ++s) layout.slot[named_at[s]] = s;
+// The slots of the layout's rows: the fixed columns, then each derivative group present, then
+// the query.
+void assign_slots(const HeaderFields& at, std::size_t count, const std::string& where,
+                  Layout& layout) {
+  layout.slot.assign(count, -1);
+  for (int s = 0; s < kSlotsFixed; ++s) layout.slot[at.named_at[s]] = s;
   for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
-    const int* at = &named_at[kSlotsFixed + 3 * g];
-    const int present = (at[0] >= 0) + (at[1] >= 0) + (at[2] >= 0);
+    const int* group = &at.named_at[kSlotsFixed + 3 * g];
+    const int present = (group[0] >= 0) + (group[1] >= 0) + (group[2] >= 0);
     if (present == 0) continue;
     if (present < 3) {
       const std::string prefix = kDerivatives[g].prefix;
       std::vector<std::string> found;
       for (int k = 0; k < 3; ++k) {
-        if (at[k] >= 0) found.push_back(prefix + kAxes[k]);
+        if (group[k] >= 0) found.push_back(prefix + kAxes[k]);
       }
       throw DataError(where, fmt::format("columns {0}x, {0}y, {0}z go together; found only {1}",
                                          prefix, fmt::join(found, ", ")));
     }
     layout.has_derivative[g] = true;
     layout.derivative_slot[g] = layout.width;
-    for (int k = 0; k < 3; ++k) layout.slot[at[k]] = layout.width + k;
+    for (int k = 0; k < 3; ++k) layout.slot[group[k]] = layout.width + k;
     layout.width += 3;
   }
-  for (std::size_t d = 0; d < query_at.size(); ++d) {
-    if (query_at[d] < 0) {
+  for (std::size_t d = 0; d < at.query_at.size(); ++d) {
+    if (at.query_at[d] < 0) {
       throw DataError(where, fmt::format("query columns must be s0, s1, ... without gaps; s{} is "
                                          "missing",
                                          d));
     }
   }
   layout.query_slot = layout.width;
-  layout.query_dims = static_cast<int>(query_at.size());
-  for (std::size_t d = 0; d < query_at.size(); ++d) {
-    layout.slot[query_at[d]] = layout.width + static_cast<int>(d);
+  layout.query_dims = static_cast<int>(at.query_at.size());
+  for (std::size_t d = 0; d < at.query_at.size(); ++d) {
+    layout.slot[at.query_at[d]] = layout.width + static_cast<int>(d);
   }
   layout.width += layout.query_dims;
+}
+
+Layout parse_header(const std::vector<Field>& fields, const std::string& where,
+                    QuatOrder quat_order) {
+  Layout layout;
+  HeaderFields at;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    const std::string name = field_string(fields[f]);
+    const auto column = classify(name);
+    if (!column) {
+      throw DataError(where, fmt::format("unknown column '{}'; valid columns: {}",
+                                         detail::printable(name), kValidColumns));
+    }
+    for (std::size_t g = 0; g < f; ++g) {
+      if (layout.names[g] == name) {
+        throw DataError(where, fmt::format("column '{}' appears twice (fields {} and {})",
+                                           detail::printable(name), g + 1, f + 1));
+      }
+    }
+    layout.names.push_back(name);
+    record_column(*column, static_cast<int>(f), fields.size(), where, layout, at);
+  }
+  resolve_fixed_columns(at, quat_order, where);
+  assign_slots(at, fields.size(), where, layout);
   return layout;
 }
 
@@ -457,6 +477,42 @@ void check_shapes(const Trajectory& traj, std::size_t demo) {
   }
 }
 
+// The name in a demo column's field, checked: not empty, short, printable.
+std::string checked_demo_name(const Field& demo, const LinePlace& where) {
+  std::string demo_name = field_string(demo);
+  if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
+  if (demo_name.size() > kMaxDemoName || detail::printable(demo_name) != demo_name) {
+    throw DataError(where, fmt::format("column demo: '{}' is not a demo name (at most {} "
+                                       "bytes of text without control characters)",
+                                       detail::printable(demo_name), kMaxDemoName));
+  }
+  return demo_name;
+}
+
+// Appends the numbers of one line's fields to the demo's rows (before its line is recorded),
+// checking that its query is the demo's.
+void append_row(const std::vector<Field>& fields, const Layout& layout, const LinePlace& where,
+                DemoRows& rows) {
+  const std::size_t base = rows.values.size();
+  rows.values.resize(base + static_cast<std::size_t>(layout.width));
+  double* row = rows.values.data() + base;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    const int slot = layout.slot[f];
+    if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
+  }
+  if (!rows.lines.empty()) {
+    const double* first = rows.values.data();
+    for (int d = layout.query_slot; d < layout.width; ++d) {
+      if (row[d] != first[d]) {
+        throw DataError(where,
+                        fmt::format("column s{}: query {} differs from {} on line {} of "
+                                    "the same demo; a query is constant within a demo",
+                                    d - layout.query_slot, row[d], first[d], rows.lines.front()));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options) {
@@ -505,13 +561,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
       const Field& demo = fields[static_cast<std::size_t>(layout.demo_field)];
       const bool same = started && !demo.escaped && demo.text == rows.name;
       if (!same) {
-        std::string demo_name = field_string(demo);
-        if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
-        if (demo_name.size() > kMaxDemoName || detail::printable(demo_name) != demo_name) {
-          throw DataError(where, fmt::format("column demo: '{}' is not a demo name (at most {} "
-                                             "bytes of text without control characters)",
-                                             detail::printable(demo_name), kMaxDemoName));
-        }
+        std::string demo_name = checked_demo_name(demo, where);
         if (!started || demo_name != rows.name) {
           if (started) finish_demo();
           if (finished.count(demo_name)) {
@@ -525,24 +575,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
       }
     }
     started = true;
-    const std::size_t base = rows.values.size();
-    rows.values.resize(base + width);
-    double* row = rows.values.data() + base;
-    for (std::size_t f = 0; f < field_count; ++f) {
-      const int slot = layout.slot[f];
-      if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
-    }
-    if (!rows.lines.empty()) {
-      const double* first = rows.values.data();
-      for (int d = layout.query_slot; d < layout.width; ++d) {
-        if (row[d] != first[d]) {
-          throw DataError(where,
-                          fmt::format("column s{}: query {} differs from {} on line {} of "
-                                      "the same demo; a query is constant within a demo",
-                                      d - layout.query_slot, row[d], first[d], rows.lines.front()));
-        }
-      }
-    }
+    append_row(fields, layout, where, rows);
     rows.lines.push_back(number);
   }
   if (!started) {
@@ -658,8 +691,8 @@ std::string format_csv(const Database& db, const WriteOptions& options) {
 }
 
 QueryTable read_query_table(const std::string& path) {
-  const std::string name = cli::display_name(path);
-  const std::string text = cli::read_all(path);
+  const std::string name = display_name(path);
+  const std::string text = read_all(path);
   CsvLines lines(text);
   std::string_view line;
   std::vector<Field> fields;

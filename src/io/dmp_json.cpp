@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "cdmp/cli.hpp"
+#include "cdmp/io/file.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
@@ -465,7 +465,7 @@ std::string format_dmp_json(const DmpFile& file) {
 }
 
 void write_dmp_json(const std::string& path, const DmpFile& file) {
-  cli::write_file_atomically(path, format_dmp_json(file));
+  write_file_atomically(path, format_dmp_json(file));
 }
 
 DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
@@ -542,7 +542,7 @@ DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
 }
 
 DmpFile read_dmp_json(const std::string& path) {
-  return parse_dmp_json(cli::read_all(path), cli::display_name(path));
+  return parse_dmp_json(read_all(path), display_name(path));
 }
 
 const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,
@@ -553,7 +553,7 @@ const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,
     names.push_back(dmp.name);
   }
   throw UsageError(fmt::format("{}: no DMP named \"{}\" (the file has {})", file_name, name,
-                               cli::name_list(names)));
+                               name_list(names)));
 }
 
 }  // namespace cdmp::io

@@ -1,13 +1,15 @@
 // Format detection and the format-independent entry points of cdmp/io/trajectory_io.hpp.
 #include "cdmp/io/trajectory_io.hpp"
 
+#include <atomic>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <string_view>
 #include <system_error>
 #include <utility>
 
-#include "cdmp/cli.hpp"
+#include "cdmp/io/file.hpp"
 #include "cdmp/error.hpp"
 
 namespace cdmp::io {
@@ -17,25 +19,39 @@ namespace {
 // also stand at 512, 1024, 2048, ... (HDF5 spec, "Format Signature").
 constexpr std::string_view kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
 constexpr std::size_t kHdf5FirstUserBlock = 512;
-}  // namespace
 
-TrajectoryFormat detect_format(const std::string& bytes) {
-  const std::string_view view(bytes);
-  for (std::size_t offset = 0; offset + kHdf5Signature.size() <= view.size();
+
+bool has_hdf5_signature(std::string_view bytes) {
+  for (std::size_t offset = 0; offset + kHdf5Signature.size() <= bytes.size();
        offset = offset == 0 ? kHdf5FirstUserBlock : 2 * offset) {
-    if (view.substr(offset, kHdf5Signature.size()) == kHdf5Signature) {
-      return TrajectoryFormat::hdf5;
-    }
+    if (bytes.substr(offset, kHdf5Signature.size()) == kHdf5Signature) return true;
   }
-  return TrajectoryFormat::csv;
+  return false;
 }
 
-Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
-                                      const ReadOptions& options) {
-  if (detect_format(bytes) == TrajectoryFormat::hdf5) {
-    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(bytes.size()));
-    return read_hdf5(bytes, name, options);
-  }
+Database read_hdf5_watched(const std::string& bytes, const std::string& name,
+                           const ReadOptions& options) {
+  const Hdf5WatchedRead watched(name, bytes.size());
+  return read_hdf5(bytes, name, options);
+}
+
+void read_hdf5_file_watched(const std::string& path, const std::string& name,
+                            const ReadOptions& options, const DemoSink& sink) {
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  const Hdf5WatchedRead watched(name, error ? 0 : size);
+  read_hdf5_file_each(path, name, options, sink);
+}
+
+void write_hdf5_file_named(const std::string& path, const Database& db,
+                           const WriteOptions& options, const std::string& name) {
+  write_hdf5_file(path, db, options, name);
+}
+
+bool any_content(std::string_view) { return true; }
+
+Database read_csv_not_json(const std::string& bytes, const std::string& name,
+                           const ReadOptions& options) {
   // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most
   // likely a DMP parameter file given where trajectories are expected.
   const std::size_t first = bytes.find_first_not_of(" \t\r\n");
@@ -46,19 +62,57 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
   return read_csv(bytes, name, options);
 }
 
-namespace {
-// Whether `path` is a regular file that starts with the HDF5 signature (offset 0, where cdmp and
-// most writers put it; a user block before it takes the in-memory path).
-bool is_hdf5_file(const std::string& path) {
-  if (path == "-") return false;
+// The layouts, most specific first: the last one takes any content.
+const std::vector<TrajectoryLayout> kLayouts = {
+    {TrajectoryFormat::hdf5, "hdf5", {".h5", ".hdf5"}, has_hdf5_signature, read_hdf5_watched,
+     read_hdf5_file_watched, format_hdf5, write_hdf5_file_named},
+    {TrajectoryFormat::csv, "csv", {}, any_content, read_csv_not_json, nullptr, format_csv,
+     nullptr},
+};
+
+// The head of a regular file given by path, enough to tell a layout that reads by path (an HDF5
+// signature at offset 0, where cdmp and most writers put it; a user block before it takes the
+// in-memory path). Empty for stdin, devices and unreadable files.
+std::string file_head(const std::string& path) {
+  if (path == "-") return {};
   std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) return false;
+  if (!std::filesystem::is_regular_file(path, error)) return {};
   std::ifstream in(path, std::ios::binary);
   std::string head(kHdf5Signature.size(), '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  return in && std::string_view(head) == kHdf5Signature;
+  return in ? head : std::string();
+}
+
+bool ends_with_ignoring_case(const std::string& text, const std::string& suffix) {
+  if (text.size() < suffix.size()) return false;
+  for (std::size_t k = 0; k < suffix.size(); ++k) {
+    const char c = text[text.size() - suffix.size() + k];
+    if (std::tolower(static_cast<unsigned char>(c)) != suffix[k]) return false;
+  }
+  return true;
 }
 }  // namespace
+
+const std::vector<TrajectoryLayout>& trajectory_layouts() { return kLayouts; }
+
+const TrajectoryLayout& layout_of(TrajectoryFormat format) {
+  for (const TrajectoryLayout& layout : kLayouts) {
+    if (layout.format == format) return layout;
+  }
+  throw UsageError("no trajectory layout for this format (automatic must be resolved first)");
+}
+
+TrajectoryFormat detect_format(const std::string& bytes) {
+  for (const TrajectoryLayout& layout : kLayouts) {
+    if (layout.detect(bytes)) return layout.format;
+  }
+  return kLayouts.back().format;
+}
+
+Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
+                                      const ReadOptions& options) {
+  return layout_of(detect_format(bytes)).read(bytes, name, options);
+}
 
 Database read_trajectories(const std::string& path, const ReadOptions& options) {
   Database db;
@@ -71,36 +125,70 @@ Database read_trajectories(const std::string& path, const ReadOptions& options) 
 
 void for_each_trajectory(const std::string& path, const ReadOptions& options,
                          const DemoSink& sink) {
-  const std::string name = cli::display_name(path);
-  if (is_hdf5_file(path)) {
-    std::error_code error;
-    const std::uintmax_t size = std::filesystem::file_size(path, error);
-    const Hdf5Deadline deadline(name, Hdf5Deadline::seconds_for(error ? 0 : size));
-    read_hdf5_file_each(path, name, options, sink);
-    return;
+  const std::string name = display_name(path);
+  const std::string head = file_head(path);
+  if (!head.empty()) {
+    for (const TrajectoryLayout& layout : kLayouts) {
+      if (layout.read_file_each != nullptr && layout.detect(head)) {
+        layout.read_file_each(path, name, options, sink);
+        return;
+      }
+    }
   }
-  Database db = read_trajectories_from_bytes(cli::read_all(path), name, options);
+  Database db = read_trajectories_from_bytes(read_all(path), name, options);
   for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
 }
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
-  if (cli::resolve_format(options.format, path) != TrajectoryFormat::hdf5) {
-    cli::write_file_atomically(path, format_csv(db, options));  // formatted before any file
+  const TrajectoryLayout& layout = layout_of(resolve_format(options.format, path));
+  if (layout.write_file == nullptr) {
+    write_file_atomically(path, layout.to_bytes(db, options));  // formatted before any file
     return;
   }
-  cli::AtomicOutput out(path);
+  AtomicOutput out(path);
   write_trajectories(out, db, options);
   out.commit();
 }
 
-void write_trajectories(cli::AtomicOutput& out, const Database& db, const WriteOptions& options) {
-  const bool hdf5 = cli::resolve_format(options.format, out.path()) == TrajectoryFormat::hdf5;
-  if (hdf5 && out.replaces()) {
-    write_hdf5_file(out.temp_path(), db, options, out.path());  // no image of the file in memory
+void write_trajectories(AtomicOutput& out, const Database& db, const WriteOptions& options) {
+  const TrajectoryLayout& layout = layout_of(resolve_format(options.format, out.path()));
+  if (layout.write_file != nullptr && out.replaces()) {
+    // straight into the temporary file, with no image of the file in memory
+    layout.write_file(out.temp_path(), db, options, out.path());
     return;
   }
-  const std::string bytes = hdf5 ? format_hdf5(db, options) : format_csv(db, options);
+  const std::string bytes = layout.to_bytes(db, options);
   out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+TrajectoryFormat resolve_format(TrajectoryFormat format, const std::string& path) {
+  if (format != TrajectoryFormat::automatic) return format;
+  for (const TrajectoryLayout& layout : kLayouts) {
+    for (const std::string& suffix : layout.suffixes) {
+      if (ends_with_ignoring_case(path, suffix)) return layout.format;
+    }
+  }
+  return TrajectoryFormat::csv;  // stdout and every other name
+}
+
+namespace {
+std::atomic<Hdf5ReadWatch*> installed_watch{nullptr};
+}  // namespace
+
+Hdf5ReadWatch* set_hdf5_read_watch(Hdf5ReadWatch* watch) { return installed_watch.exchange(watch); }
+
+Hdf5WatchedRead::Hdf5WatchedRead(const std::string& name, std::uintmax_t bytes)
+    : watch_(installed_watch.load()) {
+  if (watch_ != nullptr) watch_->begin(name, bytes);
+}
+Hdf5WatchedRead::~Hdf5WatchedRead() {
+  if (watch_ != nullptr) watch_->end();
+}
+Hdf5WatchPause::Hdf5WatchPause() : watch_(installed_watch.load()) {
+  if (watch_ != nullptr) watch_->pause();
+}
+Hdf5WatchPause::~Hdf5WatchPause() {
+  if (watch_ != nullptr) watch_->resume();
 }
 
 }  // namespace cdmp::io

@@ -15,9 +15,9 @@
 #include <sstream>
 #include <thread>
 
-#include "../../src/io/printable.hpp"
-#include "../../src/sanitizers.hpp"
-#include "cdmp/cli.hpp"
+#include "cdmp/io/printable.hpp"
+#include "common/sanitizers.hpp"
+#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/version.hpp"
 
@@ -205,7 +205,7 @@ TEST_CASE("run_main: a failed write of stdout is an error", "[cli]") {
 
 TEST_CASE("AtomicOutput keeps the reason of a failed write, one line from run_main", "[cli]") {
   const Run big = [](const Invocation&) {
-    cdmp::cli::write_file_atomically("-", std::string(1 << 20, 'x'));  // more than any buffer
+    cdmp::io::write_file_atomically("-", std::string(1 << 20, 'x'));  // more than any buffer
     return 0;
   };
   const Outcome full = run_tool({}, kNoOptions, big, 1, "/dev/full");
@@ -220,7 +220,7 @@ TEST_CASE("AtomicOutput keeps the reason of a failed write, one line from run_ma
   REQUIRE(reader >= 0);
   const auto old_handler = std::signal(SIGPIPE, SIG_IGN);
   {
-    cdmp::cli::AtomicOutput output(fifo);
+    cdmp::io::AtomicOutput output(fifo);
     ::close(reader);
     output.stream() << std::string(1 << 17, 'y');
     CHECK_THROWS_WITH(output.commit(), Equals("cannot write " + fifo + ": Broken pipe"));
@@ -280,7 +280,7 @@ TEST_CASE("shared options: --format, --quat-order, -o", "[cli]") {
   }
   CHECK_THROWS_AS(parse({"--quat-order", "zyxw"}, format, order, output), CLI::ValidationError);
 
-  using cdmp::cli::resolve_format;
+  using cdmp::io::resolve_format;
   CHECK(resolve_format(TrajectoryFormat::automatic, "db.h5") == TrajectoryFormat::hdf5);
   CHECK(resolve_format(TrajectoryFormat::automatic, "out/DB.HDF5") == TrajectoryFormat::hdf5);
   CHECK(resolve_format(TrajectoryFormat::automatic, "db.csv") == TrajectoryFormat::csv);
@@ -296,7 +296,7 @@ TEST_CASE("AtomicOutput: commit replaces the target, leaves no temporary", "[cli
   { std::ofstream(target) << "old\n"; }
   const mode_t old_mask = ::umask(022);
   {
-    cdmp::cli::AtomicOutput output(target);
+    cdmp::io::AtomicOutput output(target);
     output.stream() << "new\n";
     CHECK(slurp(target) == "old\n");  // nothing visible before commit
     CHECK(scratch.entries().size() == 2);
@@ -309,7 +309,7 @@ TEST_CASE("AtomicOutput: commit replaces the target, leaves no temporary", "[cli
   REQUIRE(::stat(target.c_str(), &info) == 0);
   CHECK((info.st_mode & 0777) == 0644);  // 0666 & ~022, not mkstemp's 0600
 
-  cdmp::cli::write_file_atomically(target, std::string("a\0b", 3));
+  cdmp::io::write_file_atomically(target, std::string("a\0b", 3));
   CHECK(slurp(target) == std::string("a\0b", 3));
   CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
 }
@@ -319,7 +319,7 @@ TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli
   const std::string target = (scratch.dir / "out.csv").string();
   { std::ofstream(target) << "old\n"; }
   try {
-    cdmp::cli::AtomicOutput output(target);
+    cdmp::io::AtomicOutput output(target);
     output.stream() << "half";
     throw cdmp::DataError("in.csv:3", "bad");  // an error before commit
   } catch (const cdmp::DataError&) {
@@ -327,14 +327,14 @@ TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli
   CHECK(slurp(target) == "old\n");
   CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
   {
-    cdmp::cli::AtomicOutput output(target);
+    cdmp::io::AtomicOutput output(target);
     output.stream() << "broken";
     output.stream().setstate(std::ios::badbit);  // as a failed write leaves it
     CHECK_THROWS_AS(output.commit(), cdmp::IoError);
   }
   CHECK(slurp(target) == "old\n");
   CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
-  CHECK_THROWS_WITH(cdmp::cli::AtomicOutput((scratch.dir / "no/such/out.csv").string()),
+  CHECK_THROWS_WITH(cdmp::io::AtomicOutput((scratch.dir / "no/such/out.csv").string()),
                     StartsWith("cannot create ") && Contains("No such file or directory"));
 }
 
@@ -344,7 +344,7 @@ TEST_CASE("AtomicOutput writes a FIFO in place instead of renaming over it", "[c
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // so that opening to write
   REQUIRE(reader >= 0);                                            // does not block
-  cdmp::cli::write_file_atomically(fifo, "through the pipe\n");
+  cdmp::io::write_file_atomically(fifo, "through the pipe\n");
   char buffer[64] = {};
   const ssize_t got = ::read(reader, buffer, sizeof buffer);
   ::close(reader);
@@ -361,13 +361,13 @@ TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   std::string bytes;
   for (int k = 0; k < 200000; ++k) bytes += static_cast<char>(k % 256);  // NULs included
   { std::ofstream(path, std::ios::binary) << bytes; }
-  CHECK(cdmp::cli::read_all(path.string()) == bytes);
-  CHECK_THROWS_WITH(cdmp::cli::read_all((scratch.dir / "missing").string()),
+  CHECK(cdmp::io::read_all(path.string()) == bytes);
+  CHECK_THROWS_WITH(cdmp::io::read_all((scratch.dir / "missing").string()),
                     StartsWith("cannot open ") && EndsWith("No such file or directory"));
-  CHECK_THROWS_AS(cdmp::cli::read_all(scratch.dir.string()), cdmp::IoError);  // a folder
+  CHECK_THROWS_AS(cdmp::io::read_all(scratch.dir.string()), cdmp::IoError);  // a folder
 
   const Run echo_size = [](const Invocation&) {
-    std::cout << cdmp::cli::read_all("-").size();
+    std::cout << cdmp::io::read_all("-").size();
     return 0;
   };
   const Outcome from_stdin = run_tool({}, kNoOptions, echo_size, 1, "", path.string());
@@ -381,9 +381,9 @@ TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   writer.join();
   CHECK(from_pipe.out == std::to_string(bytes.size()));
 
-  CHECK(cdmp::cli::display_name("-") == "<stdin>");
-  CHECK(cdmp::cli::display_name("-", true) == "<stdout>");
-  CHECK(cdmp::cli::display_name("a.csv") == "a.csv");
+  CHECK(cdmp::io::display_name("-") == "<stdin>");
+  CHECK(cdmp::io::display_name("-", true) == "<stdout>");
+  CHECK(cdmp::io::display_name("a.csv") == "a.csv");
 }
 
 TEST_CASE("Progress draws only when enabled, and clears its line") {
@@ -411,7 +411,7 @@ TEST_CASE("Progress draws only when enabled, and clears its line") {
 }
 
 TEST_CASE("name_list quotes the first names and counts the rest", "[cli]") {
-  using cdmp::cli::name_list;
+  using cdmp::io::name_list;
   CHECK(name_list({}).empty());
   CHECK(name_list({"a"}) == "\"a\"");
   CHECK(name_list({"a", "b", "c"}, 3) == "\"a\", \"b\", \"c\"");

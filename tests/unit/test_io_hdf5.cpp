@@ -18,9 +18,10 @@
 #include <thread>
 #include <utility>
 
-#include "../../src/sanitizers.hpp"
+#include "common/sanitizers.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "common/hdf5_deadline.hpp"
 
 // HDF5's macros (H5P_DEFAULT, ...) expand to C casts.
 #pragma GCC diagnostic ignored "-Wold-style-cast"
@@ -489,7 +490,7 @@ TEST_CASE("Hdf5Deadline ends a read that does not return, with one line naming t
           "[io_hdf5]") {
   // A stand-in for libhdf5 looping in a corrupted global heap: a call that never returns.
   const auto [status, text] = in_child([] {
-    const cdmp::io::Hdf5Deadline deadline("loop.h5", 1);
+    const cdmp::cli::Hdf5Deadline deadline("loop.h5", 1);
     for (;;) ::pause();
   });
   CHECK(status == 1);
@@ -498,13 +499,13 @@ TEST_CASE("Hdf5Deadline ends a read that does not return, with one line naming t
   CHECK(std::count(text.begin(), text.end(), '\n') == 1);
   // A read that returns in time: the alarm is cancelled and the process goes on.
   const auto [quick_status, quick_text] = in_child([] {
-    { const cdmp::io::Hdf5Deadline deadline("quick.h5", 1); }
+    { const cdmp::cli::Hdf5Deadline deadline("quick.h5", 1); }
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   });
   CHECK(quick_status == 0);
   CHECK(quick_text.empty());
-  CHECK(cdmp::io::Hdf5Deadline::seconds_for(0) == 30);
-  CHECK(cdmp::io::Hdf5Deadline::seconds_for(1'000'000'000) == 130);
+  CHECK(cdmp::cli::Hdf5Deadline::seconds_for(0) == 30);
+  CHECK(cdmp::cli::Hdf5Deadline::seconds_for(1'000'000'000) == 130);
 }
 
 TEST_CASE("detect_format looks at the content, never the name", "[io_hdf5]") {
@@ -566,9 +567,9 @@ TEST_CASE("for_each_trajectory: an error in a later demo comes after the earlier
 TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[io_hdf5]") {
   // Paused for longer than the deadline: it does not fire, and it is still set afterwards.
   const auto [status, text] = in_child([] {
-    const cdmp::io::Hdf5Deadline deadline("paused.h5", 1);
+    const cdmp::cli::Hdf5Deadline deadline("paused.h5", 1);
     {
-      const cdmp::io::Hdf5Deadline::Pause pause;
+      const cdmp::cli::Hdf5Deadline::Pause pause;
       std::this_thread::sleep_for(std::chrono::milliseconds(1600));
     }
     const unsigned left = ::alarm(0);
@@ -578,15 +579,15 @@ TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[
   CHECK(text.empty());
   // After the pause the remaining time still runs out.
   const auto [late_status, late_text] = in_child([] {
-    const cdmp::io::Hdf5Deadline deadline("late.h5", 1);
-    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    const cdmp::cli::Hdf5Deadline deadline("late.h5", 1);
+    { const cdmp::cli::Hdf5Deadline::Pause pause; }
     for (;;) ::pause();
   });
   CHECK(late_status == 1);
   CHECK_THAT(late_text, Contains("error: late.h5: the HDF5 library did not finish"));
   // Without a deadline a pause sets none.
   const auto [none_status, none_text] = in_child([] {
-    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    { const cdmp::cli::Hdf5Deadline::Pause pause; }
     ::_exit(::alarm(0) == 0 ? 0 : 3);
   });
   CHECK(none_status == 0);
@@ -598,7 +599,7 @@ TEST_CASE("Hdf5Deadline::Pause stops the deadline for the caller's own work", "[
     timer.it_interval.tv_sec = 7;
     timer.it_value.tv_sec = 7;
     if (::setitimer(ITIMER_REAL, &timer, nullptr) != 0) ::_exit(4);
-    { const cdmp::io::Hdf5Deadline::Pause pause; }
+    { const cdmp::cli::Hdf5Deadline::Pause pause; }
     itimerval after{};
     ::getitimer(ITIMER_REAL, &after);
     ::_exit(after.it_interval.tv_sec == 7 && after.it_value.tv_sec >= 5 ? 0 : 3);
@@ -618,7 +619,7 @@ TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming
   };
   const auto [status, text] = in_child([&] {
     tool_signals();
-    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    const cdmp::cli::Hdf5Deadline guard("bad.h5", 30);
     ::raise(SIGSEGV);
   });
   CHECK(status == 1);
@@ -627,8 +628,8 @@ TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming
   // The tool's failure status (quat-diff's is 2).
   const auto [status2, text2] = in_child([&] {
     tool_signals();
-    cdmp::io::Hdf5Deadline::set_exit_status(2);
-    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    cdmp::cli::Hdf5Deadline::set_exit_status(2);
+    const cdmp::cli::Hdf5Deadline guard("bad.h5", 30);
     ::raise(SIGBUS);
   });
   CHECK(status2 == 2);
@@ -636,15 +637,15 @@ TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming
   // the process as it would have without the guard (killed by the signal).
   const auto [paused, paused_text] = in_child([&] {
     tool_signals();
-    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
-    const cdmp::io::Hdf5Deadline::Pause pause;
+    const cdmp::cli::Hdf5Deadline guard("bad.h5", 30);
+    const cdmp::cli::Hdf5Deadline::Pause pause;
     ::raise(SIGSEGV);
   });
   CHECK(paused == 128 + SIGSEGV);
   CHECK(paused_text.empty());
   const auto [other, other_text] = in_child([&] {
     tool_signals();
-    const cdmp::io::Hdf5Deadline guard("bad.h5", 30);
+    const cdmp::cli::Hdf5Deadline guard("bad.h5", 30);
     std::thread worker([] { ::raise(SIGSEGV); });  // raise() signals the calling thread
     worker.join();
   });
@@ -652,7 +653,7 @@ TEST_CASE("Hdf5Deadline turns a fault of the reading thread into one line naming
   CHECK(other_text.empty());
   const auto [after, after_text] = in_child([&] {
     tool_signals();
-    { const cdmp::io::Hdf5Deadline guard("bad.h5", 30); }
+    { const cdmp::cli::Hdf5Deadline guard("bad.h5", 30); }
     ::raise(SIGSEGV);
   });
   CHECK(after == 128 + SIGSEGV);

@@ -1,4 +1,4 @@
 // cdmp-fit: see man/cdmp-fit.1; the tool itself is cdmp::tools::cdmp_fit_main in the library.
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 int main(int argc, char** argv) { return cdmp::tools::cdmp_fit_main(argc, argv); }

@@ -1,4 +1,4 @@
 // cdmp-run: see man/cdmp-run.1; the tool itself is cdmp::tools::cdmp_run_main in the library.
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 int main(int argc, char** argv) { return cdmp::tools::cdmp_run_main(argc, argv); }

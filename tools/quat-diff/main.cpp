@@ -1,4 +1,4 @@
 // quat-diff: see man/quat-diff.1; the tool itself is cdmp::tools::quat_diff_main.
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 int main(int argc, char** argv) { return cdmp::tools::quat_diff_main(argc, argv); }

@@ -1,5 +1,5 @@
 // Reading and writing DMP parameter files: JSON holding one or many Cartesian DMPs with every
-// constant needed to run them again bit for bit (../shared/design.md "Files", man/cdmp-formats.5
+// constant needed to run them again bit for bit (man/cdmp-formats.5
 // "DMP PARAMETER FILES").
 //
 // Layout (format "cdmp-dmp", version 1):

@@ -1,5 +1,4 @@
-// Reading and writing trajectory files: CSV and HDF5, as ../shared/design.md and man/cdmp-formats.5
-// describe them. Every reader validates what it read (cdmp/trajectory.hpp) and throws DataError
+// Reading and writing trajectory files: CSV and HDF5, as man/cdmp-formats.5 describes them. Every reader validates what it read (cdmp/trajectory.hpp) and throws DataError
 // naming the file and the line (CSV) or the object path (HDF5).
 #pragma once
 
@@ -8,13 +7,14 @@
 #include <iosfwd>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cdmp/trajectory.hpp"
 
-namespace cdmp::cli {
+namespace cdmp::io {
 class AtomicOutput;
-}  // namespace cdmp::cli
+}  // namespace cdmp::io
 
 namespace cdmp::io {
 
@@ -40,6 +40,9 @@ struct WriteOptions {
 /// 512, 1024, ...), else CSV. Never decided by the file name.
 TrajectoryFormat detect_format(const std::string& bytes);
 
+/// The format `format` resolves to for output path `path`.
+TrajectoryFormat resolve_format(TrajectoryFormat format, const std::string& path);
+
 /// Read all demonstrations from `path` ("-" = stdin), format detected from the content.
 /// `path` is used in messages.
 Database read_trajectories(const std::string& path, const ReadOptions& options = {});
@@ -49,50 +52,94 @@ Database read_trajectories_from_bytes(const std::string& bytes, const std::strin
                                       const ReadOptions& options = {});
 Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options);
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options);
-/// While alive, ends the process with a one-line error naming `name` (exit status 1, or the one
-/// set with set_exit_status) if the HDF5 library has not returned within `seconds`, or if the
-/// reading thread faults (SIGSEGV, SIGBUS, SIGFPE, SIGILL): libhdf5 1.10 loops forever in its
-/// global heap on some corrupted files and overruns its buffers on others (found by fuzz-hdf5;
-/// fuzz/known-libhdf5/), and a library call cannot be interrupted or repaired any other way.
-/// The faults are left to the sanitizer in a sanitizer build. read_trajectories,
-/// read_trajectories_from_bytes and for_each_trajectory put one around every HDF5 read. Uses
-/// SIGALRM and the fault signals; one at a time per process.
-class Hdf5Deadline {
+/// A watch over libhdf5 while it reads a file: libhdf5 1.10 loops forever in its global heap on
+/// some corrupted files and overruns its buffers on others (found by fuzz-hdf5;
+/// fuzz/known-libhdf5/), and a library call cannot be interrupted or repaired from inside. The
+/// library installs no watch and never handles a signal itself; a program that wants a deadline
+/// or a fault guard installs one (the tools do: tools/common/hdf5_deadline.hpp).
+/// read_trajectories, read_trajectories_from_bytes and for_each_trajectory call begin() before
+/// and end() after every HDF5 read, and pause() / resume() around the time a reader spends in the
+/// caller's sink, which is not libhdf5's. All calls come from the reading thread, in order.
+class Hdf5ReadWatch {
  public:
-  Hdf5Deadline(const std::string& name, unsigned seconds);
-  ~Hdf5Deadline();
-  Hdf5Deadline(const Hdf5Deadline&) = delete;
-  Hdf5Deadline& operator=(const Hdf5Deadline&) = delete;
-  /// The deadline for a file of `bytes`: 30 s plus 1 s per 10 MB (cdmp reads HDF5 at GB/s).
-  static unsigned seconds_for(std::uintmax_t bytes);
-  /// The exit status of those ends (the tool's failure status: cli::run_main sets it).
-  static void set_exit_status(int status);
+  virtual ~Hdf5ReadWatch() = default;
+  /// libhdf5 is about to read the file `name` (its name in messages) of `bytes` bytes (0 when
+  /// unknown).
+  virtual void begin(const std::string& name, std::uintmax_t bytes) = 0;
+  /// The read of the last begin() has ended, normally or by an exception.
+  virtual void end() noexcept = 0;
+  /// The reader runs the caller's work until resume().
+  virtual void pause() noexcept = 0;
+  virtual void resume() noexcept = 0;
+};
 
-  /// While alive, the running deadline (if any) is stopped, then restarted with the time it had
-  /// left, and faults are not caught: for work between HDF5 calls that is not the library's
-  /// (for_each_trajectory's sink). Without a deadline of this class it does nothing, so that
-  /// another user of the process' alarm timer (libFuzzer's -timeout) keeps its timer.
-  class Pause {
-   public:
-    Pause();
-    ~Pause();
-    Pause(const Pause&) = delete;
-    Pause& operator=(const Pause&) = delete;
+/// Installs `watch` (not owned; it must outlive every read) for the HDF5 reads of this process;
+/// nullptr removes it. Returns the watch that was installed before.
+Hdf5ReadWatch* set_hdf5_read_watch(Hdf5ReadWatch* watch);
 
-   private:
-    unsigned left_ = 0;  // seconds; 0 when no deadline was running
-  };
+/// The version of the HDF5 library in use, "1.10.8" (for --version).
+std::string hdf5_version();
+
+/// begin() and end() of the installed Hdf5ReadWatch, if any, around a scope.
+class Hdf5WatchedRead {
+ public:
+  Hdf5WatchedRead(const std::string& name, std::uintmax_t bytes);
+  ~Hdf5WatchedRead();
+  Hdf5WatchedRead(const Hdf5WatchedRead&) = delete;
+  Hdf5WatchedRead& operator=(const Hdf5WatchedRead&) = delete;
+
+ private:
+  Hdf5ReadWatch* watch_;
+};
+/// pause() and resume() of the installed Hdf5ReadWatch, if any, around a scope.
+class Hdf5WatchPause {
+ public:
+  Hdf5WatchPause();
+  ~Hdf5WatchPause();
+  Hdf5WatchPause(const Hdf5WatchPause&) = delete;
+  Hdf5WatchPause& operator=(const Hdf5WatchPause&) = delete;
+
+ private:
+  Hdf5ReadWatch* watch_;
 };
 
 /// Called with each demo of a file as soon as it is read and checked: its index in the file, the
 /// number of demos in the file, and the demo, which the sink may keep.
 using DemoSink = std::function<void(std::size_t index, std::size_t count, Trajectory&& demo)>;
 
+/// One trajectory file layout: how it is recognized, read and written. The readers and writers
+/// below dispatch through trajectory_layouts(), so a new layout is one source file with these
+/// functions and one line in that table (src/io/trajectory_io.cpp).
+struct TrajectoryLayout {
+  TrajectoryFormat format;
+  const char* name;                   ///< "csv", "hdf5"
+  std::vector<std::string> suffixes;  ///< output names that choose it under --format auto
+  /// Whether a file's content (or, for read_file_each, its first bytes) is in this layout.
+  bool (*detect)(std::string_view bytes);
+  /// The demos of a whole file's content; `name` names it in messages.
+  Database (*read)(const std::string& bytes, const std::string& name, const ReadOptions& options);
+  /// Reading a regular file by its path with the layout's own file access, each demo handed to
+  /// the sink as read; null when the layout reads the whole content.
+  void (*read_file_each)(const std::string& path, const std::string& name,
+                         const ReadOptions& options, const DemoSink& sink);
+  /// The bytes of a file in this layout.
+  std::string (*to_bytes)(const Database& db, const WriteOptions& options);
+  /// Writing straight into the (temporary) file `path` whose target is `name`; null when the
+  /// layout's bytes are formatted first.
+  void (*write_file)(const std::string& path, const Database& db, const WriteOptions& options,
+                     const std::string& name);
+};
+
+/// Every layout, most specific first; the last one (CSV) takes any content.
+const std::vector<TrajectoryLayout>& trajectory_layouts();
+/// The layout of `format` (not automatic). Throws UsageError for automatic.
+const TrajectoryLayout& layout_of(TrajectoryFormat format);
+
 /// read_trajectories, but each demo goes to `sink` as soon as it is read and checked, so that
 /// work on it can overlap the reading of the next and the file need not be held whole in memory
 /// (cdmp-fit). The checks, their errors and their order are read_trajectories'; an error ends
 /// the reading (the demos before it have been handed over). An HDF5 file given by its path is
-/// read one demo group at a time, and the sink's time does not count towards its Hdf5Deadline;
+/// read one demo group at a time, and the sink's time is paused out of the Hdf5ReadWatch;
 /// other inputs are parsed whole first, then handed over one by one.
 void for_each_trajectory(const std::string& path, const ReadOptions& options, const DemoSink& sink);
 
@@ -108,9 +155,9 @@ void read_hdf5_file_each(const std::string& path, const std::string& name,
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options);
 /// write_trajectories into an open output, which the caller commits (make-synthetic commits it
 /// with its query table). HDF5 for a file that is replaced at the end
-/// (cli::AtomicOutput::replaces) is written by write_hdf5_file into the temporary file; for
+/// (AtomicOutput::replaces) is written by write_hdf5_file into the temporary file; for
 /// stdout and devices its image is made in memory first.
-void write_trajectories(cli::AtomicOutput& out, const Database& db, const WriteOptions& options);
+void write_trajectories(AtomicOutput& out, const Database& db, const WriteOptions& options);
 
 /// The bytes of the file write_trajectories would write.
 std::string format_csv(const Database& db, const WriteOptions& options);
@@ -121,7 +168,7 @@ std::string csv_field(const std::string& text);
 std::string format_hdf5(const Database& db, const WriteOptions& options);
 /// format_hdf5 written straight into the file `path` (created, or truncated) by libhdf5's file
 /// driver, with no image of the file in memory; not atomic by itself (write_trajectories gives it
-/// the temporary file of cli::AtomicOutput). Throws like format_hdf5; messages name the file
+/// the temporary file of AtomicOutput). Throws like format_hdf5; messages name the file
 /// `name` (the target of that temporary file), or `path` when it is empty.
 void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options,
                      const std::string& name = "");

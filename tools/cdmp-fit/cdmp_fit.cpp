@@ -15,13 +15,13 @@
 #include <thread>
 #include <vector>
 
-#include "cdmp/cli.hpp"
+#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/io/dmp_json.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 #include "cdmp/version.hpp"
 
 namespace cdmp::tools {
@@ -104,7 +104,7 @@ CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, F
       what = what.substr(e.where().size() + 2);
     }
     const std::string demo_part = demo.name.empty() ? "" : fmt::format("demo '{}': ", demo.name);
-    throw DataError(cli::display_name(input), demo_part + what);
+    throw DataError(io::display_name(input), demo_part + what);
   }
 }
 
@@ -193,7 +193,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
     p.tool = kTool;
     p.version = kVersion;
     p.command_line = inv.command_line;
-    p.settings["input"] = cli::display_name(a.input);
+    p.settings["input"] = io::display_name(a.input);
     p.settings["position_scale"] = a.position_scale;
     p.settings["basis"] = std::int64_t{options.n_basis};
     p.settings["ridge"] = options.ridge;
@@ -252,11 +252,11 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   };
 
   // The DMP file is written entry by entry, in output order, as soon as the fits before it are
-  // done, when its target is a file that commit() replaces (cli::AtomicOutput::replaces): the
+  // done, when its target is a file that commit() replaces (io::AtomicOutput::replaces): the
   // text then never waits whole in memory, and writing it overlaps the fitting. Stdout and
   // devices get it all at once at the end. The target is opened at the first entry; when that
   // fails the text is held and the error comes at the end, after the read and fit errors.
-  std::optional<cli::AtomicOutput> output;
+  std::optional<io::AtomicOutput> output;
   bool output_tried = false;
   std::ostringstream held;         // the text while it is not streamed
   std::ostream* text = &held;      // where the writer writes
@@ -408,7 +408,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   for (const std::string& name : a.demos) {
     if (!fitted[wanted[name]].read) {
       throw UsageError(fmt::format("--demo {}: {} has no such demo (it has {})", name,
-                                   cli::display_name(a.input), cli::name_list(names)));
+                                   io::display_name(a.input), io::name_list(names)));
     }
   }
   if (first_failed.load() != kNone) std::rethrow_exception(fitted[first_failed.load()].error);
@@ -445,7 +445,7 @@ int run(const FitArgs& a, const cli::Invocation& inv) {
   // only see it complete, and neither appears when the other could not be made: the DMP file's
   // target is made before the residuals are written.
   if (!output) output.emplace(a.output);  // the error of a target that cannot be made, if so
-  if (!a.residuals_file.empty()) cli::write_file_atomically(a.residuals_file, csv);
+  if (!a.residuals_file.empty()) io::write_file_atomically(a.residuals_file, csv);
   if (text == &held) {
     const std::string whole = held.str();
     output->stream().write(whole.data(), static_cast<std::streamsize>(whole.size()));

@@ -7,7 +7,7 @@
 #include <unordered_map>
 
 #include "cdmp/error.hpp"
-#include "trajectory_validation.hpp"
+#include "cdmp/detail/trajectory_validation.hpp"
 
 namespace cdmp {
 

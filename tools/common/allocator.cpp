@@ -1,10 +1,10 @@
-// Allocator tuning for the tools (cdmp/cli.hpp: tune_allocator).
+// Allocator tuning for the tools (common/cli.hpp: tune_allocator).
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
-#include "../sanitizers.hpp"
-#include "cdmp/cli.hpp"
+#include "common/sanitizers.hpp"
+#include "common/cli.hpp"
 
 #if defined(__GLIBC__) && defined(__linux__) && !defined(CDMP_SANITIZED)
 #define CDMP_TUNE_GLIBC_MALLOC 1

@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "cdmp/cli.hpp"
+#include "common/cli.hpp"
 #include "cdmp/compare.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 namespace cdmp::tools {
 
@@ -122,8 +122,8 @@ nlohmann::ordered_json tolerance_json(const std::optional<double>& tol) {
 std::string json_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
                          const PooledStats& pooled, std::optional<bool> within) {
   nlohmann::ordered_json j;
-  j["a"] = cli::display_name(d.a);
-  j["b"] = cli::display_name(d.b);
+  j["a"] = io::display_name(d.a);
+  j["b"] = io::display_name(d.b);
   j["samples"] = pooled.samples;
   j["interpolated"] =
       std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
@@ -152,8 +152,8 @@ std::string text_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
   const bool interpolated =
       std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
   std::string text =
-      fmt::format("{} vs {}: {} demo{}, {} samples{}\n", cli::display_name(d.a),
-                  cli::display_name(d.b), cs.size(), cs.size() == 1 ? "" : "s", pooled.samples,
+      fmt::format("{} vs {}: {} demo{}, {} samples{}\n", io::display_name(d.a),
+                  io::display_name(d.b), cs.size(), cs.size() == 1 ? "" : "s", pooled.samples,
                   interpolated ? " (B interpolated onto A's time stamps)" : "");
   const DistanceStats& o = pooled.orientation;
   const DistanceStats& p = pooled.position;
@@ -189,8 +189,8 @@ int run(const DiffArgs& d, const cli::Invocation& inv) {
   if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
   io::ReadOptions read;
   read.quat_order = d.quat_order;
-  const std::string name_a = cli::display_name(d.a);
-  const std::string name_b = cli::display_name(d.b);
+  const std::string name_a = io::display_name(d.a);
+  const std::string name_b = io::display_name(d.b);
   // A file is read before stdin: in `producer | quat-diff - file` it is parsed while the
   // producer still works.
   const bool b_first = d.a == "-";
@@ -221,7 +221,7 @@ int run(const DiffArgs& d, const cli::Invocation& inv) {
              (!d.tolerance_m || pooled.position.max <= *d.tolerance_m);
   }
   if (!d.per_sample.empty()) {
-    cli::write_file_atomically(d.per_sample, per_sample_csv(cs, cli::provenance_lines(inv)));
+    io::write_file_atomically(d.per_sample, per_sample_csv(cs, cli::provenance_lines(inv)));
   }
   // With --per-sample -, the series is what stdout carries; the summary would corrupt it.
   if (d.per_sample != "-") {

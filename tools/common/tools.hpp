@@ -1,6 +1,6 @@
 // The tools as library functions (GDAL apps style): each tools/<tool>/main.cpp only calls its
 // function here, so the tools can also be run and tested in-process. Each returns the exit status
-// (cdmp/cli.hpp: 0 success, 1 the work failed, 2 usage error).
+// (common/cli.hpp: 0 success, 1 the work failed, 2 usage error).
 #pragma once
 
 namespace cdmp::tools {

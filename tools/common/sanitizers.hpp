@@ -1,6 +1,6 @@
 // Internal to the project: whether this translation unit is built with a sanitizer, which brings
 // its own allocator and its own handlers of fatal signals (cli::tune_allocator and
-// io::Hdf5Deadline step aside for them). GCC says so with __SANITIZE_*__, clang with
+// cli::Hdf5Deadline step aside for them). GCC says so with __SANITIZE_*__, clang with
 // __has_feature.
 #pragma once
 

@@ -8,11 +8,11 @@
 #include <cstdlib>
 #include <utility>
 
-#include "cdmp/cli.hpp"
+#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/synthetic.hpp"
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 namespace cdmp::tools {
 
@@ -339,12 +339,12 @@ void write_outputs(Database db, const OutputArgs& o, const std::vector<std::stri
   }
   for (Trajectory& demo : db) demo.name = o.name_prefix + demo.name;
   io::WriteOptions write;
-  write.format = cli::resolve_format(o.format, o.output);
+  write.format = io::resolve_format(o.format, o.output);
   write.derivatives = !o.no_derivatives;
   write.provenance = provenance;
-  cli::AtomicOutput out(o.output);
-  std::unique_ptr<cli::AtomicOutput> table;
-  if (!o.query_table.empty()) table = std::make_unique<cli::AtomicOutput>(o.query_table);
+  io::AtomicOutput out(o.output);
+  std::unique_ptr<io::AtomicOutput> table;
+  if (!o.query_table.empty()) table = std::make_unique<io::AtomicOutput>(o.query_table);
   io::write_trajectories(out, db, write);
   if (table) table->stream() << format_query_table(db, columns, provenance);
   out.commit();

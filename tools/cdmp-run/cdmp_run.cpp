@@ -5,12 +5,12 @@
 #include <cmath>
 #include <sstream>
 
-#include "cdmp/cli.hpp"
+#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/dmp_json.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 
 namespace cdmp::tools {
 
@@ -141,7 +141,7 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
     for (const CartesianDmp& dmp : file.dmps) chosen.push_back(&dmp);
   } else {
     for (const std::string& name : a.demos) {
-      chosen.push_back(&io::find_dmp(file, name, cli::display_name(a.input)));
+      chosen.push_back(&io::find_dmp(file, name, io::display_name(a.input)));
     }
   }
 
@@ -149,7 +149,7 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
   // time step, tau or the duration (exit 2); with none of them, the DMP file's tau alone made it
   // (exit 1, a data error at that DMP).
   const bool timing_given = *a.dt_option || *a.tau_option || *a.duration_option;
-  const std::string input_name = cli::display_name(a.input);
+  const std::string input_name = io::display_name(a.input);
   Database db;
   for (const CartesianDmp* dmp : chosen) {
     try {
@@ -167,7 +167,7 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
   }
 
   io::WriteOptions write;
-  write.format = cli::resolve_format(a.format, a.output);
+  write.format = io::resolve_format(a.format, a.output);
   write.derivatives = !a.no_derivatives;
   write.provenance = cli::provenance_lines(inv);
   io::write_trajectories(a.output, db, write);

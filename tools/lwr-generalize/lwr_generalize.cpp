@@ -8,14 +8,14 @@
 #include <set>
 #include <utility>
 
-#include "../io/printable.hpp"
-#include "cdmp/cli.hpp"
+#include "cdmp/io/printable.hpp"
+#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/io/dmp_json.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
-#include "cdmp/tools.hpp"
+#include "common/tools.hpp"
 #include "cdmp/version.hpp"
 
 namespace cdmp::tools {
@@ -85,8 +85,8 @@ struct NamedQuery {
 // The --queries file: a header naming the query dimensions (any names, in order) and
 // optionally a `name` column; '#' lines are comments.
 std::vector<NamedQuery> read_queries(const std::string& path) {
-  const std::string file = cli::display_name(path);
-  const std::string text = cli::read_all(path);
+  const std::string file = io::display_name(path);
+  const std::string text = io::read_all(path);
   std::vector<NamedQuery> out;
   std::vector<std::string> header;
   int name_column = -1;
@@ -320,13 +320,13 @@ int run(const Args& a, const cli::Invocation& inv) {
   io::ReadOptions read;
   read.quat_order = a.quat_order;
   Database db = io::read_trajectories(a.database, read);
-  const std::string where = cli::display_name(a.database);
+  const std::string where = io::display_name(a.database);
   if (!a.query_table.empty()) {
     const io::QueryTable table = io::read_query_table(a.query_table);
     for (Trajectory& demo : db) {
       const auto it = table.rows.find(demo.name);
       if (it == table.rows.end()) {
-        throw DataError(cli::display_name(a.query_table),
+        throw DataError(io::display_name(a.query_table),
                         fmt::format("no row for demo '{}' of {}", demo.name, where));
       }
       demo.query = it->second;
@@ -393,7 +393,7 @@ int run(const Args& a, const cli::Invocation& inv) {
                          r.nearest_max_position_m, r.ok ? "" : csv_quote(r.error));
     }
     print_bandwidth();
-    cli::write_file_atomically(a.output, csv);
+    io::write_file_atomically(a.output, csv);
     return cli::kExitOk;
   }
 
@@ -452,10 +452,10 @@ int run(const Args& a, const cli::Invocation& inv) {
     file.provenance = p;
   }
   print_bandwidth();
-  if (!a.difference_vectors.empty()) cli::write_file_atomically(a.difference_vectors, differences);
+  if (!a.difference_vectors.empty()) io::write_file_atomically(a.difference_vectors, differences);
   if (!a.trajectory.empty()) {
     io::WriteOptions w;
-    w.format = cli::resolve_format(a.format, a.trajectory);
+    w.format = io::resolve_format(a.format, a.trajectory);
     w.provenance = cli::provenance_lines(inv);
     io::write_trajectories(a.trajectory, rollouts, w);
   }

@@ -1,0 +1,185 @@
+#include "cdmp/io/file.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <utility>
+
+#include "cdmp/error.hpp"
+
+namespace cdmp::io {
+
+std::string error_text(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
+
+std::string write_failure(const std::string& what, int err) {
+  return err != 0 ? fmt::format("cannot write {}: {}", what, std::strerror(err))
+                  : fmt::format("cannot write {}", what);
+}
+
+std::string read_all(const std::string& path) {
+  const bool use_stdin = path == "-";
+  const int fd = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
+  std::string data;
+  struct stat info {};
+  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
+    data.reserve(static_cast<std::size_t>(info.st_size));
+  }
+  // Read through a small reused buffer and append: the string's pages are touched once, by the
+  // copy, with no zero-filling resize first and, for a regular file, no reallocation (its size is
+  // reserved). On a virtual machine every first touch of a page is an expensive fault, so a 4 MB
+  // input read this way costs about a third of resizing first (measured in bench/README.md).
+  constexpr std::size_t kChunk = 1 << 16;
+  std::unique_ptr<char[]> chunk(new char[kChunk]);
+  while (true) {
+    const ssize_t got = ::read(fd, chunk.get(), kChunk);
+    if (got == 0) break;
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      if (!use_stdin) ::close(fd);
+      throw IoError(fmt::format("cannot read {}: {}", display_name(path), error_text(err)));
+    }
+    data.append(chunk.get(), static_cast<std::size_t>(got));
+  }
+  if (!use_stdin) ::close(fd);
+  return data;
+}
+
+std::string name_list(const std::vector<std::string>& names, std::size_t shown) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < shown; ++i) {
+    if (i > 0) out += ", ";
+    out += '"' + names[i] + '"';
+  }
+  if (names.size() > shown) out += fmt::format(" and {} more", names.size() - shown);
+  return out;
+}
+
+std::string display_name(const std::string& path, bool output) {
+  if (path == "-") return output ? "<stdout>" : "<stdin>";
+  return path;
+}
+
+/// Buffers output to a file descriptor and writes it with write(2), keeping the errno of the first
+/// failure: std::ofstream and stdio lose it by the time a stream's state is checked.
+class AtomicOutput::FdBuffer : public std::streambuf {
+ public:
+  explicit FdBuffer(int fd) : fd_(fd), buffer_(kSize) {
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+  /// The errno of the first failed write, or 0.
+  int error() const { return error_; }
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+  std::streamsize xsputn(const char* data, std::streamsize n) override {
+    if (n < static_cast<std::streamsize>(kSize)) return std::streambuf::xsputn(data, n);
+    // Large blocks (a whole formatted file) go out directly, without a copy into the buffer.
+    if (!drain() || !write_all(data, static_cast<std::size_t>(n))) return 0;
+    return n;
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 16;
+
+  bool drain() {
+    const bool ok = write_all(pbase(), static_cast<std::size_t>(pptr() - pbase()));
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return ok;
+  }
+  bool write_all(const char* data, std::size_t n) {
+    while (n > 0 && error_ == 0) {
+      const ssize_t written = ::write(fd_, data, n);
+      if (written < 0) {
+        if (errno != EINTR) error_ = errno;
+        continue;
+      }
+      data += written;
+      n -= static_cast<std::size_t>(written);
+    }
+    return error_ == 0;
+  }
+
+  int fd_;
+  std::vector<char> buffer_;
+  int error_ = 0;
+};
+
+AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
+  struct stat info {};
+  if (path_ == "-") {
+    std::cout.flush();  // what the tool wrote to std::cout comes first
+    fd_ = STDOUT_FILENO;
+  } else if (::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode)) {
+    // A device, a FIFO, /dev/stdout: there is no file to replace, and renaming over it would
+    // replace the device itself. Write to it in place.
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
+  } else {
+    const std::size_t slash = path_.find_last_of('/');
+    const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+    const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+    std::string name = folder + "." + base + ".tmp.XXXXXX";
+    fd_ = ::mkostemp(name.data(), O_CLOEXEC);
+    if (fd_ < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+    temp_path_ = name;
+    // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    if (::fchmod(fd_, 0666 & ~mask) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      ::unlink(temp_path_.c_str());
+      throw IoError(fmt::format("cannot create {}: {}", path_, error_text(err)));
+    }
+  }
+  buffer_ = std::make_unique<FdBuffer>(fd_);
+  stream_ = std::make_unique<std::ostream>(buffer_.get());
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
+  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+}
+
+std::ostream& AtomicOutput::stream() { return *stream_; }
+
+void AtomicOutput::commit() {
+  if (committed_) throw IoError(fmt::format("{}: committed twice", display_name(path_, true)));
+  stream_->flush();
+  int err = buffer_->error();
+  if (err == 0 && !*stream_) err = -1;  // a failure of the stream itself (badbit set by a caller)
+  if (fd_ != STDOUT_FILENO) {
+    if (::close(fd_) != 0 && err == 0) err = errno;
+    fd_ = -1;
+  }
+  if (err != 0) throw IoError(write_failure(display_name(path_, true), err > 0 ? err : 0));
+  if (!temp_path_.empty() && std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
+  }
+  committed_ = true;
+}
+
+void write_file_atomically(const std::string& path, const std::string& data) {
+  AtomicOutput output(path);
+  output.stream().write(data.data(), static_cast<std::streamsize>(data.size()));
+  output.commit();
+}
+
+}  // namespace cdmp::io
