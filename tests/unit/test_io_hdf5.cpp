@@ -545,6 +545,61 @@ TEST_CASE("for_each_trajectory hands over what read_trajectories returns, demo b
   }
 }
 
+namespace {
+// An io::Hdf5ReadWatch that writes down what the readers tell it.
+class RecordingWatch final : public cdmp::io::Hdf5ReadWatch {
+ public:
+  void begin(const std::string& name, std::uintmax_t bytes) override {
+    events.push_back("begin " + name);
+    begun_bytes = bytes;
+  }
+  void end() noexcept override { events.push_back("end"); }
+  void pause() noexcept override { events.push_back("pause"); }
+  void resume() noexcept override { events.push_back("resume"); }
+  std::vector<std::string> events;
+  std::uintmax_t begun_bytes = 0;
+};
+}  // namespace
+
+TEST_CASE("HDF5 reads call the installed Hdf5ReadWatch around libhdf5 and pause it for the sink",
+          "[io_hdf5]") {
+  const cdmp::Database db = sample_database();
+  const std::string path = "test_io_watch.h5";
+  cdmp::io::write_trajectories(path, db, hdf5_options());
+  RecordingWatch watch;
+  cdmp::io::Hdf5ReadWatch* const before = cdmp::io::set_hdf5_read_watch(&watch);
+  std::vector<std::string> at_sink;  // the events seen from inside the sink
+  cdmp::io::for_each_trajectory(path, {}, [&](std::size_t, std::size_t, Trajectory&&) {
+    at_sink.push_back(watch.events.back());
+  });
+  // By path: one read of the whole file, paused for each of the three demos' sink calls.
+  CHECK(watch.events == std::vector<std::string>{"begin " + path, "pause", "resume", "pause",
+                                                 "resume", "pause", "resume", "end"});
+  CHECK(at_sink == std::vector<std::string>{"pause", "pause", "pause"});
+  CHECK(watch.begun_bytes == std::filesystem::file_size(path));
+  // From bytes in memory (stdin, pipes): begin and end around the whole read, paused while each
+  // demo is collected.
+  watch.events.clear();
+  const std::string bytes = cdmp::io::format_hdf5(db, hdf5_options());
+  CHECK(cdmp::io::read_trajectories_from_bytes(bytes, "<stdin>").size() == db.size());
+  CHECK(watch.events == std::vector<std::string>{"begin <stdin>", "pause", "resume", "pause",
+                                                 "resume", "pause", "resume", "end"});
+  CHECK(watch.begun_bytes == bytes.size());
+  // A CSV read touches no watch; an error inside libhdf5's read still ends the watch.
+  watch.events.clear();
+  CHECK_THROWS_AS(cdmp::io::read_trajectories_from_bytes(bytes.substr(0, 600), "cut.h5"),
+                  cdmp::DataError);
+  CHECK(watch.events == std::vector<std::string>{"begin cut.h5", "end"});
+  CHECK(cdmp::io::set_hdf5_read_watch(before) == &watch);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("the io library installs no Hdf5ReadWatch of its own", "[io_hdf5]") {
+  // The unit tests never call install_hdf5_deadline, so none is set unless a test set one.
+  cdmp::io::Hdf5ReadWatch* const current = cdmp::io::set_hdf5_read_watch(nullptr);
+  CHECK(current == nullptr);
+}
+
 TEST_CASE("for_each_trajectory: an error in a later demo comes after the earlier ones",
           "[io_hdf5]") {
   cdmp::Database db = sample_database();
