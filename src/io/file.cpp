@@ -34,8 +34,8 @@ std::string read_all(const std::string& path) {
   }
   // Read through a small reused buffer and append: the string's pages are touched once, by the
   // copy, with no zero-filling resize first and, for a regular file, no reallocation (its size is
-  // reserved). On a virtual machine every first touch of a page is an expensive fault, so a 4 MB
-  // input read this way costs about a third of resizing first (measured in bench/README.md).
+  // reserved). On a virtual machine every first touch of a page is an expensive fault, so this
+  // costs a fraction of resizing first (bench/README.md has the figure).
   constexpr std::size_t kChunk = 1 << 16;
   std::unique_ptr<char[]> chunk(new char[kChunk]);
   while (true) {

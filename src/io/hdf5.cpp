@@ -463,8 +463,8 @@ namespace {
 
 // The file access of a file read demo by demo: each demo's object headers are read once, so
 // libhdf5's metadata cache (which by default grows towards 32 MB, kept to the end) is held at
-// 1 MiB. On 1000 demos libhdf5's part of `cdmp-fit`'s heap peaked at 3.6 MB instead of 24 MB
-// (valgrind massif), and `--jobs 2` took about 5 % less time.
+// 1 MiB, which bounds libhdf5's part of the heap on a file of many demos (bench/README.md
+// "Session 4" has the figures).
 H5::FileAccPropList streaming_access() {
   H5::FileAccPropList fapl;
   H5AC_cache_config_t config;

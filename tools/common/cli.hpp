@@ -51,7 +51,7 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
 /// reuse, and the heap is grown once by 1 GB of address space (not memory: pages are only
 /// backed when touched) that is marked for transparent huge pages
 /// (madvise MADV_HUGEPAGE). On a virtual machine the first touch of every 4 KiB page is an
-/// expensive fault (about 10 us measured here; bench/README.md): a 2 MiB page takes one fault
+/// expensive fault (bench/README.md has the cost): a 2 MiB page takes one fault
 /// instead of 512. Called by run_main before anything else. Does nothing, and returns false, when
 /// the environment has CDMP_HUGEPAGES=0 (the baseline of scripts/bench.sh), without glibc, or
 /// under a sanitizer (which has its own allocator); returns true when the region was marked.
