@@ -71,7 +71,7 @@ void BM_query_paper(benchmark::State& state) {
   const Eigen::VectorXd query = query_of(1);
   const cdmp::GeneralizeOptions options;
   for (auto _ : state) {
-    const cdmp::CartesianDmp dmp = prepared.generalize(query, options, "query");
+    const cdmp::CartesianDmp dmp = cdmp::generalize(prepared, query, options, "query");
     benchmark::DoNotOptimize(dmp.weights_o.data());
   }
 }
@@ -118,7 +118,7 @@ void BM_query_scaling(benchmark::State& state) {
   cdmp::GeneralizeDiagnostics diagnostics;
   for (auto _ : state) {
     const cdmp::CartesianDmp dmp =
-        s.prepared->generalize(query, options, "query", -1, &diagnostics);
+        cdmp::generalize(*s.prepared, query, options, "query", -1, &diagnostics);
     benchmark::DoNotOptimize(dmp.weights_o.data());
   }
   state.counters["demos"] = static_cast<double>(s.prepared->size());

@@ -2,37 +2,23 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
 #include "cdmp/error.hpp"
+#include "core/format_vector.hpp"
 
 namespace cdmp::lwr {
 
 namespace {
 
-// A weighted design whose smallest singular value is below this fraction of its largest is
-// treated as rank deficient: the affine fit would then amplify rounding errors by more than
-// 1e10, i.e. the neighbours lie (numerically) on one hyperplane.
-constexpr double kRankTolerance = 1e-10;
-
-// Reciprocal condition number below which the pooled normal equations are singular: beyond it
-// the weights carry fewer than two correct digits.
-constexpr double kMinRcond = 1e-14;
-
 // Weiszfeld's weights c_i / d_i blow up when the iterate sits on a demo's orientation; below this
 // half-angle distance (rad, far below any physical resolution) the iterate is taken to coincide.
 constexpr double kCoincide = 1e-12;
 
-std::string format_vector(const Eigen::VectorXd& v) {
-  std::string out;
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += fmt::format("{}{:g}", i ? "," : "", v(i));
-  return out;
-}
+using detail::format_vector;
 
 }  // namespace
 
@@ -152,107 +138,6 @@ double QueryIndex::median_spacing() const {
   const auto mid = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);
   std::nth_element(spacing.begin(), mid, spacing.end());
   return *mid;
-}
-
-Eigen::VectorXd local_coefficients(LocalModel model, const std::vector<Neighbour>& neighbours,
-                                   const Eigen::MatrixXd& queries, const Eigen::VectorXd& query) {
-  const auto n = static_cast<Eigen::Index>(neighbours.size());
-  if (n == 0) {
-    throw DataError("", fmt::format("no demo lies inside the kernel's support at query {}: use a "
-                                    "larger --bandwidth or a query inside the database",
-                                    format_vector(query)));
-  }
-  Eigen::VectorXd ks(n);
-  for (Eigen::Index i = 0; i < n; ++i) ks(i) = neighbours[static_cast<std::size_t>(i)].weight;
-  if (model == LocalModel::constant) return ks / ks.sum();  // Eqs. 28, 29
-
-  // Locally linear: minimize sum_i K_i (y_i - a - b^T (s_i - s))^2 and return a. Then
-  // a = e_1^T (Z^T K Z)^-1 Z^T K y, so c = K Z (Z^T K Z)^-1 e_1.
-  const Eigen::Index dims = queries.rows();
-  const Eigen::Index need = dims + 1;
-  if (n < need) {
-    throw DataError("", fmt::format("locally linear regression in a {}-D query needs at least {} "
-                                    "demos inside the kernel, found {} at query {}: use a larger "
-                                    "--bandwidth or --local-model constant",
-                                    dims, need, n, format_vector(query)));
-  }
-  Eigen::MatrixXd z(n, need);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Index demo = neighbours[static_cast<std::size_t>(i)].index;
-    z(i, 0) = 1.0;
-    z.row(i).tail(dims) = (queries.col(demo) - query).transpose();
-  }
-  // Column scaling only conditions the system; the fit's value at s is invariant to it.
-  for (Eigen::Index d = 1; d < need; ++d) {
-    const double m = z.col(d).cwiseAbs().maxCoeff();
-    if (m > 0.0) z.col(d) /= m;
-  }
-  const Eigen::VectorXd sqrt_k = ks.cwiseSqrt();
-  const Eigen::MatrixXd a = sqrt_k.asDiagonal() * z;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  if (!(sv(sv.size() - 1) > kRankTolerance * sv(0))) {
-    throw DataError("",
-                    fmt::format("locally linear regression at query {}: the {} demos inside the "
-                                "kernel lie on one hyperplane of the {}-D query space: use a "
-                                "larger --bandwidth or --local-model constant",
-                                format_vector(query), n, dims));
-  }
-  // c = sqrt(K) A (A^T A)^-1 e_1 = sqrt(K) U S^-1 V^T e_1.
-  const Eigen::VectorXd v1 = svd.matrixV().row(0).transpose();
-  const Eigen::VectorXd coeffs =
-      sqrt_k.cwiseProduct(svd.matrixU() * sv.cwiseInverse().cwiseProduct(v1));
-  return coeffs;
-}
-
-Eigen::VectorXd local_regressors(LocalModel model, const Eigen::VectorXd& query_i,
-                                 const Eigen::VectorXd& query, const Eigen::VectorXd& scale,
-                                 double h) {
-  if (model == LocalModel::constant) return Eigen::VectorXd::Ones(1);
-  Eigen::VectorXd z(query.size() + 1);
-  z(0) = 1.0;
-  z.tail(query.size()) = (query_i - query).cwiseQuotient(scale) / h;
-  return z;
-}
-
-Eigen::MatrixXd pooled_least_squares(const std::vector<const NormalEquations*>& demos,
-                                     const std::vector<double>& weights,
-                                     const std::vector<Eigen::VectorXd>& zs) {
-  if (demos.empty() || demos.size() != weights.size() || demos.size() != zs.size()) {
-    throw UsageError("pooled_least_squares: demos, weights and regressors must match in number");
-  }
-  const Eigen::Index nb = demos.front()->gram.rows();
-  const Eigen::Index cols = demos.front()->rhs.cols();
-  const Eigen::Index p = zs.front().size();
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p * nb, p * nb);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(p * nb, cols);
-  for (std::size_t i = 0; i < demos.size(); ++i) {
-    const NormalEquations& e = *demos[i];
-    const Eigen::VectorXd& z = zs[i];
-    // Eq. 22 with the local model: the regressor of sample j is kron(z_i, x_ij), so the
-    // normal equations are sum_i K_i kron(z_i z_i^T, X_i^T W_i X_i) and sum_i K_i kron(z_i, X_i^T
-    // W_i Y_i).
-    for (Eigen::Index a = 0; a < p; ++a) {
-      rhs.middleRows(a * nb, nb).noalias() += (weights[i] * z(a)) * e.rhs;
-      for (Eigen::Index b = 0; b <= a; ++b) {
-        gram.block(a * nb, b * nb, nb, nb).noalias() += (weights[i] * z(a) * z(b)) * e.gram;
-      }
-    }
-  }
-  for (Eigen::Index a = 0; a < p; ++a) {
-    for (Eigen::Index b = 0; b < a; ++b) {
-      gram.block(b * nb, a * nb, nb, nb) = gram.block(a * nb, b * nb, nb, nb).transpose();
-    }
-  }
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > kMinRcond)) {
-    throw NumericalError(fmt::format(
-        "the pooled least-squares fit of Eq. 22 is singular (reciprocal condition {:.3g}): the "
-        "demos' phases do not cover the basis; use fewer basis functions",
-        ldlt.rcond()));
-  }
-  const Eigen::MatrixXd v = ldlt.solve(rhs);
-  return v.topRows(nb);
 }
 
 Quat normalized_component_mean(const std::vector<Quat>& qs, const Eigen::VectorXd& cs) {

@@ -1,9 +1,8 @@
 // Locally weighted regression in the query space (Kramberger 2016, Sec. IV; Ude et al. 2010;
 // Atkeson, Moore, Schaal 1997): the tricube kernel of Eq. 17 with a bandwidth and per-dimension
 // scaling, a k-d tree so that a query touches only the demos inside the kernel's support, the
-// locally constant and locally linear estimators written as "equivalent kernel" coefficients,
-// one pooled weighted least-squares fit of basis weights over many demos (Eq. 22), and weighted
-// means on S^3 (Eqs. 30, 31).
+// weighted means on S^3 (Eqs. 30, 31). The estimators over the neighbours (the coefficient models,
+// the pooled fit of Eq. 22) are in cdmp/coefficient_model.hpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,12 +16,6 @@ namespace cdmp::lwr {
 /// The tricube kernel of Eq. 17 as a function of the normalized distance d = |s - s_i| / h:
 /// (1 - d^3)^3 for 0 <= d < 1, else 0.
 double tricube(double d);
-
-/// The local model of the regression in the query.
-enum class LocalModel {
-  constant,  ///< Nadaraya-Watson: the kernel-weighted average (Eqs. 28, 29)
-  linear,    ///< a weighted affine fit in the query, evaluated at the query (removes edge bias)
-};
 
 /// One demo inside the kernel's support of a query.
 struct Neighbour {
@@ -78,40 +71,6 @@ class QueryIndex {
   std::vector<Node> nodes_;
   int root_ = -1;
 };
-
-/// The coefficients c_i of the local estimator at `query`: the estimate of any quantity y is
-/// sum_i c_i y_i over the neighbours (in their order), and sum_i c_i = 1.
-/// constant: c_i = K_i / sum_j K_j (Eqs. 28, 29). linear: the value at the query of the
-/// K-weighted least-squares affine fit y ~ a + B (s_i - s), which needs at least D + 1
-/// neighbours not all on one hyperplane; otherwise throws DataError saying what to change.
-/// `queries` (D x M) are the demos' queries (unscaled; an affine fit is scale invariant).
-Eigen::VectorXd local_coefficients(LocalModel model, const std::vector<Neighbour>& neighbours,
-                                   const Eigen::MatrixXd& queries, const Eigen::VectorXd& query);
-
-/// The regressors of the local model for demo i: z_i = (1) for constant, (1, (s_i - s) ./ scale /
-/// h) for linear (offsets in bandwidths, so that the affine part is well conditioned). Used by
-/// pooled_least_squares.
-Eigen::VectorXd local_regressors(LocalModel model, const Eigen::VectorXd& query_i,
-                                 const Eigen::VectorXd& query, const Eigen::VectorXd& scale,
-                                 double h);
-
-/// One demo's contribution to a pooled weighted least-squares fit of basis weights (Eq. 22):
-/// gram = X_i^T W_i X_i (N x N) and rhs = X_i^T W_i Y_i (N x C), with X_i the regression matrix of
-/// Eq. 25 at the demo's phases, W_i its per-sample weights and Y_i (T_i x C) its targets.
-struct NormalEquations {
-  Eigen::MatrixXd gram;  ///< (N x N)
-  Eigen::MatrixXd rhs;   ///< (N x C)
-};
-
-/// The pooled fit over demos (Eq. 22, Ude et al. 2010):
-/// min_V sum_i K_i sum_j w_ij |(z_i^T kron x_ij^T) V - y_ij|^2, where z_i are the local
-/// regressors (local_regressors) and V stacks the weights of every component of z. Returns the
-/// weights of the first component (the estimate at the query), (N x C). `weights` are K_i,
-/// `demos[i]` the normal equations of neighbour i, `zs[i]` its local regressors.
-/// Throws NumericalError if the system is singular.
-Eigen::MatrixXd pooled_least_squares(const std::vector<const NormalEquations*>& demos,
-                                     const std::vector<double>& weights,
-                                     const std::vector<Eigen::VectorXd>& zs);
 
 /// Which weighted mean on S^3 solves Eq. 30.
 enum class SphereMean {

@@ -11,6 +11,7 @@
 #include "../io/printable.hpp"
 #include "cdmp/cli.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/evaluate.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/io/dmp_json.hpp"
 #include "cdmp/io/trajectory_io.hpp"
@@ -416,8 +417,8 @@ int run(const Args& a, const cli::Invocation& inv) {
   for (const NamedQuery& q : queries) {
     GeneralizeDiagnostics diagnostics;
     try {
-      file.dmps.push_back(prepared.generalize(
-          q.query, options, q.name, -1, a.difference_vectors.empty() ? nullptr : &diagnostics));
+      file.dmps.push_back(generalize(prepared, q.query, options, q.name, -1,
+                                     a.difference_vectors.empty() ? nullptr : &diagnostics));
     } catch (const DataError& e) {
       if (q.place.empty()) throw;
       throw DataError(q.place, fmt::format("query '{}': {}", q.name, e.what()));

@@ -8,6 +8,7 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/evaluate.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/rollout.hpp"
@@ -52,7 +53,7 @@ struct Errors {
 Errors evaluate(const PreparedDatabase& db, const synthetic::SlerpFamily& f,
                 const Eigen::VectorXd& s, const GeneralizeOptions& options) {
   GeneralizeDiagnostics diag;
-  const CartesianDmp dmp = db.generalize(s, options, "q", -1, &diag);
+  const CartesianDmp dmp = generalize(db, s, options, "q", -1, &diag);
   Errors e;
   const double duration = f.duration;
   for (std::size_t j = 0; j < diag.qs.size(); ++j) {
@@ -196,7 +197,7 @@ TEST_CASE("a generalized DMP run past tau comes to rest at its goal like a fitte
     for (const double s : {4.5, 40.5, 85.5, 30.0}) {
       GeneralizeOptions options;
       options.local_model = model;
-      const auto gen = after_tau(db.generalize(q1(s), options));
+      const auto gen = after_tau(generalize(db, q1(s), options));
       auto f1 = f;
       f1.rate_hz = 1000.0;
       const auto base = after_tau(fit(synthetic::slerp_trajectory(f1, q1(s)), paper_prepare().fit));
@@ -217,7 +218,7 @@ TEST_CASE("at a demo's own query with only that demo in the kernel, the demo com
   options.bandwidth = 4.0;  // less than the spacing: one demo
   const Errors e = evaluate(db, f, q1(36.0), options);
   CHECK(e.rollout <= 1e-3);
-  const CartesianDmp dmp = db.generalize(q1(36.0), options);
+  const CartesianDmp dmp = generalize(db, q1(36.0), options);
   CHECK(dmp.tau == db.demo_dmp(4).tau);
   CHECK(distance(dmp.goal_o, db.demo_dmp(4).goal_o) < 1e-15);
 }
@@ -228,7 +229,7 @@ TEST_CASE("the diagnostics give the difference vectors of Eq. 19 and the r(x) of
   const auto f = paper_family();
   GeneralizeOptions options;  // bandwidth 18 deg: the demos at 27, 36, 45 and 54 deg
   GeneralizeDiagnostics diag;
-  const CartesianDmp dmp = db.generalize(q1(40.5), options, "q", -1, &diag);
+  const CartesianDmp dmp = generalize(db, q1(40.5), options, "q", -1, &diag);
   REQUIRE(diag.neighbours.size() == 4);
   REQUIRE(diag.differences.size() == diag.neighbours.size());
   const Eigen::Index k = diag.nearest;
@@ -277,7 +278,7 @@ TEST_CASE("the diagnostics give the difference vectors of Eq. 19 and the r(x) of
   CHECK(worst_k < 1e-9);
   // The naive method has no difference vectors.
   options.method = GeneralizeMethod::naive;
-  db.generalize(q1(40.5), options, "q", -1, &diag);
+  generalize(db, q1(40.5), options, "q", -1, &diag);
   CHECK(diag.differences.empty());
   CHECK(diag.rs.rows() == 0);
 }
@@ -315,7 +316,7 @@ TEST_CASE("demos of different durations and sample rates generalize at equal pha
   GeneralizeOptions options;
   options.local_model = lwr::LocalModel::linear;
   const Eigen::VectorXd s = q1(35.0);
-  const CartesianDmp dmp = db.generalize(s, options);
+  const CartesianDmp dmp = generalize(db, s, options);
   CHECK(dmp.tau == Approx(1.5 + 0.35).epsilon(1e-12));  // durations are affine in the query
   RunOptions run;
   run.dt = 0.001;
@@ -335,8 +336,8 @@ TEST_CASE("the sign of stored quaternions does not matter (q ~ -q)", "[generaliz
   const PreparedDatabase db(flipped, paper_prepare(), "flipped");
   const auto& ref = paper_prepared();
   GeneralizeOptions options;
-  const CartesianDmp a = db.generalize(q1(49.5), options);
-  const CartesianDmp b = ref.generalize(q1(49.5), options);
+  const CartesianDmp a = generalize(db, q1(49.5), options);
+  const CartesianDmp b = generalize(ref, q1(49.5), options);
   CHECK(distance(a.goal_o, b.goal_o) < 1e-12);
   CHECK(distance(a.q0, b.q0) < 1e-12);
   CHECK((a.weights_o - b.weights_o).cwiseAbs().maxCoeff() < 1e-6);
@@ -346,13 +347,13 @@ TEST_CASE("errors say what to change", "[generalize]") {
   const auto& db = paper_prepared();
   GeneralizeOptions options;
   CHECK_THROWS_WITH(
-      db.generalize(q1(500.0), options),
+      generalize(db, q1(500.0), options),
       Catch::Contains("no demo lies within the bandwidth") && Catch::Contains("--bandwidth"));
-  CHECK_THROWS_AS(db.generalize(Eigen::Vector2d(1.0, 2.0), options), DataError);
+  CHECK_THROWS_AS(generalize(db, Eigen::Vector2d(1.0, 2.0), options), DataError);
   GeneralizeOptions narrow;
   narrow.local_model = lwr::LocalModel::linear;
   narrow.bandwidth = 3.0;  // only the demo at 36 degrees
-  CHECK_THROWS_WITH(db.generalize(q1(38.0), narrow), Catch::Contains("needs at least 2 demos"));
+  CHECK_THROWS_WITH(generalize(db, q1(38.0), narrow), Catch::Contains("needs at least 2 demos"));
 
   // Start orientations that do not belong together.
   const auto f = paper_family();
@@ -360,7 +361,7 @@ TEST_CASE("errors say what to change", "[generalize]") {
   const Quat turn = from_rotation_vector(Eigen::Vector3d(0.0, 170.0 * kDeg, 0.0));
   for (auto& q : bad[3].qs) q = turn * q;
   const PreparedDatabase prepared(bad, paper_prepare(), "bad");
-  CHECK_THROWS_WITH(prepared.generalize(q1(31.5), options),
+  CHECK_THROWS_WITH(generalize(prepared, q1(31.5), options),
                     Catch::Contains("start orientation") && Catch::Contains("demo_03"));
 
   // Queries of different dimension, a demo without a query.
@@ -478,8 +479,8 @@ TEST_CASE("a demo's weight in Eq. 22 does not depend on its sample rate (duratio
     GeneralizeOptions options;
     options.bandwidth = 15.0;
     RunOptions run;
-    const Trajectory ra = rollout(a.generalize(q1(36.0), options), run);
-    const Trajectory rb = rollout(b.generalize(q1(36.0), options), run);
+    const Trajectory ra = rollout(generalize(a, q1(36.0), options), run);
+    const Trajectory rb = rollout(generalize(b, q1(36.0), options), run);
     REQUIRE(ra.size() == rb.size());
     double worst = 0.0;
     for (std::size_t j = 0; j < ra.qs.size(); ++j)
@@ -506,8 +507,8 @@ TEST_CASE("a database too large for its rollouts gives the same answers, integra
     GeneralizeOptions options;
     options.method = method;
     for (const Eigen::Index exclude : {Eigen::Index{-1}, Eigen::Index{4}}) {
-      const CartesianDmp a = kept.generalize(q1(40.5), options, "q", exclude);
-      const CartesianDmp b = per_query.generalize(q1(40.5), options, "q", exclude);
+      const CartesianDmp a = generalize(kept, q1(40.5), options, "q", exclude);
+      const CartesianDmp b = generalize(per_query, q1(40.5), options, "q", exclude);
       CHECK(a.weights_o == b.weights_o);
       CHECK(a.weights_p == b.weights_p);
       CHECK(a.goal_o.coeffs() == b.goal_o.coeffs());
@@ -522,7 +523,7 @@ TEST_CASE("the re-fit is fit()'s least squares on the blended samples and a stre
   // solve_weights. The generalized DMP must move as the one with those weights does.
   for (const double query : {40.5, 13.5}) {
     GeneralizeDiagnostics diag;
-    const CartesianDmp dmp = paper_prepared().generalize(q1(query), {}, "q", -1, &diag);
+    const CartesianDmp dmp = generalize(paper_prepared(), q1(query), {}, "q", -1, &diag);
     const Eigen::Index steps = diag.ts.size() - 1;
     const Eigen::Index rest = (steps + 1) / 2;
     const double dt = dmp.tau / static_cast<double>(steps);

@@ -1,5 +1,5 @@
-// Tests of cdmp/lwr.hpp: the kernel of Eq. 17, the k-d tree index against a brute-force scan, the
-// locally constant and linear estimators, the pooled fit of Eq. 22 and the means on S^3 (Eq. 30).
+// Tests of cdmp/lwr.hpp: the kernel of Eq. 17, the k-d tree index against a brute-force scan and
+// the means on S^3 (Eq. 30). The estimators over the neighbours: test_coefficient_model.cpp.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
@@ -19,14 +19,6 @@ std::vector<Neighbour> brute_force(const Eigen::MatrixXd& queries, const Eigen::
     const double d = (queries.col(i) - s).cwiseQuotient(scale).norm();
     const double u = d / h;
     if (u < 1.0) out.push_back(Neighbour{i, d, std::pow(1.0 - u * u * u, 3)});
-  }
-  return out;
-}
-
-std::vector<Neighbour> all_with_weights(const std::vector<double>& ks) {
-  std::vector<Neighbour> out;
-  for (std::size_t i = 0; i < ks.size(); ++i) {
-    out.push_back(Neighbour{static_cast<Eigen::Index>(i), 0.0, ks[i]});
   }
   return out;
 }
@@ -110,94 +102,6 @@ TEST_CASE("median spacing of a uniform grid is its step", "[lwr]") {
         Approx(1.0).epsilon(1e-12));
 }
 
-TEST_CASE("locally constant coefficients are normalized kernel weights (Eqs. 28, 29)", "[lwr]") {
-  const auto nb = all_with_weights({0.25, 0.5, 0.25});
-  Eigen::MatrixXd queries(1, 3);
-  queries << 0.0, 1.0, 2.0;
-  const Eigen::VectorXd c =
-      local_coefficients(LocalModel::constant, nb, queries, Eigen::VectorXd::Constant(1, 1.0));
-  CHECK(c(0) == Approx(0.25));
-  CHECK(c(1) == Approx(0.5));
-  CHECK(c(2) == Approx(0.25));
-  CHECK_THROWS_AS(
-      local_coefficients(LocalModel::constant, {}, queries, Eigen::VectorXd::Constant(1, 1.0)),
-      cdmp::DataError);
-}
-
-TEST_CASE("locally linear coefficients reproduce affine functions, edges included", "[lwr]") {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::MatrixXd queries(2, 12);
-  for (Eigen::Index i = 0; i < queries.size(); ++i) queries.data()[i] = u(rng);
-  const QueryIndex index(queries, Eigen::VectorXd());
-  const Eigen::Vector2d b(3.0, -7.0);
-  const double a = 0.4;
-  for (const Eigen::Vector2d& s : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.05, 0.95)}) {
-    const auto nb = index.kernel_weights(s, 0.9);
-    REQUIRE(nb.size() >= 3);
-    const Eigen::VectorXd c = local_coefficients(LocalModel::linear, nb, queries, s);
-    double y = 0.0;
-    for (std::size_t i = 0; i < nb.size(); ++i) {
-      y += c(static_cast<Eigen::Index>(i)) * (a + b.dot(queries.col(nb[i].index)));
-    }
-    CHECK(c.sum() == Approx(1.0).epsilon(1e-12));
-    CHECK(y == Approx(a + b.dot(s)).epsilon(1e-12));
-  }
-}
-
-TEST_CASE("locally linear regression refuses too few or degenerate neighbours", "[lwr]") {
-  Eigen::MatrixXd queries(2, 3);
-  queries << 0.0, 1.0, 2.0,  //
-      0.0, 1.0, 2.0;         // all on one line of the 2-D query space
-  const auto nb = all_with_weights({0.3, 0.4, 0.3});
-  const Eigen::Vector2d s(1.0, 0.5);
-  CHECK_THROWS_AS(local_coefficients(LocalModel::linear, nb, queries, s), cdmp::DataError);
-  const std::vector<Neighbour> two(nb.begin(), nb.begin() + 2);
-  CHECK_THROWS_WITH(local_coefficients(LocalModel::linear, two, queries, s),
-                    Catch::Contains("needs at least 3 demos"));
-}
-
-TEST_CASE("pooled least squares of Eq. 22 recovers weights affine in the query", "[lwr]") {
-  std::mt19937 rng(42);
-  std::normal_distribution<double> g(0.0, 1.0);
-  const Eigen::Index nbasis = 6, samples = 40, cols = 3;
-  const Eigen::MatrixXd w0 = Eigen::MatrixXd::NullaryExpr(nbasis, cols, [&] { return g(rng); });
-  const Eigen::MatrixXd w1 = Eigen::MatrixXd::NullaryExpr(nbasis, cols, [&] { return g(rng); });
-  const std::vector<double> qs = {0.0, 1.0, 2.0, 3.0};
-  std::vector<NormalEquations> eqs;
-  Eigen::MatrixXd queries(1, 4);
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    queries(0, static_cast<Eigen::Index>(i)) = qs[i];
-    // Each demo has its own regression matrix (own phases), and targets of weights w0 + s w1.
-    const Eigen::MatrixXd x =
-        Eigen::MatrixXd::NullaryExpr(samples, nbasis, [&] { return std::abs(g(rng)); });
-    const Eigen::MatrixXd y = x * (w0 + qs[i] * w1);
-    eqs.push_back(NormalEquations{x.transpose() * x, x.transpose() * y});
-  }
-  const double s = 0.2, h = 4.0;  // near the edge, four neighbours of different weights
-  std::vector<const NormalEquations*> demos;
-  std::vector<double> ks;
-  std::vector<Eigen::VectorXd> zl, zc;
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    demos.push_back(&eqs[i]);
-    ks.push_back(tricube(std::abs(qs[i] - s) / h));
-    const Eigen::VectorXd qi = Eigen::VectorXd::Constant(1, qs[i]);
-    const Eigen::VectorXd sq = Eigen::VectorXd::Constant(1, s);
-    zl.push_back(local_regressors(LocalModel::linear, qi, sq, Eigen::VectorXd::Ones(1), h));
-    zc.push_back(local_regressors(LocalModel::constant, qi, sq, Eigen::VectorXd::Ones(1), h));
-  }
-  const Eigen::MatrixXd truth = w0 + s * w1;
-  const Eigen::MatrixXd linear = pooled_least_squares(demos, ks, zl);
-  CHECK((linear - truth).cwiseAbs().maxCoeff() < 1e-10);
-  // The locally constant model is biased at the edge: it must not reproduce the truth.
-  const Eigen::MatrixXd constant = pooled_least_squares(demos, ks, zc);
-  CHECK((constant - truth).cwiseAbs().maxCoeff() > 0.1);
-  // A single demo with a rank-deficient regression matrix is singular.
-  NormalEquations flat{Eigen::MatrixXd::Zero(nbasis, nbasis), Eigen::MatrixXd::Zero(nbasis, cols)};
-  CHECK_THROWS_AS(pooled_least_squares({&flat}, {1.0}, {Eigen::VectorXd::Ones(1)}),
-                  cdmp::NumericalError);
-}
-
 TEST_CASE("weighted Karcher mean of two orientations lies on their geodesic", "[lwr]") {
   const Quat q1 = about(Eigen::Vector3d(1.0, 2.0, 0.5), 0.3);
   const Quat q2 = about(Eigen::Vector3d(-1.0, 0.0, 2.0), 0.9);
@@ -233,31 +137,6 @@ TEST_CASE("Karcher mean is a stationary point of Eq. 30 squared", "[lwr]") {
   Eigen::Index ref = 0;
   cs.maxCoeff(&ref);
   CHECK(cdmp::qdot(mean, qs[static_cast<std::size_t>(ref)]) > 0.0);
-}
-
-TEST_CASE("tangent-space linear regression on S^3 reproduces a geodesic in the query", "[lwr]") {
-  // q(s) = exp(s v) q0 is "affine in s" on S^3; the locally linear mean reproduces it exactly at
-  // an edge query where the locally constant one is biased.
-  const Quat q0 = about(Eigen::Vector3d(1.0, 0.0, 1.0), 0.4);
-  const Eigen::Vector3d v(0.02, -0.05, 0.03);
-  Eigen::MatrixXd queries(1, 5);
-  std::vector<Quat> qs;
-  for (int i = 0; i < 5; ++i) {
-    queries(0, i) = 2.0 * i;
-    qs.push_back(cdmp::qexp(queries(0, i) * v) * q0);
-  }
-  const QueryIndex index(queries, Eigen::VectorXd());
-  const Eigen::VectorXd s = Eigen::VectorXd::Constant(1, 0.5);
-  const auto nb = index.kernel_weights(s, 6.0);
-  std::vector<Quat> near;
-  for (const auto& n : nb) near.push_back(qs[static_cast<std::size_t>(n.index)]);
-  const Quat truth = cdmp::qexp(0.5 * v) * q0;
-  const Quat linear = sphere_mean(near, local_coefficients(LocalModel::linear, nb, queries, s),
-                                  MeanOptions{}, "goal orientation", names(near.size()));
-  CHECK(cdmp::distance(linear, truth) < 1e-13);
-  const Quat constant = sphere_mean(near, local_coefficients(LocalModel::constant, nb, queries, s),
-                                    MeanOptions{}, "goal orientation", names(near.size()));
-  CHECK(cdmp::distance(constant, truth) > 0.05);
 }
 
 TEST_CASE("weighted median of Eq. 30 (plain distance)", "[lwr]") {

@@ -1,0 +1,45 @@
+// Evaluation of the generalization (cdmp/generalize.hpp) on its own database: each demo
+// generalized from the others (leave-one-out) against its recording and against the nearest other
+// demo, and the bandwidth of Eq. 17 chosen by it.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cdmp/generalize.hpp"
+#include "cdmp/prepared_database.hpp"
+#include "cdmp/trajectory.hpp"
+
+namespace cdmp {
+
+/// The error of generalizing one demo from all the others.
+struct LeaveOneOutResult {
+  std::string name;
+  Eigen::VectorXd query;
+  bool ok = false;                   ///< false: the demo could not be generalized from the others
+  std::string error;                 ///< why not, when !ok
+  double max_orientation_rad = 0.0;  ///< max Eq. 9 distance, rollout vs recording
+  double max_position_m = 0.0;       ///< max position distance
+  /// The baseline: simply taking the nearest other demo's recording (at equal phase).
+  std::string nearest;
+  double nearest_max_orientation_rad = 0.0;
+  double nearest_max_position_m = 0.0;
+};
+
+/// For every demo of `db` (the same database `prepared` was built from): generalize its query
+/// from the others, integrate the result at options.servo_dt and compare with the recording at
+/// equal phase (the recording's time stamps scaled by tau / tau_i); and, as the baseline, compare
+/// it with the recording of the nearest other demo (Eq. 15) at equal phase.
+std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, const Database& db,
+                                             const GeneralizeOptions& options);
+
+/// The bandwidth chosen by leave-one-out: among candidate multiples of the median spacing, the
+/// one with the smallest RMS over demos of the max orientation error, considering only
+/// bandwidths at which every demo can be generalized from the others. Throws DataError when none
+/// qualifies.
+double choose_bandwidth(const PreparedDatabase& prepared, const Database& db,
+                        const GeneralizeOptions& options,
+                        const std::vector<double>& factors = {1.25, 1.5, 2.0, 2.5, 3.0, 4.0});
+
+}  // namespace cdmp

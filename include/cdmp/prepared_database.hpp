@@ -1,0 +1,117 @@
+// A database of demonstrations prepared for generalization (Kramberger 2016, Sec. IV): each demo
+// fitted once, its DMP integrated densely unless the database is large, its phases, sample
+// weights and the position right-hand side of Eq. 22 stored, its query in a k-d tree. Answering a
+// query (cdmp/generalize.hpp) only reads it; the prepared database does not refer to the raw one.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "cdmp/dmp.hpp"
+#include "cdmp/fit.hpp"
+#include "cdmp/lwr.hpp"
+#include "cdmp/trajectory.hpp"
+
+namespace cdmp {
+
+/// How the samples of one demo are weighted in the pooled fits of Eq. 22.
+enum class SampleWeighting {
+  /// Each sample by its share of the demo's duration (trapezoid rule), so a demo's total weight
+  /// is its kernel weight whatever its sample rate (the project's answer to Eq. 22).
+  duration,
+  /// Every sample 1, Eq. 22 literally: a demo recorded at a higher rate weighs more.
+  per_sample,
+};
+
+/// Query-independent choices, fixed when the database is prepared.
+struct PrepareOptions {
+  FitOptions fit;  ///< N, constants, ridge, smoothing: used for every demo and for the re-fit
+  SampleWeighting weighting = SampleWeighting::duration;
+  /// Per-dimension query scale (D): distances are |(s - s_i) ./ scale|. Empty = all ones.
+  Eigen::VectorXd query_scale;
+  /// Time step (s) at which each demo's fitted DMP is integrated, to read q_k(x) between
+  /// samples by SLERP (Eqs. 16, 19).
+  double dense_dt = 0.001;
+  /// The demos' DMPs are integrated once, when preparing, while these rollouts (orientations and
+  /// times at dense_dt) take at most this many bytes in all; beyond it a query integrates the
+  /// DMPs it reads (the nearest demo's; every neighbour's for the naive method), so that a large
+  /// database is held in memory of the order of its samples. The results are the same.
+  std::size_t max_dense_bytes = std::size_t{64} << 20;
+};
+
+/// A database prepared for generalization. Every demo needs a query of the same dimension.
+class PreparedDatabase {
+ public:
+  /// The default bandwidth is this multiple of the median nearest-neighbour spacing of the
+  /// (scaled) queries: a query midway between two demos then sees them and their next
+  /// neighbours on a regular grid.
+  static constexpr double kDefaultBandwidthFactor = 2.0;
+
+  /// A demo's DMP integrated at dense_dt: its orientations, read between samples by SLERP.
+  struct Rollout {
+    Eigen::VectorXd ts;    ///< (T') s, from 0 in steps of dt (the last one may be shorter)
+    std::vector<Quat> qs;  ///< (T')
+    /// (T' - 1) qlog_short(qs[j + 1] * conj(qs[j])): the half-angle logs of SLERP's steps
+    std::vector<Eigen::Vector3d> steps;
+    double dt = 0.0;
+    /// The orientation at time t (s, clamped to [0, ts(T'-1)]).
+    Quat at(double t) const;
+  };
+  /// One demo as prepared.
+  struct Demo {
+    CartesianDmp dmp;          ///< fitted to the demo (tau_i, starts, goals of Eq. 27)
+    Eigen::VectorXd ts;        ///< (T_i) time stamps from 0
+    std::vector<Quat> qs;      ///< (T_i) orientations as fitted (prepared), sign-continuous
+    Eigen::VectorXd xs;        ///< (T_i) phases of Eq. 20
+    Eigen::VectorXd sample_w;  ///< (T_i) weights of the samples in Eq. 22
+    /// X^T W F_p (N x 3) of the position forcing targets; X^T W X is formed per query, from the
+    /// same regressors as the orientation's right-hand side.
+    Eigen::MatrixXd rhs_p;
+    Rollout rollout;  ///< empty unless keeps_rollouts()
+  };
+
+  /// Prepare `db` (fits every demo, integrates its DMP, phases, sample weights, position
+  /// right-hand side); `db` may be released afterwards. `where` names the database in messages.
+  /// Throws DataError for demos without a query, queries of different dimensions, fewer than 1
+  /// demo, or a demo that cannot be fitted.
+  PreparedDatabase(const Database& db, const PrepareOptions& options, const std::string& where);
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(demos_.size()); }
+  Eigen::Index dim() const { return queries_.rows(); }
+  const PrepareOptions& options() const { return options_; }
+  /// The name of the database in messages, as given when preparing.
+  const std::string& where() const { return where_; }
+  const lwr::QueryIndex& index() const { return index_; }
+  /// (D x M) the demos' queries, unscaled.
+  const Eigen::MatrixXd& queries() const { return queries_; }
+  /// Demo i as prepared.
+  const Demo& demo(Eigen::Index i) const { return demos_[static_cast<std::size_t>(i)]; }
+  /// The DMP fitted to demo i.
+  const CartesianDmp& demo_dmp(Eigen::Index i) const { return demo(i).dmp; }
+  const std::string& demo_name(Eigen::Index i) const { return demo(i).dmp.name; }
+  /// index().median_spacing(), computed once when preparing.
+  double median_spacing() const { return median_spacing_; }
+  /// kDefaultBandwidthFactor times the median query spacing (scaled units). Throws DataError
+  /// for a database with fewer than two distinct queries.
+  double default_bandwidth() const;
+  /// True when the demos' DMP rollouts were kept when preparing (see max_dense_bytes).
+  bool keeps_rollouts() const { return keeps_rollouts_; }
+  /// Demo i's DMP rollout: the kept one, or integrated into `scratch` and returned.
+  const Rollout& rollout_of(Eigen::Index i, Rollout& scratch) const;
+
+ private:
+  /// Integrate `dmp` from 0 to tau at dt as rollout() does, into `out`.
+  static void integrate(const CartesianDmp& dmp, double dt, Rollout& out);
+
+  PrepareOptions options_;
+  std::string where_;
+  std::vector<Demo> demos_;
+  Eigen::MatrixXd queries_;  ///< (D x M)
+  lwr::QueryIndex index_;
+  double median_spacing_ = 0.0;
+  bool keeps_rollouts_ = false;
+};
+
+}  // namespace cdmp
