@@ -142,15 +142,16 @@ MatrixX3 refit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
 
 }  // namespace
 
+// The stages of one query, in the order generalize() runs them.
 namespace {
 
 using detail::format_vector;
 
 // The demos a query sees (Eq. 17) and the nearest of them (Eq. 15).
 struct Selection {
-  double h = 0.0;                   // the bandwidth used
-  std::vector<lwr::Neighbour> nb;   // K > 0, sorted by demo index
-  std::size_t nearest = 0;          // the position in nb of demo k
+  double h = 0.0;                  // the bandwidth used
+  std::vector<lwr::Neighbour> nb;  // K > 0, sorted by demo index
+  std::size_t nearest = 0;         // the position in nb of demo k
 };
 
 void check_query(const PreparedDatabase& db, const Eigen::VectorXd& query,
@@ -309,8 +310,8 @@ void blend_start_and_rest(const CartesianDmp& out, const Eigen::VectorXd& ts, do
 // the forcing term would be pinned to zero at x(tau) alone and left free below it, where the last
 // kernel extrapolates it (f ~ w_N x) and drives the DMP away from its goal after tau; the samples
 // at rest (forcing target exactly 0) fix it there too.
-void refit(const PreparedDatabase& db, const Eigen::VectorXd& ts,
-           const std::vector<Quat>& blended, CartesianDmp& out) {
+void refit(const PreparedDatabase& db, const Eigen::VectorXd& ts, const std::vector<Quat>& blended,
+           CartesianDmp& out) {
   const Eigen::Index steps = ts.size() - 1;
   const Eigen::Index rest_steps =
       static_cast<Eigen::Index>(std::ceil(kRestExtension * static_cast<double>(steps)));

@@ -131,7 +131,8 @@ TEST_CASE("pooled fit of Eq. 22 recovers weights affine in the query", "[coeffic
   for (const Neighbour& n : nb) demos.push_back(&eqs[static_cast<std::size_t>(n.index)]);
   const LocalQuery local{nb, queries, s, scale, h};
   const Eigen::MatrixXd truth = w0 + s(0) * w1;
-  const Eigen::MatrixXd linear = make_coefficient_model(LocalModel::linear)->pooled_fit(local, demos);
+  const Eigen::MatrixXd linear =
+      make_coefficient_model(LocalModel::linear)->pooled_fit(local, demos);
   CHECK((linear - truth).cwiseAbs().maxCoeff() < 1e-10);
   // The locally constant model is biased at the edge: it must not reproduce the truth.
   const Eigen::MatrixXd constant =
@@ -143,9 +144,10 @@ TEST_CASE("pooled fit of Eq. 22 recovers weights affine in the query", "[coeffic
                   cdmp::NumericalError);
 }
 
-TEST_CASE("with equal regression matrices the pooled fit is the coefficients applied to the "
-          "demos' weights",
-          "[coefficient_model]") {
+TEST_CASE(
+    "with equal regression matrices the pooled fit is the coefficients applied to the "
+    "demos' weights",
+    "[coefficient_model]") {
   // Then Eq. 22's normal equations are (sum_i K_i z_i z_i^T) kron G, and the estimate at the
   // query is sum_i c_i W_i with W_i = G^-1 R_i each demo's own weights: the same coefficients
   // as every other regressed quantity.
@@ -209,7 +211,7 @@ TEST_CASE("the linear model's coefficients make the mean on S^3 reproduce a geod
                                   MeanOptions{}, "goal orientation", names);
   CHECK(cdmp::distance(linear, truth) < 1e-13);
   const Quat constant =
-      sphere_mean(near, coefficients_of(LocalModel::constant, nb, queries, s, 6.0).c,
-                  MeanOptions{}, "goal orientation", names);
+      sphere_mean(near, coefficients_of(LocalModel::constant, nb, queries, s, 6.0).c, MeanOptions{},
+                  "goal orientation", names);
   CHECK(cdmp::distance(constant, truth) > 0.05);
 }

@@ -47,8 +47,8 @@ struct Setup {
     ts = Eigen::VectorXd::LinSpaced(2001, 0.0, out.tau);
   }
   OrientationQuery query(const PreparedDatabase& db, std::size_t nearest) {
-    return OrientationQuery{db, nb, cs, nearest, db.rollout_of(nb[nearest].index, scratch), out,
-                            ts, 0.1 * out.tau};
+    return OrientationQuery{
+        db, nb, cs, nearest, db.rollout_of(nb[nearest].index, scratch), out, ts, 0.1 * out.tau};
   }
 };
 
@@ -126,8 +126,8 @@ TEST_CASE("naive: the component mean is the one demo it weights, or the midpoint
     double worst = 0.0;
     for (Eigen::Index j = 0; j < setup.ts.size(); j += 50) {
       const double t = setup.ts(j);
-      const Quat mid = slerp(r0.at(t * db.demo_dmp(0).tau / tau),
-                             r2.at(t * db.demo_dmp(2).tau / tau), 0.5);
+      const Quat mid =
+          slerp(r0.at(t * db.demo_dmp(0).tau / tau), r2.at(t * db.demo_dmp(2).tau / tau), 0.5);
       worst = std::max(worst, distance(s.qs[static_cast<std::size_t>(j)], mid));
     }
     CHECK(worst < 1e-12);
@@ -141,6 +141,6 @@ TEST_CASE("smoothstep5 rises from 0 to 1 with zero slope at both ends", "[orient
   CHECK(smoothstep5(1.0) == 1.0);
   CHECK(smoothstep5(2.0) == 1.0);
   const double e = 1e-4;
-  CHECK(smoothstep5(e) < 1e-11);            // 10 e^3
+  CHECK(smoothstep5(e) < 1e-11);  // 10 e^3
   CHECK(1.0 - smoothstep5(1.0 - e) < 1e-11);
 }
