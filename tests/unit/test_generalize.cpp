@@ -8,7 +8,6 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
-#include "cdmp/evaluate.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/rollout.hpp"
@@ -387,25 +386,11 @@ TEST_CASE("errors say what to change", "[generalize]") {
                     Catch::StartsWith("short.h5: demo_02") && Catch::Contains("samples"));
 }
 
-TEST_CASE("leave-one-out reports every demo", "[generalize]") {
-  const auto f = paper_family();
-  const Database demos = paper_database(f);
-  const auto& db = paper_prepared();
-  GeneralizeOptions options;
-  options.bandwidth = 27.0;
-  options.local_model = lwr::LocalModel::linear;
-  const auto results = leave_one_out(db, demos, options);
-  REQUIRE(results.size() == 11);
-  for (std::size_t i = 1; i + 1 < results.size(); ++i) {
-    INFO(results[i].name << " " << results[i].error);
-    CHECK(results[i].ok);
-    // Leaving a demo out doubles the spacing around it; the error stays small.
-    CHECK(results[i].max_orientation_rad < 2e-3);
-  }
-  // The naive method also works end to end (unit quaternions, small errors in the interior).
+TEST_CASE("the naive method works end to end", "[generalize]") {
+  // Unit quaternions, small errors in the interior.
   GeneralizeOptions naive;
   naive.method = GeneralizeMethod::naive;
-  const Errors e = evaluate(db, f, q1(40.5), naive);
+  const Errors e = evaluate(paper_prepared(), paper_family(), q1(40.5), naive);
   CHECK(e.unit <= 1e-12);
   CHECK(e.rollout <= 1e-2);
 }

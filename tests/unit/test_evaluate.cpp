@@ -1,0 +1,90 @@
+// Tests of cdmp/evaluate.hpp on the paper's simulation (11 demos, 0..90 degrees): leave-one-out
+// reports every demo, small errors inside, the nearest-demo baseline beside them; the bandwidth
+// choice picks the candidate of least RMS error among those at which every demo generalizes, and
+// refuses when none does.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "cdmp/error.hpp"
+#include "cdmp/evaluate.hpp"
+#include "cdmp/synthetic.hpp"
+
+using namespace cdmp;
+
+namespace {
+
+const Database& paper_demos() {
+  static const Database db = synthetic::slerp_database(synthetic::SlerpFamily{}, {});
+  return db;
+}
+
+const PreparedDatabase& paper_prepared() {
+  static const PreparedDatabase db = [] {
+    PrepareOptions p;
+    p.fit.n_basis = 30;
+    return PreparedDatabase(paper_demos(), p, "paper");
+  }();
+  return db;
+}
+
+double rms_max_orientation(const std::vector<LeaveOneOutResult>& results) {
+  double sum2 = 0.0;
+  for (const auto& r : results) sum2 += r.max_orientation_rad * r.max_orientation_rad;
+  return std::sqrt(sum2 / static_cast<double>(results.size()));
+}
+
+bool all_ok(const std::vector<LeaveOneOutResult>& results) {
+  for (const auto& r : results) {
+    if (!r.ok) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("leave-one-out reports every demo", "[evaluate]") {
+  GeneralizeOptions options;
+  options.bandwidth = 27.0;
+  options.local_model = lwr::LocalModel::linear;
+  const auto results = leave_one_out(paper_prepared(), paper_demos(), options);
+  REQUIRE(results.size() == 11);
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    INFO(results[i].name << " " << results[i].error);
+    CHECK(results[i].name == paper_demos()[i].name);
+    // The baseline: the nearest other demo is 9 degrees away, its recording about that far off
+    // at the end (rad), far more than the generalization.
+    CHECK(results[i].nearest_max_orientation_rad == Approx(9.0 * M_PI / 180.0).margin(1e-3));
+    if (i == 0 || i + 1 == results.size()) continue;
+    CHECK(results[i].ok);
+    // Leaving a demo out doubles the spacing around it; the error stays small.
+    CHECK(results[i].max_orientation_rad < 2e-3);
+  }
+  // The database must be the one prepared.
+  const Database fewer(paper_demos().begin(), paper_demos().begin() + 3);
+  CHECK_THROWS_AS(leave_one_out(paper_prepared(), fewer, options), UsageError);
+}
+
+TEST_CASE("the bandwidth chosen is the candidate of least leave-one-out error", "[evaluate]") {
+  GeneralizeOptions options;
+  options.local_model = lwr::LocalModel::linear;
+  const std::vector<double> factors = {1.25, 2.0, 3.0};
+  const double spacing = paper_prepared().median_spacing();
+  const double chosen = choose_bandwidth(paper_prepared(), paper_demos(), options, factors);
+  double best = -1.0, best_rms = 0.0;
+  for (const double factor : factors) {
+    GeneralizeOptions trial = options;
+    trial.bandwidth = factor * spacing;
+    const auto results = leave_one_out(paper_prepared(), paper_demos(), trial);
+    // At 1.25 spacings an end demo left out has a single neighbour: no affine fit.
+    if (factor == 1.25) CHECK_FALSE(all_ok(results));
+    if (!all_ok(results)) continue;
+    const double rms = rms_max_orientation(results);
+    if (best < 0.0 || rms < best_rms) {
+      best = trial.bandwidth;
+      best_rms = rms;
+    }
+  }
+  REQUIRE(best > 0.0);
+  CHECK(chosen == best);
+  CHECK_THROWS_AS(choose_bandwidth(paper_prepared(), paper_demos(), options, {1.25}), DataError);
+}
