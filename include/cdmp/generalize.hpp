@@ -23,7 +23,8 @@ namespace cdmp {
 
 /// Per-query choices.
 struct GeneralizeOptions {
-  GeneralizeMethod method = GeneralizeMethod::paper;
+  GeneralizeMethod method = GeneralizeMethod::paper;  ///< the orientation method
+  /// The coefficient model of every regressed quantity (cdmp/coefficient_model.hpp).
   lwr::LocalModel local_model = lwr::LocalModel::constant;
   lwr::MeanOptions mean;  ///< the mean on S^3 for start and goal orientation (Eqs. 30, 31)
   /// Kernel bandwidth h of Eq. 17 in scaled query units; <= 0 means the database's default.
