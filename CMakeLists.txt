@@ -44,9 +44,11 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
 # cdmp::core, the maths: Eigen in its public headers, fmt privately for messages.
 set(CDMP_CORE_SOURCES
-  src/core/compare.cpp src/core/differentiate.cpp src/core/dmp.cpp src/core/fit.cpp
-  src/core/gaussian_kernels.cpp src/core/generalize.cpp src/core/lwr.cpp src/core/quaternion.cpp
-  src/core/rollout.cpp src/core/smoothing.cpp src/core/synthetic.cpp src/core/trajectory.cpp)
+  src/core/coefficient_model.cpp src/core/compare.cpp src/core/differentiate.cpp src/core/dmp.cpp
+  src/core/evaluate.cpp src/core/fit.cpp src/core/gaussian_kernels.cpp src/core/generalize.cpp
+  src/core/lwr.cpp src/core/min_jerk.cpp src/core/orientation_method.cpp
+  src/core/prepared_database.cpp src/core/quaternion.cpp src/core/rollout.cpp
+  src/core/smoothing.cpp src/core/synthetic.cpp src/core/trajectory.cpp)
 add_library(cdmp_core STATIC ${CDMP_CORE_SOURCES})
 add_library(cdmp::core ALIAS cdmp_core)
 set_target_properties(cdmp_core PROPERTIES OUTPUT_NAME cdmp-core EXPORT_NAME core

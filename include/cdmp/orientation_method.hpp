@@ -84,9 +84,5 @@ OrientationSamples paper_orientation(const OrientationQuery& q,
 OrientationSamples naive_orientation(const OrientationQuery& q,
                                      const Eigen::Ref<const Eigen::MatrixXd>& fitted);
 
-/// The quintic smoothstep 10u^3 - 15u^4 + 6u^5, u clamped to [0, 1]: first and second
-/// derivatives vanish at both ends, so a blend weighted by it adds no velocity or acceleration
-/// where it starts or ends. Every blend of the generalization uses it.
-double smoothstep5(double u);
 
 }  // namespace cdmp

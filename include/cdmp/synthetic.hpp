@@ -10,17 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "cdmp/min_jerk.hpp"
 #include "cdmp/quaternion.hpp"
 #include "cdmp/trajectory.hpp"
 
 namespace cdmp::synthetic {
 
-/// Minimum-jerk time scaling s(u) = 10u^3 - 15u^4 + 6u^5 on u in [0, 1], and its first and
-/// second derivatives with respect to u. Outside [0, 1] the movement is at rest: s = 0 before,
-/// s = 1 after, derivatives 0.
-double min_jerk(double u);
-double min_jerk_d1(double u);
-double min_jerk_d2(double u);
+/// The minimum-jerk time scaling of every family (cdmp/min_jerk.hpp).
+using cdmp::min_jerk;
+using cdmp::min_jerk_d1;
+using cdmp::min_jerk_d2;
 
 /// A family of minimum-jerk SLERP movements, all from one start pose. A query s (1-D or 2-D,
 /// in DEGREES, like the paper's valve angles) picks the goal: the goal orientation is the start

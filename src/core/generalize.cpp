@@ -9,7 +9,8 @@
 #include "cdmp/compare.hpp"
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
-#include "core/format_vector.hpp"
+#include "cdmp/min_jerk.hpp"
+#include "format_vector.hpp"
 #include "cdmp/rollout.hpp"
 #include "least_squares.hpp"
 
@@ -211,7 +212,7 @@ CartesianDmp generalized_parameters(const PreparedDatabase& db, const Selection&
     const double c = cs(static_cast<Eigen::Index>(i));
     out.tau += c * d.tau;        // Eq. 29
     out.goal_p += c * d.goal_p;  // Eq. 28
-    out.p0 += c * d.p0;          // the start, likewise (design.md)
+    out.p0 += c * d.p0;          // the start, likewise: the weighted mean of the starts
     out.v0 += c * d.v0;
     out.omega0_world += c * d.omega0_world;
     q0s.push_back(d.q0);
@@ -283,7 +284,7 @@ void blend_start_and_rest(const CartesianDmp& out, const Eigen::VectorXd& ts, do
   const Eigen::Vector3d e0 = log_difference(out.q0, blended.front());
   for (Eigen::Index j = 0; j < ts.size(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    const double fade = 1.0 - smoothstep5(ts(j) / window);
+    const double fade = 1.0 - min_jerk(ts(j) / window);
     if (fade != 0.0) blended[ju] = qexp(fade * e0) * blended[ju];
     blended[ju].normalize();
   }
@@ -297,7 +298,7 @@ void blend_start_and_rest(const CartesianDmp& out, const Eigen::VectorXd& ts, do
   const double rest = kRestShareOfBlend * window;
   for (Eigen::Index j = 0; j < ts.size(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    const double pull = smoothstep5((ts(j) - (out.tau - rest)) / rest);
+    const double pull = min_jerk((ts(j) - (out.tau - rest)) / rest);
     if (pull != 0.0) blended[ju] = slerp(blended[ju], out.goal_o, pull);
   }
   blended.front() = out.q0;

@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "cdmp/error.hpp"
-#include "core/format_vector.hpp"
+#include "format_vector.hpp"
 
 namespace cdmp::lwr {
 

@@ -4,6 +4,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
+#include "cdmp/min_jerk.hpp"
 #include "cdmp/quaternion.hpp"
 
 namespace cdmp {
@@ -12,7 +13,7 @@ namespace {
 
 // The weight rising over the end window of the query: 0 before it, 1 at tau.
 double end_weight(const OrientationQuery& q, double t) {
-  return smoothstep5((t - (q.out.tau - q.window)) / q.window);
+  return min_jerk((t - (q.out.tau - q.window)) / q.window);
 }
 
 const CartesianDmp& nearest_dmp(const OrientationQuery& q) {
@@ -21,10 +22,6 @@ const CartesianDmp& nearest_dmp(const OrientationQuery& q) {
 
 }  // namespace
 
-double smoothstep5(double u) {
-  const double v = std::clamp(u, 0.0, 1.0);
-  return v * v * v * (10.0 + v * (-15.0 + 6.0 * v));
-}
 
 const OrientationMethod& orientation_method(GeneralizeMethod method) {
   static const OrientationMethod paper{paper_difference_vectors, paper_orientation};

@@ -134,13 +134,3 @@ TEST_CASE("naive: the component mean is the one demo it weights, or the midpoint
   }
 }
 
-TEST_CASE("smoothstep5 rises from 0 to 1 with zero slope at both ends", "[orientation_method]") {
-  CHECK(smoothstep5(-1.0) == 0.0);
-  CHECK(smoothstep5(0.0) == 0.0);
-  CHECK(smoothstep5(0.5) == Approx(0.5).epsilon(1e-15));
-  CHECK(smoothstep5(1.0) == 1.0);
-  CHECK(smoothstep5(2.0) == 1.0);
-  const double e = 1e-4;
-  CHECK(smoothstep5(e) < 1e-11);  // 10 e^3
-  CHECK(1.0 - smoothstep5(1.0 - e) < 1e-11);
-}
