@@ -7,7 +7,7 @@ line per violation ("src/io/csv.cpp:17: io includes common/cli.hpp").
 Rooms and what each may include:
   core    include/cdmp/*.hpp, include/cdmp/detail/, src/core/: the C++ standard library, Eigen,
           core headers ("cdmp/<name>.hpp", "cdmp/detail/..."), its own private headers; fmt only
-          in src/core/*.cpp (never in a public header).
+          in src/core/ (never in a public header).
   io      include/cdmp/io/, src/io/: core and io headers; HDF5, nlohmann-json and fmt only in
           src/io/ (the public headers carry none of them).
   common  tools/common/: core, io, common headers, CLI11 and the rest.
@@ -51,8 +51,7 @@ def project_room(name):
 
 
 def violation(room, rel, bracket, name):
-    public = rel.parts[0] == "include"
-    source = rel.suffix == ".cpp"
+    source = rel.parts[0] != "include"  # a source or a private header, never installed
     if bracket == '"':
         if name.startswith("../") or "/../" in name:
             return "a relative path outside its folder"
