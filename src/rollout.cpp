@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cdmp/error.hpp"
+#include "cdmp/transformation.hpp"
 
 namespace cdmp {
 
@@ -126,13 +127,10 @@ void DmpRunner::accelerations(double x, const Eigen::Vector3d& p, const Eigen::V
   const double scale = x / sum;
   const Eigen::Vector3d f_p(scale * f[0], scale * f[1], scale * f[2]);
   const Eigen::Vector3d f_o(scale * f[3], scale * f[4], scale * f[5]);
-  // Position: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p.
-  // (1 / tau once: a multiplication instead of six divisions, the same to rounding.)
+  // The transformation systems (position, Eq. 1), 1 / tau once for both.
   const double inv_tau = 1.0 / tau;
-  zdot = (k.alpha_z * (k.beta_z * (dmp_.goal_p - p) - z) + f_p) * inv_tau;
-  // Eq. 1: tau d(eta)/dt = alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - eta) + f_o.
-  const Eigen::Vector3d to_goal = 2.0 * log_difference(dmp_.goal_o, q);
-  etadot = (k.alpha_z * (k.beta_z * to_goal - eta) + f_o) * inv_tau;
+  zdot = position_acceleration(dmp_.formulation, p, z, dmp_.goal_p, f_p, inv_tau, k);
+  etadot = orientation_acceleration(dmp_.formulation, q, eta, dmp_.goal_o, f_o, inv_tau, k);
 }
 
 void DmpRunner::step(double dt) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cdmp/formulation.hpp"
 #include "cdmp/quaternion.hpp"
 #include "cdmp/trajectory.hpp"
 
@@ -90,14 +91,17 @@ class Basis {
   std::vector<KernelRange> windows_;
 };
 
-/// A Cartesian DMP. Position per axis: tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x),
-/// tau dy/dt = z. Orientation (Eqs. 1, 2): tau d(eta)/dt = alpha_z (beta_z 2 log(g_o * conj(q))
-/// - eta) + f_o(x), tau dq/dt = 1/2 eta * q, with eta = tau omega_world and the half-angle log
-/// taken the shorter way (qlog_short), so the sign of g_o does not change the motion.
+/// A Cartesian DMP. In the default formulation (cdmp/formulation.hpp), position per axis:
+/// tau dz/dt = alpha_z (beta_z (g - y) - z) + f_p(x), tau dy/dt = z. Orientation (Eqs. 1, 2):
+/// tau d(eta)/dt = alpha_z (beta_z 2 log(g_o * conj(q)) - eta) + f_o(x), tau dq/dt = 1/2 eta * q,
+/// with eta = tau omega_world and the half-angle log taken the shorter way (qlog_short), so the
+/// sign of g_o does not change the motion.
 /// Forcing terms f(x) = sum_i w_i psi_i(x) x / sum_i psi_i(x) (Eq. 4, D_o = I).
 struct CartesianDmp {
   std::string name;       ///< the demo it was fitted to, or the query it was generalized for
   Eigen::VectorXd query;  ///< the task parameters of that demo or query (may be empty)
+  /// The transformation systems (cdmp/transformation.hpp); the ones above are the default's.
+  Formulation formulation = kDefaultFormulation;
   DmpConstants constants;
   Basis basis;
   double tau = 1.0;                                  ///< Eq. 27: t_T - t_1, seconds

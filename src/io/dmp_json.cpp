@@ -68,7 +68,7 @@ Json dmp_to_json(const CartesianDmp& dmp) {
   Json j;
   j["name"] = dmp.name;
   j["query"] = number_array(dmp.query, who + " query");
-  j["formulation"] = kDmpFormulation;
+  j["formulation"] = std::string(formulation_name(dmp.formulation));
   j["alpha_z"] = scalar(dmp.constants.alpha_z, "alpha_z");
   j["beta_z"] = scalar(dmp.constants.beta_z, "beta_z");
   j["alpha_x"] = scalar(dmp.constants.alpha_x, "alpha_x");
@@ -270,6 +270,17 @@ class Reader {
     if (got != want) fail(pointer, fmt::format("expected \"{}\", found \"{}\"", want, got));
   }
 
+  // One of the names of kFormulations.
+  Formulation formulation(const Json& j, const std::string& pointer) const {
+    const std::string got = string(j, pointer);
+    if (const std::optional<Formulation> known = formulation_from_name(got)) return *known;
+    std::string names;
+    for (const FormulationName& entry : kFormulations) {
+      names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", entry.name);
+    }
+    fail(pointer, fmt::format("expected one of {}, found \"{}\"", names, got));
+  }
+
   // An array of numbers; `size` < 0 accepts any length.
   Eigen::VectorXd numbers(const Json& j, const std::string& pointer, int size) const {
     const bool shape_ok = j.is_array() && (size < 0 || j.size() == static_cast<std::size_t>(size));
@@ -318,14 +329,16 @@ class Reader {
 };
 
 CartesianDmp dmp_from_json(const Reader& r, const Json& j, const std::string& ptr) {
-  r.check_keys(j, ptr,
-               {"name", "query", "formulation", "alpha_z", "beta_z", "alpha_x", "N", "centers",
-                "widths", "tau", "p0", "v0", "goal_p", "q0_wxyz", "omega0_world", "goal_o_wxyz",
-                "weights_p", "weights_o"});
+  r.check_keys(
+      j, ptr,
+      {"name", "query", "alpha_z", "beta_z", "alpha_x", "N", "centers", "widths", "tau", "p0", "v0",
+       "goal_p", "q0_wxyz", "omega0_world", "goal_o_wxyz", "weights_p", "weights_o"},
+      {"formulation"});
   CartesianDmp dmp;
   dmp.name = r.string(j["name"], ptr + "/name");
   dmp.query = r.numbers(j["query"], ptr + "/query", -1);
-  r.expect_string(j["formulation"], ptr + "/formulation", kDmpFormulation);
+  if (j.contains("formulation"))
+    dmp.formulation = r.formulation(j["formulation"], ptr + "/formulation");
   dmp.constants.alpha_z = r.positive(j["alpha_z"], ptr + "/alpha_z");
   dmp.constants.beta_z = r.positive(j["beta_z"], ptr + "/beta_z");
   dmp.constants.alpha_x = r.positive(j["alpha_x"], ptr + "/alpha_x");

@@ -61,6 +61,7 @@ void require_same_bits(const CartesianDmp& a, const CartesianDmp& b) {
   CHECK(same_bits(a.goal_o, b.goal_o));
   CHECK(same_bits(a.weights_p, b.weights_p));
   CHECK(same_bits(a.weights_o, b.weights_o));
+  CHECK(a.formulation == b.formulation);
 }
 
 // A DMP whose numbers use all 17 significant digits, with awkward values mixed in: the weights
@@ -251,7 +252,10 @@ TEST_CASE("a DMP file is rejected with the JSON pointer of the bad value", "[dmp
              }),
              StartsWith("new.json:/dmps/0/q0_wxyz: quaternion norm 0 is not 1"));
   CHECK_THAT(error_after([](Json& j) { j["dmps"][0]["formulation"] = "pastor2009"; }),
-             StartsWith("new.json:/dmps/0/formulation: expected \"ude2014-quaternion\""));
+             StartsWith("new.json:/dmps/0/formulation: expected one of \"ude2014-quaternion\", "
+                        "found \"pastor2009\""));
+  CHECK_THAT(error_after([](Json& j) { j["dmps"][0]["formulation"] = 1; }),
+             StartsWith("new.json:/dmps/0/formulation: expected a string"));
   CHECK_THAT(error_after([](Json& j) { j["quaternion_order"] = "xyzw"; }),
              StartsWith("new.json:/quaternion_order: expected \"wxyz\""));
   CHECK_THAT(error_after([](Json& j) { j["omega_frame"] = "body"; }),
@@ -394,4 +398,20 @@ TEST_CASE("DMPs written one by one make the same file", "[dmp_json]") {
   DmpFile twice = file;
   twice.dmps[1].name = twice.dmps[0].name;
   CHECK_THROWS_WITH(write(twice, entries), Catch::Matchers::Contains("two DMPs are named"));
+}
+
+TEST_CASE("the formulation is read from the file, and files without it have the default",
+          "[dmp_json]") {
+  Json j = Json::parse(cdmp::io::format_dmp_json(sample_file()));
+  CHECK(j["dmps"][1]["formulation"] == "ude2014-quaternion");
+  j["dmps"][1].erase("formulation");
+  const DmpFile without = cdmp::io::parse_dmp_json(j.dump(1), "old.json");
+  REQUIRE(without.dmps.size() == 2);
+  CHECK(without.dmps[1].formulation == cdmp::Formulation::ude2014_quaternion);
+  CHECK(cdmp::kDefaultFormulation == cdmp::Formulation::ude2014_quaternion);
+  // Written back, the DMP names its formulation again: the bytes of the original file.
+  CHECK(cdmp::io::format_dmp_json(without) == cdmp::io::format_dmp_json(sample_file()));
+  CHECK(cdmp::formulation_name(cdmp::Formulation::ude2014_quaternion) == "ude2014-quaternion");
+  CHECK(cdmp::formulation_from_name("ude2014-quaternion") == cdmp::Formulation::ude2014_quaternion);
+  CHECK_FALSE(cdmp::formulation_from_name("Ude2014-quaternion").has_value());
 }

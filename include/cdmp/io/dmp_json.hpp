@@ -5,7 +5,7 @@
 // Layout (format "cdmp-dmp", version 1):
 //   { "format": "cdmp-dmp", "version": 1, "quaternion_order": "wxyz", "omega_frame": "world",
 //     "provenance": { "tool", "version", "command_line", "settings": {...} },   (optional)
-//     "dmps": [ { "name", "query", "formulation": "ude2014-quaternion",
+//     "dmps": [ { "name", "query", "formulation" (optional, default "ude2014-quaternion"),
 //                 "alpha_z", "beta_z", "alpha_x", "N", "centers" (N), "widths" (N), "tau",
 //                 "p0" (3), "v0" (3), "goal_p" (3), "q0_wxyz" (4), "omega0_world" (3),
 //                 "goal_o_wxyz" (4), "weights_p" (N x 3), "weights_o" (N x 3) }, ... ] }
@@ -29,9 +29,6 @@ namespace cdmp::io {
 /// The format name and the newest version this library reads and the version it writes.
 inline constexpr const char* kDmpFormatName = "cdmp-dmp";
 inline constexpr int kDmpFormatVersion = 1;
-/// The one DMP formulation of cdmp/dmp.hpp: position per axis (Ude et al. 2010, no (g - y0)
-/// scaling), orientation on S^3 with the half-angle log (Kramberger 2016 Eqs. 1-4, Ude 2014).
-inline constexpr const char* kDmpFormulation = "ude2014-quaternion";
 
 /// Where a DMP file came from. Informational: written for people, read back, never acted on.
 struct DmpProvenance {
