@@ -1,6 +1,7 @@
 #include "cdmp/differentiate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "cdmp/error.hpp"
@@ -12,12 +13,6 @@ namespace {
 // Fixed bounds of the stencil tables, so that stencil_weights needs no heap.
 constexpr int kMaxStencilPoints = 8;
 constexpr int kMaxStencilOrder = 4;
-
-// Points of the first-derivative stencil (3) and of the second-derivative stencil (5 inside,
-// 4 near the ends): enough for second-order accuracy on any grid.
-constexpr Eigen::Index kFirstStencil = 3;
-constexpr Eigen::Index kSecondStencilInner = 5;
-constexpr Eigen::Index kSecondStencilEdge = 4;
 
 void check_grid(const Eigen::VectorXd& ts, Eigen::Index rows, Eigen::Index min_samples,
                 const char* what) {
@@ -63,6 +58,38 @@ MatrixX3 differentiate(const Eigen::VectorXd& ts, const MatrixX3& ys, int order)
   }
   return out;
 }
+
+// The stencils of angular_derivatives at one sample: where they lie and their weights.
+struct Stencils {
+  Eigen::Index points = 0;  // of the second-derivative stencil
+  Eigen::Index lo = 0;      // its first sample
+  Eigen::Index lo1 = 0;     // the first sample of the first-derivative stencil, inside it
+  Eigen::Matrix<double, kMaxStencilPoints, 1> w2, w1;
+
+  void place(Eigen::Index j, Eigen::Index count) {
+    points = second_stencil_points(j, count);
+    lo = stencil_start(j, count, points);
+    lo1 = stencil_start(j, count, kFirstStencil);
+  }
+
+  // omega_world and domega_world at sample j, q(i) the orientation of sample i: the neighbours
+  // of its stencil mapped to full-angle rotation vectors r_k = 2 qlog_short(q_k * conj(q_j)) in
+  // the chart at q_j (zero at k = j). q(t) = from_rotation_vector(r(t)) * q_j with r(t_j) = 0, so
+  // omega_world(t_j) = r'(t_j) and, since the correction of omega = J(r) r' is
+  // 1/2 r x r' + O(|r|^2), domega(t_j) = r''(t_j).
+  template <class Samples>
+  void apply(const Samples& q, Eigen::Index j, Eigen::Vector3d& omega,
+             Eigen::Vector3d& domega) const {
+    Eigen::Matrix<double, kMaxStencilPoints, 3> rs;
+    const Quat q_j_inv = qconj(q(j));
+    for (Eigen::Index k = 0; k < points; ++k) {
+      rs.row(k) = rotation_vector(qmul(q(lo + k), q_j_inv)).transpose();
+    }
+    domega = (w2.head(points).transpose() * rs.topRows(points)).transpose();
+    omega =
+        (w1.head(kFirstStencil).transpose() * rs.middleRows(lo1 - lo, kFirstStencil)).transpose();
+  }
+};
 
 }  // namespace
 
@@ -118,29 +145,63 @@ AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vec
   const auto count = static_cast<Eigen::Index>(qs.size());
   check_grid(ts, count, kSecondStencilEdge, "angular derivatives");
   AngularDerivatives out{MatrixX3(count, 3), MatrixX3(count, 3)};
-  Eigen::Matrix<double, kMaxStencilPoints, 3> rs;  // rotation vectors in the chart at q_j
-  Eigen::Matrix<double, kMaxStencilPoints, 1> weights;
+  Stencils stencils;
+  Eigen::Vector3d omega, domega;
   for (Eigen::Index j = 0; j < count; ++j) {
-    // The first-derivative stencil lies inside the second-derivative one.
-    const Eigen::Index points = second_stencil_points(j, count);
-    const Eigen::Index lo = stencil_start(j, count, points);
-    const Quat q_j_inv = qconj(qs[j]);
-    for (Eigen::Index k = 0; k < points; ++k) {
-      // Full-angle rotation vector of q_k relative to q_j (2 qlog_short, shorter way).
-      rs.row(k) = rotation_vector(qmul(qs[lo + k], q_j_inv)).transpose();
-    }
-    // q(t) = from_rotation_vector(r(t)) * q_j with r(t_j) = 0, so omega_world(t_j) = r'(t_j) and,
-    // since the correction of omega = J(r) r' is 1/2 r x r' + O(|r|^2), domega(t_j) = r''(t_j).
-    auto w2 = weights.head(points);
-    stencil_weights(ts(j), ts.segment(lo, points), 2, w2);
-    out.domegas_world.row(j) = w2.transpose() * rs.topRows(points);
-
-    const Eigen::Index lo1 = stencil_start(j, count, kFirstStencil);
-    auto w1 = weights.head(kFirstStencil);
-    stencil_weights(ts(j), ts.segment(lo1, kFirstStencil), 1, w1);
-    out.omegas_world.row(j) = w1.transpose() * rs.middleRows(lo1 - lo, kFirstStencil);
+    stencils.place(j, count);
+    stencil_weights(ts(j), ts.segment(stencils.lo, stencils.points), 2,
+                    stencils.w2.head(stencils.points));
+    stencil_weights(ts(j), ts.segment(stencils.lo1, kFirstStencil), 1,
+                    stencils.w1.head(kFirstStencil));
+    stencils.apply([&](Eigen::Index i) -> const Quat& { return qs[static_cast<std::size_t>(i)]; },
+                   j, omega, domega);
+    out.omegas_world.row(j) = omega.transpose();
+    out.domegas_world.row(j) = domega.transpose();
   }
   return out;
+}
+
+UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt) : count_(count) {
+  if (count < kSecondStencilEdge || !(dt > 0.0) || !std::isfinite(dt)) {
+    throw UsageError("uniform angular stencils need at least " +
+                     std::to_string(kSecondStencilEdge) + " samples and a step > 0, got " +
+                     std::to_string(count) + " samples, step " + std::to_string(dt));
+  }
+  // The weights at 0 of the nodes (k - at) dt: the stencil in which the sample is point `at`.
+  const auto weights = [dt](Eigen::Index points, Eigen::Index at, int order, auto&& out) {
+    Eigen::Matrix<double, kMaxStencilPoints, 1> nodes;
+    for (Eigen::Index k = 0; k < points; ++k) nodes(k) = static_cast<double>(k - at) * dt;
+    stencil_weights(0.0, nodes.head(points), order, out);
+  };
+  for (Eigen::Index at = 0; at < kSecondStencilEdge; ++at)
+    weights(kSecondStencilEdge, at, 2, second_edge_.col(at));
+  weights(kSecondStencilInner, kSecondStencilInner / 2, 2, second_inner_);
+  for (Eigen::Index at = 0; at < kFirstStencil; ++at) weights(kFirstStencil, at, 1, first_.col(at));
+}
+
+void UniformAngularStencils::at(const std::vector<Quat>& qs, Eigen::Index j, Eigen::Vector3d& omega,
+                                Eigen::Vector3d& domega) const {
+  Stencils stencils;
+  stencils.place(j, count_);
+  if (stencils.points == kSecondStencilInner) {
+    stencils.w2.head(kSecondStencilInner) = second_inner_;
+  } else {
+    stencils.w2.head(kSecondStencilEdge) = second_edge_.col(j - stencils.lo);
+  }
+  stencils.w1.head(kFirstStencil) = first_.col(j - stencils.lo1);
+  const auto last = static_cast<Eigen::Index>(qs.size()) - 1;
+  stencils.apply(
+      [&](Eigen::Index i) -> const Quat& {
+        return qs[static_cast<std::size_t>(std::min(i, last))];
+      },
+      j, omega, domega);
+}
+
+bool UniformAngularStencils::at_rest(Eigen::Index j, Eigen::Index held) const {
+  // Only the centred stencils: the ones at the end of the grid have other weights.
+  Stencils stencils;
+  stencils.place(j, count_);
+  return stencils.points == kSecondStencilInner && stencils.lo >= held;
 }
 
 }  // namespace cdmp

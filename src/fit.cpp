@@ -11,6 +11,7 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/transformation.hpp"
 #include "least_squares.hpp"
 
 namespace cdmp {
@@ -149,23 +150,6 @@ void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
   }
 }
 
-// The position transformation system solved for f at one sample, with z = tau v and dz/dt = tau a:
-// F = tau^2 a - alpha_z (beta_z (g - y) - tau v).
-Eigen::Vector3d position_target(const Eigen::Vector3d& y, const Eigen::Vector3d& v,
-                                const Eigen::Vector3d& a, double tau, const Eigen::Vector3d& goal_p,
-                                const DmpConstants& k) {
-  return tau * tau * a - k.alpha_z * (k.beta_z * (goal_p - y) - tau * v);
-}
-
-// Eq. 1 solved for f_o at one sample, eta = tau omega_world:
-// F = tau^2 domega - alpha_z (beta_z 2 qlog_short(g_o * conj(q)) - tau omega), half-angle log.
-Eigen::Vector3d orientation_target(const Quat& q, const Eigen::Vector3d& omega,
-                                   const Eigen::Vector3d& domega, double tau, const Quat& goal_o,
-                                   const DmpConstants& k) {
-  const Eigen::Vector3d to_goal = 2.0 * log_difference(goal_o, q);
-  return tau * tau * domega - k.alpha_z * (k.beta_z * to_goal - tau * omega);
-}
-
 }  // namespace
 
 Trajectory prepare_demo(const Trajectory& demo, const FitOptions& options) {
@@ -197,29 +181,29 @@ Eigen::VectorXd sample_phases(const Eigen::VectorXd& ts, double tau, double alph
 }
 
 MatrixX3 position_forcing_targets(const Trajectory& demo, double tau, const Eigen::Vector3d& goal_p,
-                                  const DmpConstants& constants) {
+                                  const DmpConstants& constants, Formulation formulation) {
   if (!demo.vs || !demo.as) {
     throw UsageError("position forcing targets need velocities and accelerations (prepare_demo)");
   }
   MatrixX3 targets(demo.size(), 3);
   for (Eigen::Index j = 0; j < demo.size(); ++j) {
-    targets.row(j) =
-        position_target(demo.ps.row(j), demo.vs->row(j), demo.as->row(j), tau, goal_p, constants);
+    targets.row(j) = position_forcing_target(formulation, demo.ps.row(j), demo.vs->row(j),
+                                             demo.as->row(j), tau, goal_p, constants);
   }
   return targets;
 }
 
 MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Quat& goal_o,
-                                     const DmpConstants& constants) {
+                                     const DmpConstants& constants, Formulation formulation) {
   if (!demo.omegas_world || !demo.domegas_world) {
     throw UsageError(
         "orientation forcing targets need angular velocities and accelerations (prepare_demo)");
   }
   MatrixX3 targets(demo.size(), 3);
   for (Eigen::Index j = 0; j < demo.size(); ++j) {
-    targets.row(j) =
-        orientation_target(demo.qs[static_cast<std::size_t>(j)], demo.omegas_world->row(j),
-                           demo.domegas_world->row(j), tau, goal_o, constants);
+    targets.row(j) = orientation_forcing_target(formulation, demo.qs[static_cast<std::size_t>(j)],
+                                                demo.omegas_world->row(j),
+                                                demo.domegas_world->row(j), tau, goal_o, constants);
   }
   return targets;
 }
@@ -323,6 +307,41 @@ MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
   return equations.solve(ridge);
 }
 
+MatrixX3 fit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
+                         const std::vector<Quat>& qs, double dt, double ridge) {
+  const Eigen::Index count = ts.size();
+  const auto held = static_cast<Eigen::Index>(qs.size());
+  if (held < 1 || held > count) {
+    throw UsageError("fit_orientation: " + std::to_string(held) + " orientations for " +
+                     std::to_string(count) + " time stamps");
+  }
+  check_ridge(ridge);
+  const UniformAngularStencils stencils(count, dt);
+  NormalEquations equations(dmp.basis, 3);
+  Eigen::Vector3d f_rest = Eigen::Vector3d::Zero();
+  bool have_rest = false;
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const bool at_rest = stencils.at_rest(j, held);
+    Eigen::Vector3d f;
+    if (at_rest && have_rest) {
+      f = f_rest;  // the same stencil over the same samples: the same target
+    } else {
+      Eigen::Vector3d omega, domega;
+      stencils.at(qs, j, omega, domega);
+      f = orientation_forcing_target(dmp.formulation,
+                                     qs[static_cast<std::size_t>(std::min(j, held - 1))], omega,
+                                     domega, dmp.tau, dmp.goal_o, dmp.constants);
+      if (at_rest) {
+        f_rest = f;
+        have_rest = true;
+      }
+    }
+    const double targets[3] = {f(0), f(1), f(2)};
+    equations.add(phase(ts(j) - ts(0), dmp.tau, dmp.constants.alpha_x), 1.0, targets);  // Eq. 20
+  }
+  return equations.solve(ridge);
+}
+
 namespace {
 
 // |X_j w - F_j| accumulated over samples: X_j by Basis::active_kernels (within 1e-12 relative
@@ -379,11 +398,11 @@ namespace {
 // not, or positions and derivatives so large that the target overflows.
 void sample_targets(const Trajectory& demo, const Prepared& p, Eigen::Index j, double tau,
                     const CartesianDmp& dmp, double* f) {
-  const Eigen::Vector3d fp =
-      position_target(p.ps->row(j), p.vs->row(j), p.as->row(j), tau, dmp.goal_p, dmp.constants);
-  const Eigen::Vector3d fo =
-      orientation_target((*p.qs)[static_cast<std::size_t>(j)], p.omegas->row(j), p.domegas->row(j),
-                         tau, dmp.goal_o, dmp.constants);
+  const Eigen::Vector3d fp = position_forcing_target(dmp.formulation, p.ps->row(j), p.vs->row(j),
+                                                     p.as->row(j), tau, dmp.goal_p, dmp.constants);
+  const Eigen::Vector3d fo = orientation_forcing_target(
+      dmp.formulation, (*p.qs)[static_cast<std::size_t>(j)], p.omegas->row(j), p.domegas->row(j),
+      tau, dmp.goal_o, dmp.constants);
   for (int c = 0; c < 3; ++c) {
     f[c] = fp(c);
     f[3 + c] = fo(c);
@@ -419,6 +438,7 @@ CartesianDmp fit(const Trajectory& demo, const FitOptions& options, FitReport* r
   CartesianDmp dmp;
   dmp.name = demo.name;
   dmp.query = demo.query;
+  dmp.formulation = options.formulation;
   dmp.constants = options.constants;
   dmp.basis = Basis(options.n_basis, options.constants.alpha_x);
   dmp.tau = demo.ts(last) - demo.ts(0);  // Eq. 27

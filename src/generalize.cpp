@@ -69,109 +69,6 @@ Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
   return rhs;
 }
 
-// The stencils of angular_derivatives (cdmp/differentiate.hpp) on a grid of T >= 4 samples
-// t_j = j dt (up to rounding): the same nodes, with the weights computed once from the nominal
-// grid instead of at every sample from the rounded time stamps (they differ in the last bits).
-class EvenStencils {
- public:
-  static constexpr Eigen::Index kFirst = 3;  // first derivative: 3 points
-  static constexpr Eigen::Index kInner = 5;  // second derivative: 5 points inside,
-  static constexpr Eigen::Index kEdge = 4;   // 4 at the two first and two last samples
-
-  explicit EvenStencils(double dt) {
-    const auto weights = [dt](Eigen::Index points, Eigen::Index at, int order) {
-      Eigen::VectorXd nodes(points), w(points);
-      for (Eigen::Index k = 0; k < points; ++k) nodes(k) = static_cast<double>(k - at) * dt;
-      stencil_weights(0.0, nodes, order, w);
-      return w;
-    };
-    for (Eigen::Index at = 0; at < kEdge; ++at) second_edge_[at] = weights(kEdge, at, 2);
-    second_inner_ = weights(kInner, kInner / 2, 2);
-    for (Eigen::Index at = 0; at < kFirst; ++at) first_[at] = weights(kFirst, at, 1);
-  }
-
-  // The first sample of sample j's second-derivative stencil, of `points` samples.
-  static Eigen::Index start(Eigen::Index j, Eigen::Index count, Eigen::Index& points) {
-    points = j >= kInner / 2 && j + kInner / 2 < count ? kInner : kEdge;
-    return std::clamp<Eigen::Index>(j - points / 2, 0, count - points);
-  }
-
-  // omega_world and domega_world at sample j of `count`, as angular_derivatives computes them;
-  // q(i) is sample i.
-  template <class Samples>
-  void at(const Samples& q, Eigen::Index j, Eigen::Index count, Eigen::Vector3d& omega,
-          Eigen::Vector3d& domega) const {
-    Eigen::Index points = 0;
-    const Eigen::Index lo = start(j, count, points);
-    Eigen::Matrix<double, kInner, 3> rs;  // full-angle rotation vectors in the chart at q_j
-    const Quat q_j_inv = qconj(q(j));
-    for (Eigen::Index k = 0; k < points; ++k) rs.row(k) = rotation_vector(qmul(q(lo + k), q_j_inv));
-    const Eigen::VectorXd& w2 = points == kInner ? second_inner_ : second_edge_[j - lo];
-    domega = rs.topRows(points).transpose() * w2;
-    const Eigen::Index lo1 = std::clamp<Eigen::Index>(j - kFirst / 2, 0, count - kFirst);
-    omega = rs.middleRows(lo1 - lo, kFirst).transpose() * first_[j - lo1];
-  }
-
- private:
-  Eigen::VectorXd second_edge_[kEdge];  // by the sample's place in its stencil
-  Eigen::VectorXd second_inner_;
-  Eigen::VectorXd first_[kFirst];
-};
-
-// The re-fit of the orientation DMP `dmp` (its tau, goal, constants and basis) to the samples
-// qs (T) at ts (>= T samples, t_j = j dt, ts(0) = 0), the samples past T at rest at qs.back():
-// what fit() does with estimated derivatives, one sample at a time so that no T x 3 matrix is
-// formed. Angular velocity and acceleration by the stencils of angular_derivatives, the forcing
-// targets of Eq. 1 solved for f_o (orientation_forcing_targets), the weights by the least
-// squares of Eq. 25 with every s_j = 1 (solve_weights), over the kernels within 1e-12 of the
-// largest.
-MatrixX3 refit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
-                           const std::vector<Quat>& qs, double dt, double ridge) {
-  const Eigen::Index count = ts.size();
-  const auto last = static_cast<Eigen::Index>(qs.size()) - 1;
-  const auto q = [&](Eigen::Index i) -> const Quat& {
-    return qs[static_cast<std::size_t>(std::min(i, last))];
-  };
-  const EvenStencils stencils(dt);
-  const DmpConstants& k = dmp.constants;
-  const Eigen::Index n = dmp.basis.size();
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);  // X^T X, lower triangle of the band
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 3);     // X^T F
-  Eigen::VectorXd row(n);
-  Eigen::Vector3d f_rest = Eigen::Vector3d::Zero();
-  bool have_rest = false;
-  for (Eigen::Index j = 0; j < count; ++j) {
-    Eigen::Index points = 0;
-    const bool at_rest =
-        EvenStencils::start(j, count, points) > last && points == EvenStencils::kInner;
-    Eigen::Vector3d f;
-    if (at_rest && have_rest) {
-      f = f_rest;  // the same stencil over the same samples: the same target
-    } else {
-      Eigen::Vector3d omega, domega;
-      stencils.at(q, j, count, omega, domega);
-      // Eq. 1 solved for f_o, eta = tau omega_world; 2 qlog_short(g_o * conj(q_j)), half angle.
-      const Eigen::Vector3d to_goal = 2.0 * log_difference(dmp.goal_o, q(j));
-      f = dmp.tau * dmp.tau * domega - k.alpha_z * (k.beta_z * to_goal - dmp.tau * omega);
-      if (at_rest) {
-        f_rest = f;
-        have_rest = true;
-      }
-    }
-    const Basis::KernelRange r = dmp.basis.active_regressors(phase(ts(j), dmp.tau, k.alpha_x), row);
-    for (Eigen::Index a = r.first; a < r.first + r.count; ++a) {
-      for (Eigen::Index b = a; b < r.first + r.count; ++b) normal(b, a) += row(a) * row(b);
-      rhs.row(a) += row(a) * f.transpose();
-    }
-  }
-  return detail::solve_normal_equations(normal, rhs, ridge, [n](double rcond) {
-    return fmt::format(
-        "the re-fit of the generalized orientation with {} basis functions is singular or "
-        "ill-conditioned (reciprocal condition {:.3g}): use fewer basis functions or a ridge > 0",
-        n, rcond);
-  });
-}
-
 }  // namespace
 
 PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& options,
@@ -516,7 +413,7 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   Eigen::VectorXd target_ts(ts.size() + rest_steps);
   target_ts << ts, Eigen::VectorXd::LinSpaced(rest_steps, out.tau + dt,
                                               out.tau + static_cast<double>(rest_steps) * dt);
-  out.weights_o = refit_orientation(out, target_ts, blended, dt, options_.fit.ridge);
+  out.weights_o = fit_orientation(out, target_ts, blended, dt, options_.fit.ridge);
 
   if (diagnostics) {
     diagnostics->bandwidth = h;

@@ -11,6 +11,12 @@
 
 namespace cdmp {
 
+/// Points of the stencils below: first derivative 3; second derivative 5 inside and 4 at the two
+/// first and the two last samples (second-order accurate on any grid).
+inline constexpr Eigen::Index kFirstStencil = 3;
+inline constexpr Eigen::Index kSecondStencilInner = 5;
+inline constexpr Eigen::Index kSecondStencilEdge = 4;
+
 /// First derivative of ys (T x 3) sampled at ts (T, strictly increasing), T >= 3.
 /// Three-point Lagrange stencils on the actual (non-uniform) steps: central (j-1, j, j+1) inside,
 /// one-sided (0, 1, 2) and (T-3, T-2, T-1) at the ends. Second-order accurate on any grid.
@@ -38,6 +44,37 @@ struct AngularDerivatives {
 /// for unequal steps. Second-order accurate on any grid; invariant to the sign of every q_k.
 /// Neighbouring samples must be less than pi apart. Throws DataError for T < 4.
 AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vector<Quat>& qs);
+
+/// The stencils of angular_derivatives on a grid the caller states is uniform, t_j = t_0 + j dt
+/// up to rounding, for fits that go one sample at a time (fit_orientation, cdmp/fit.hpp): their
+/// weights are computed once from the nominal grid (k dt) instead of at every sample from the time
+/// stamps, with which they agree to the last bits. The samples past the orientations given are at
+/// rest at the last of them: a trajectory held at its end.
+class UniformAngularStencils {
+ public:
+  /// A grid of `count` >= 4 samples at steps dt > 0. Throws UsageError otherwise.
+  UniformAngularStencils(Eigen::Index count, double dt);
+
+  Eigen::Index size() const { return count_; }
+
+  /// omega_world and domega_world at sample j (0 <= j < size()) as angular_derivatives computes
+  /// them, from the first qs.size() >= 1 samples (sample i >= qs.size() is qs.back()). No
+  /// allocation.
+  void at(const std::vector<Quat>& qs, Eigen::Index j, Eigen::Vector3d& omega,
+          Eigen::Vector3d& domega) const;
+
+  /// Whether both stencils of sample j lie past the first `held` samples, in the stretch at
+  /// rest: at() gives every such sample the same derivatives.
+  bool at_rest(Eigen::Index j, Eigen::Index held) const;
+
+ private:
+  Eigen::Index count_;
+  // Column i: the weights of the stencil in which the sample is point i (second derivative at
+  // the ends, of 4 points; first derivative, of 3).
+  Eigen::Matrix<double, kSecondStencilEdge, kSecondStencilEdge> second_edge_;
+  Eigen::Matrix<double, kSecondStencilInner, 1> second_inner_;  // the centred 5-point stencil
+  Eigen::Matrix<double, kFirstStencil, kFirstStencil> first_;
+};
 
 /// Weights of the Lagrange finite-difference stencil for the derivative of order `order` at `z`
 /// from samples at `xs` (Fornberg 1988): f^(order)(z) ~ sum_k out(k) f(xs(k)). Needs

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "cdmp/dmp.hpp"
 #include "cdmp/smoothing.hpp"
@@ -12,7 +13,8 @@ namespace cdmp {
 
 /// How a demonstration becomes a DMP.
 struct FitOptions {
-  int n_basis = 50;  ///< N, kernels of Eq. 5, >= 2
+  int n_basis = 50;                               ///< N, kernels of Eq. 5, >= 2
+  Formulation formulation = kDefaultFormulation;  ///< the transformation systems fitted
   DmpConstants constants;
   /// Ridge (Tikhonov) regularization, dimensionless, >= 0. The normal equations
   /// (X^T S X + lambda I) w = X^T S F are solved with lambda = ridge * trace(X^T S X) / N, i.e.
@@ -39,17 +41,22 @@ Trajectory prepare_demo(const Trajectory& demo, const FitOptions& options);
 /// Phases of samples at ts (Eq. 20): x_j = exp(-alpha_x (t_j - t_1) / tau), (T).
 Eigen::VectorXd sample_phases(const Eigen::VectorXd& ts, double tau, double alpha_x);
 
-/// Position forcing targets (T x 3): F_j = tau^2 a_j - alpha_z (beta_z (g - y_j) - tau v_j), the
-/// position transformation system solved for f. `demo` must have vs and as (prepare_demo).
+/// Position forcing targets (T x 3): the position transformation system solved for f at every
+/// sample (position_forcing_target, cdmp/transformation.hpp; in the default formulation
+/// F_j = tau^2 a_j - alpha_z (beta_z (g - y_j) - tau v_j)). `demo` must have vs and as
+/// (prepare_demo).
 MatrixX3 position_forcing_targets(const Trajectory& demo, double tau, const Eigen::Vector3d& goal_p,
-                                  const DmpConstants& constants);
+                                  const DmpConstants& constants,
+                                  Formulation formulation = kDefaultFormulation);
 
-/// Orientation forcing targets (T x 3), Eq. 1 solved for f_o with eta = tau omega_world:
-/// F_j = tau^2 domega_j - alpha_z (beta_z 2 qlog_short(g_o * conj(q_j)) - tau omega_j), half-angle
-/// log (Eq. 8) taken the shorter way, so the sign of g_o does not matter. `demo` must have
-/// omegas_world and domegas_world (prepare_demo).
+/// Orientation forcing targets (T x 3): the orientation system solved for f_o at every sample
+/// (orientation_forcing_target; in the default formulation Eq. 1 with eta = tau omega_world,
+/// F_j = tau^2 domega_j - alpha_z (beta_z 2 qlog_short(g_o * conj(q_j)) - tau omega_j), the
+/// half-angle log of Eq. 8 taken the shorter way, so the sign of g_o does not matter). `demo` must
+/// have omegas_world and domegas_world (prepare_demo).
 MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Quat& goal_o,
-                                     const DmpConstants& constants);
+                                     const DmpConstants& constants,
+                                     Formulation formulation = kDefaultFormulation);
 
 /// Weighted (ridge) least squares for RBF weights (N x 3): minimizes
 /// sum_j s_j |X_j w - F_j|^2 + lambda |w|^2, X_j the regressor row of Eq. 25 at phase x_j
@@ -61,6 +68,19 @@ MatrixX3 orientation_forcing_targets(const Trajectory& demo, double tau, const Q
 /// kernels: use a ridge > 0).
 MatrixX3 solve_weights(const Eigen::VectorXd& phases, const MatrixX3& targets,
                        const Eigen::VectorXd& sample_weights, const Basis& basis, double ridge);
+
+/// The orientation weights (N x 3) of `dmp` (its formulation, tau, goal_o, constants and basis;
+/// not its weights) fitted to orientations sampled on a grid the caller states is uniform, as
+/// fit() fits a demonstration whose derivatives it estimates, without smoothing: angular
+/// velocity and acceleration by the stencils of angular_derivatives with their weights from the
+/// nominal grid (UniformAngularStencils), the forcing targets of the orientation system
+/// (orientation_forcing_target), the least squares of solve_weights with every s_j = 1. ts (>= 4
+/// time stamps) are the samples' times, steps of dt up to rounding; the phases come from ts
+/// (Eq. 20), the stencils from dt. qs holds the first 1 to ts.size() samples; the ones after it
+/// are at rest at qs.back() (a movement held at its end). One sample at a time: no T x 3 matrix is
+/// made. Throws UsageError for bad sizes, dt or ridge, NumericalError when the problem is singular.
+MatrixX3 fit_orientation(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
+                         const std::vector<Quat>& qs, double dt, double ridge);
 
 /// Residuals of the forcing-term fit, |X_j w - F_j| over the samples, in the units of F (m for
 /// position, rad for orientation: tau^2 times an acceleration).

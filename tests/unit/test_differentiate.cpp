@@ -123,3 +123,36 @@ TEST_CASE("differentiation rejects too few samples and non-increasing time", "[d
   const std::vector<Quat> qs(3, cdmp::quat_identity());
   CHECK_THROWS_AS(cdmp::angular_derivatives(ts, qs), cdmp::DataError);
 }
+
+TEST_CASE("uniform stencils agree with angular_derivatives, and hold the last sample after it",
+          "[differentiate]") {
+  const Eigen::Index held = 60, count = 90;
+  const double dt = 0.02;
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(count, 0.0, dt * (count - 1));
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(ts.head(held));
+  // The reference: the samples held at the last one, as an explicit trajectory.
+  std::vector<Quat> padded = truth.qs;
+  padded.resize(static_cast<std::size_t>(count), truth.qs.back());
+  const cdmp::AngularDerivatives reference = cdmp::angular_derivatives(ts, padded);
+  const cdmp::UniformAngularStencils stencils(count, dt);
+  CHECK(stencils.size() == count);
+  MatrixX3 omegas(count, 3), domegas(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    Eigen::Vector3d omega, domega;
+    stencils.at(truth.qs, j, omega, domega);
+    omegas.row(j) = omega.transpose();
+    domegas.row(j) = domega.transpose();
+  }
+  // Weights from the nominal grid against weights from the rounded time stamps.
+  CHECK(cdmp::test::max_row_error(omegas, reference.omegas_world) < 1e-12);
+  CHECK(cdmp::test::max_row_error(domegas, reference.domegas_world) < 1e-9);
+  // Samples whose stencils (5 centred points) lie wholly in the stretch at rest are at rest.
+  CHECK_FALSE(stencils.at_rest(held + 1, held));
+  CHECK(stencils.at_rest(held + 2, held));
+  CHECK(stencils.at_rest(count - 3, held));
+  CHECK_FALSE(stencils.at_rest(count - 2, held));  // an end stencil: other weights
+  CHECK(omegas.row(held + 2).norm() < 1e-12);
+  CHECK(domegas.row(count - 3).norm() < 1e-9);
+  CHECK_THROWS_AS(cdmp::UniformAngularStencils(3, dt), cdmp::UsageError);
+  CHECK_THROWS_AS(cdmp::UniformAngularStencils(10, 0.0), cdmp::UsageError);
+}

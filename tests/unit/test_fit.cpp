@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "dmp_test_support.hpp"
@@ -283,4 +284,39 @@ TEST_CASE("fit reports estimated derivatives that overflow as a data error namin
     CHECK(std::string(e.what()).find("recorded velocities/accelerations are not finite at sample "
                                      "5 (t = ") != std::string::npos);
   }
+}
+
+TEST_CASE("fit_orientation is the batch fit of its samples with the last one held", "[fit]") {
+  // The reference from the batch pieces: the samples followed by copies of the last one,
+  // derivatives by angular_derivatives (weights from the time stamps), targets by
+  // orientation_forcing_targets, weights by solve_weights.
+  const Eigen::Index held = 301, count = 451;
+  const double dt = 1.5 / static_cast<double>(held - 1);
+  cdmp::Trajectory target;
+  target.ts = Eigen::VectorXd::LinSpaced(count, 0.0, dt * static_cast<double>(count - 1));
+  const cdmp::Trajectory movement = cdmp::test::analytic_movement(target.ts.head(held));
+  target.qs = movement.qs;
+  target.qs.resize(static_cast<std::size_t>(count), movement.qs.back());
+  const cdmp::AngularDerivatives der = cdmp::angular_derivatives(target.ts, target.qs);
+  target.omegas_world = der.omegas_world;
+  target.domegas_world = der.domegas_world;
+  cdmp::CartesianDmp dmp;
+  dmp.basis = cdmp::Basis(20, dmp.constants.alpha_x);
+  dmp.tau = 1.5;
+  dmp.goal_o = movement.qs.back();
+  for (const double ridge : {0.0, 1e-6}) {
+    const MatrixX3 reference = cdmp::solve_weights(
+        cdmp::sample_phases(target.ts, dmp.tau, dmp.constants.alpha_x),
+        cdmp::orientation_forcing_targets(target, dmp.tau, dmp.goal_o, dmp.constants),
+        Eigen::VectorXd::Ones(count), dmp.basis, ridge);
+    const MatrixX3 w = cdmp::fit_orientation(dmp, target.ts, movement.qs, dt, ridge);
+    INFO("ridge " << ridge);
+    CHECK((w - reference).norm() <= 1e-9 * reference.norm());
+    CHECK(reference.norm() > 1.0);  // a movement that needs a forcing term
+  }
+  CHECK_THROWS_AS(cdmp::fit_orientation(dmp, target.ts.head(held - 1), movement.qs, dt, 0.0),
+                  cdmp::UsageError);
+  CHECK_THROWS_AS(cdmp::fit_orientation(dmp, target.ts, {}, dt, 0.0), cdmp::UsageError);
+  CHECK_THROWS_AS(cdmp::fit_orientation(dmp, target.ts, movement.qs, dt, -1.0), cdmp::UsageError);
+  CHECK_THROWS_AS(cdmp::fit_orientation(dmp, target.ts, movement.qs, 0.0, 0.0), cdmp::UsageError);
 }
