@@ -402,11 +402,12 @@ CartesianDmp PreparedDatabase::generalize(const Eigen::VectorXd& query,
   blended.back() = out.goal_o;
   make_sign_continuous(blended);
 
-  // Re-fit a fresh orientation DMP with the generalized tau and goal (Sec. IV-B, [4]), on the
-  // blended trajectory followed by a stretch at rest at the goal. Fitted on [0, tau] only, the
-  // forcing term would be pinned to zero at x(tau) alone and left free below it, where the last
-  // kernel extrapolates it (f ~ w_N x) and drives the DMP away from its goal after tau; the
-  // samples at rest (forcing target exactly 0) fix it there too.
+  // Re-fit a fresh orientation DMP with the generalized tau and goal (Sec. IV-B, [4]) by the fit
+  // of cdmp-fit (fit_orientation, on the servo grid of step dt), on the blended trajectory
+  // followed by a stretch at rest at the goal. Fitted on [0, tau] only, the forcing term would be
+  // pinned to zero at x(tau) alone and left free below it, where the last kernel extrapolates it
+  // (f ~ w_N x) and drives the DMP away from its goal after tau; the samples at rest (forcing
+  // target exactly 0) fix it there too.
   const Eigen::Index rest_steps =
       static_cast<Eigen::Index>(std::ceil(kRestExtension * static_cast<double>(steps)));
   const double dt = out.tau / static_cast<double>(steps);

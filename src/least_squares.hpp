@@ -1,5 +1,5 @@
-// Internal to the core library: the solve of the normal equations of Eq. 25, shared by the fit
-// (fit.cpp) and the re-fit of a generalized orientation (generalize.cpp).
+// Internal to the core library: the solve of the normal equations of Eq. 25 (fit.cpp: fit(),
+// solve_weights and fit_orientation, the generalization's re-fit).
 #pragma once
 
 #include <Eigen/Core>
