@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -506,4 +507,47 @@ TEST_CASE("tune_allocator puts the tools' large arrays on huge pages", "[cli]") 
     CHECK(tuned_child(true, "1") == 0);
   }
 #endif
+}
+
+TEST_CASE("options_json: value, choices, checks, default, repetition, exclusions", "[cli]") {
+  enum class Shape { round, square };
+  CLI::App app("test", "tool");
+  int count = 7;
+  Shape shape = Shape::square;
+  cdmp::io::QuatOrder order = cdmp::io::QuatOrder::unstated;
+  std::vector<std::string> names;
+  std::string one, many;
+  bool flag = false;
+  app.add_option("-n,--count", count, "how many")->capture_default_str()->check(CLI::Range(2, 9));
+  cdmp::cli::add_choice_option(app, "--shape", shape,
+                               {{"round", Shape::round}, {"square", Shape::square}}, "the shape");
+  cdmp::cli::add_quat_order_option(app, order);
+  app.add_option("--name", names, "a name")->type_name("NAME");
+  CLI::Option* first = app.add_option("--one", one, "one");
+  app.add_option("--many", many, "many")->excludes(first);
+  app.add_flag("--flag", flag, "a flag");
+  const auto json = nlohmann::json::parse(cdmp::cli::options_json(app));
+  auto option = [&json](const std::string& name) {
+    for (const auto& entry : json["options"]) {
+      if (entry["long"] == std::vector<std::string>{name}) return entry;
+    }
+    FAIL("no option --" << name);
+    return nlohmann::json();
+  };
+  CHECK(option("count")["short"] == std::vector<std::string>{"n"});
+  CHECK(option("count")["value"] == "INT");
+  CHECK(option("count")["default"] == "7");
+  CHECK(option("count")["checks"] == std::vector<std::string>{"INT in [2 - 9]"});
+  CHECK(option("count")["repeatable"] == false);
+  // An add_choice_option shows the choice its variable holds as the default.
+  CHECK(option("shape")["choices"] == std::vector<std::string>{"round", "square"});
+  CHECK(option("shape")["default"] == "square");
+  CHECK(option("shape")["checks"].empty());
+  // ... and none when the variable holds none of the choices.
+  CHECK(option("quat-order")["default"].is_null());
+  CHECK(option("name")["repeatable"] == true);
+  CHECK(option("name")["default"].is_null());
+  CHECK(option("many")["excludes"] == std::vector<std::string>{"--one"});
+  CHECK(option("flag")["value"].is_null());
+  CHECK(option("flag")["default"].is_null());
 }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -127,6 +128,47 @@ std::vector<std::string> choices_of(CLI::Option& option) {
   return out;
 }
 
+/// The descriptions of an option's validators other than its choices, as --help appends them to
+/// the value name: "INT in [2 - 100000]" (CLI::Range), "POSITIVE", "NONNEGATIVE".
+std::vector<std::string> checks_of(CLI::Option& option) {
+  std::vector<std::string> out;
+  for (int index = 0;; ++index) {
+    CLI::Validator* validator = nullptr;
+    try {
+      validator = option.get_validator(index);
+    } catch (const CLI::OptionNotFound&) {
+      return out;
+    }
+    if (validator->get_name() == kChoicesValidator) continue;
+    const std::string text = validator->get_description();
+    if (!text.empty()) out.push_back(text);
+  }
+}
+
+/// The names of the options `option` cannot go with ("--queries"), sorted.
+std::vector<std::string> excludes_of(const CLI::Option& option) {
+  std::vector<std::string> out;
+  for (const CLI::Option* other : option.get_excludes()) out.push_back(other->get_name());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// What options and positionals share: the value, what it may be, its default, the description.
+nlohmann::json entry_json(CLI::Option& option) {
+  const bool flag = option.get_items_expected_max() == 0;
+  const std::string default_value = option.get_default_str();
+  return {{"value", flag ? nlohmann::json(nullptr) : nlohmann::json(value_name(option))},
+          {"choices", choices_of(option)},
+          {"checks", checks_of(option)},
+          {"default", flag || default_value.empty() ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(default_value)},
+          // --help marks such an option "NAME ..." (CLI11's Formatter::make_option_opts)
+          {"repeatable", option.get_expected_max() >= CLI::detail::expected_max_vector_size},
+          {"required", option.get_required()},
+          {"excludes", excludes_of(option)},
+          {"description", option.get_description()}};
+}
+
 nlohmann::json app_json(CLI::App& app) {
   nlohmann::json out{{"name", app.get_name()},
                      {"description", app.get_description()},
@@ -134,11 +176,7 @@ nlohmann::json app_json(CLI::App& app) {
                      {"positionals", nlohmann::json::array()},
                      {"subcommands", nlohmann::json::array()}};
   for (CLI::Option* option : app.get_options()) {
-    const bool flag = option->get_items_expected_max() == 0;
-    nlohmann::json entry{
-        {"value", flag ? nlohmann::json(nullptr) : nlohmann::json(value_name(*option))},
-        {"choices", choices_of(*option)},
-        {"description", option->get_description()}};
+    nlohmann::json entry = entry_json(*option);
     if (option->nonpositional()) {
       entry["short"] = option->get_snames();
       entry["long"] = option->get_lnames();

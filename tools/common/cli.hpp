@@ -58,10 +58,14 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
 bool tune_allocator();
 
 /// The options, positionals and subcommands of a configured app as JSON (one object: name,
-/// description, options [{short, long, value, choices, description}], positionals
-/// [{name, value, choices, description}], subcommands [same shape]). `value` is the option's value
-/// name
-/// ("FILE") or null for a flag; `choices` the names of an add_choice_option, else empty.
+/// description, options [{short, long, value, choices, checks, default, repeatable, required,
+/// excludes, description}], positionals [{name, and the same from value on}], subcommands [same
+/// shape]). `value` is the option's value name ("FILE") or null for a flag; `choices` the names of
+/// an add_choice_option, else empty; `checks` the descriptions of its other validators as --help
+/// shows them ("INT in [2 - 100000]", "POSITIVE"); `default` the default --help shows ("50"), or
+/// null; `repeatable` whether it may be given several times; `excludes` the options it cannot go
+/// with ("--queries"). scripts/gen-completions.py makes the completions from it and
+/// scripts/gen-man-options.py the OPTIONS sections of the man pages.
 std::string options_json(CLI::App& app);
 
 /// Name of the validator add_choice_option attaches; options_json reads the choices from it.
@@ -101,13 +105,19 @@ class Progress {
 // Options shared by several tools, spelled and meaning the same in each.
 
 /// An option `name` whose value is one of `choices` (its name on the command line, the value it
-/// sets): help shows the names, and another value is a usage error that lists them.
+/// sets): help shows the names, and another value is a usage error that lists them. The choice
+/// `value` holds when the option is declared is its default, shown by --help (none when `value`
+/// holds none of them, as --quat-order's "unstated").
 template <typename Value>
 CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& value,
                                std::vector<std::pair<std::string, Value>> choices,
                                const std::string& description) {
   std::vector<std::string> names;
-  for (const auto& choice : choices) names.push_back(choice.first);
+  std::string current;
+  for (const auto& choice : choices) {
+    names.push_back(choice.first);
+    if (current.empty() && choice.second == value) current = choice.first;
+  }
   return app
       .add_option_function<std::string>(
           name,
@@ -117,7 +127,8 @@ CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& va
             }
           },
           description)
-      ->check(CLI::IsMember(names).name(kChoicesValidator));
+      ->check(CLI::IsMember(names).name(kChoicesValidator))
+      ->default_str(current);
 }
 
 /// -o/--output FILE, default "-" (stdout).
