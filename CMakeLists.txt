@@ -151,6 +151,12 @@ if(Python3_FOUND)
             --out ${PROJECT_SOURCE_DIR}/completions ${CDMP_TOOL_FILES}
     DEPENDS ${CDMP_TOOLS}
     COMMENT "Regenerating completions/ from the tools' option tables" VERBATIM)
+  # `--target man-options` rewrites the OPTIONS section of every man/<tool>.1 the same way.
+  add_custom_target(man-options
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/gen-man-options.py
+            --pages ${PROJECT_SOURCE_DIR}/man --out ${PROJECT_SOURCE_DIR}/man ${CDMP_TOOL_FILES}
+    DEPENDS ${CDMP_TOOLS}
+    COMMENT "Regenerating the OPTIONS sections of man/ from the tools' option tables" VERBATIM)
 endif()
 
 if(CDMP_BUILD_TESTS)

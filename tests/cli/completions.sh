@@ -24,6 +24,20 @@ fmt = [o for o in app["options"] if o["long"] == ["format"]]
 assert fmt and fmt[0]["choices"] == ["auto", "csv", "hdf5"], fmt
 assert [p["name"] for p in app["positionals"]] == ["input"], app["positionals"]
 PY
+# ... with defaults and ranges, which the man pages' OPTIONS sections show (tests/cli/man.sh).
+cdmp-fit --cdmp-options-json >fit.json
+lwr-generalize --cdmp-options-json >lwr.json
+python3 - <<'PY' || fail "--cdmp-options-json lacks a default or range"
+import json
+fit = {o["long"][0]: o for o in json.load(open("fit.json"))["options"]}
+assert fit["basis"]["default"] == "50", fit["basis"]
+assert fit["basis"]["checks"] == ["INT in [2 - 100000]"], fit["basis"]
+assert fit["beta-z"]["default"] is None, fit["beta-z"]
+assert fit["demo"]["repeatable"] is True, fit["demo"]
+lwr = {o["long"][0]: o for o in json.load(open("lwr.json"))["options"]}
+assert lwr["method"]["default"] == "paper", lwr["method"]
+assert lwr["query"]["excludes"] == ["--queries"], lwr["query"]
+PY
 
 # 3. Every file parses in its shell.
 for tool in "${tools[@]}"; do

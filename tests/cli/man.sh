@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Man pages: every page in man/ passes mandoc's lint at warning level, every tool has a section-1
-# page with the sections conventions.md asks for, and every long option in a tool's --help (and
+# Man pages: every page in man/ passes mandoc's lint at warning level, its generated OPTIONS
+# section matches the tool's option table, every tool has a section-1 page with the sections
+# conventions.md asks for, and every long option in a tool's --help (and
 # in the --help of each subcommand) is documented in its page; an option the page documents
 # but --help does not know is reported too (a stale page).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -15,6 +16,17 @@ for page in "${pages[@]}"; do
   [ -s rendered.txt ] || fail "$page renders empty"
 done
 [ -f "$mandir/cdmp-formats.5" ] || fail "man/cdmp-formats.5 is missing"
+
+# No drift: each page's OPTIONS section (between its marker comments) is what
+# scripts/gen-man-options.py makes from the built tool's option table, defaults and ranges included.
+paths=()
+for tool in "${tools[@]}"; do paths+=("$CDMP_BIN/$tool"); done
+python3 "$CDMP_SOURCE_DIR/scripts/gen-man-options.py" --pages "$mandir" --out gen "${paths[@]}" ||
+  fail "scripts/gen-man-options.py failed"
+for tool in "${tools[@]}"; do
+  diff -u "$mandir/$tool.1" "gen/$tool.1" >drift.txt ||
+    { cat drift.txt >&2; fail "man/$tool.1: OPTIONS differs from $tool's options; run cmake --build <build> --target man-options"; }
+done
 
 # The long options of a --help text, one a line.
 long_options() { grep -oE -- '(^|[ ,])--[a-z][a-z0-9-]*' | sed 's/^[ ,]*//' | sort -u; }

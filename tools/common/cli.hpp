@@ -40,8 +40,9 @@ std::vector<std::string> provenance_lines(const Invocation& inv);
 /// SIGPIPE's default so that `tool | head` ends quietly. Invocation::command_line starts with the
 /// file name of argv[0] (not the folder it ran from), so provenance does not name the machine.
 /// `tool --cdmp-options-json` (the only argument; not in --help) prints the configured app as
-/// JSON (options_json) and exits 0: scripts/gen-completions.py makes the shell completions
-/// from it, so they follow the tools' own option tables.
+/// JSON (options_json) and exits 0: scripts/gen-completions.py makes the shell completions and
+/// scripts/gen-man-options.py the man pages' OPTIONS sections from it, so they follow the tools'
+/// own option tables.
 int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
