@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(nanoflann REQUIRED)  # header-only k-d tree of lwr::QueryIndex
 # Debian's shared libhdf5 pulls in libcurl and its TLS and Kerberos stack (41 shared libraries in
 # all): loading them cost each tool about 25 ms of CPU before main(), measured with
 # `perf stat cdmp-fit --version`; linked statically, the tools load 10 and start in about 10 ms,
@@ -50,7 +51,7 @@ target_include_directories(cdmp_core
 target_compile_definitions(cdmp_core PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(cdmp_core
   PUBLIC Eigen3::Eigen fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE ${HDF5_LIBRARIES} cdmp_warnings)
+  PRIVATE ${HDF5_LIBRARIES} nanoflann::nanoflann cdmp_warnings)
 target_link_libraries(cdmp_core PUBLIC cdmp_sanitizers)
 
 # Version header: the project version and the library versions, for --version.

@@ -1,13 +1,15 @@
 #include "cdmp/lwr.hpp"
 
 #include <fmt/format.h>
+#include <nanoflann.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
+#include <memory>
+#include <utility>
 
 #include "cdmp/error.hpp"
 
@@ -43,6 +45,60 @@ double tricube(double d) {
   return a * a * a;
 }
 
+// nanoflann's k-d tree reads the points through this dataset interface. Its own distances
+// (summed in its order) only steer the search: every candidate's distance is computed again here
+// as |p_i - s| by Eigen, the value the neighbours report, and compared with the radius, so the
+// results do not depend on how the tree rounds. The tree is searched with a radius larger by
+// kSearchMargin (relative, in squared distance), far above the rounding of either sum of D
+// squares, so no point inside the exact radius is pruned.
+struct QueryIndex::Tree {
+  using Metric = nanoflann::L2_Simple_Adaptor<double, Tree>;
+  using Index = nanoflann::KDTreeSingleIndexAdaptor<Metric, Tree, -1, Eigen::Index>;
+  static constexpr double kSearchMargin = 1e-9;
+
+  explicit Tree(Eigen::MatrixXd scaled)
+      : points(std::move(scaled)),
+        index(static_cast<int>(points.rows()), *this,
+              nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {}
+
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(points.cols()); }
+  double kdtree_get_pt(Eigen::Index i, std::size_t d) const {
+    return points(static_cast<Eigen::Index>(d), i);
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box& /*unused*/) const {
+    return false;  // nanoflann computes the bounding box itself
+  }
+
+  // Visits every point whose squared distance nanoflann finds below `worstDist()`, the
+  // interface of nanoflann's result sets; `keep(i, d2)` sees the exact squared distance.
+  template <class Keep>
+  struct Visitor {
+    const Tree& tree;
+    const Eigen::VectorXd& p;
+    Keep keep;
+    double worst2;  // the search radius (squared, with the margin), shrunk by `keep`
+    std::size_t size() const { return 0; }
+    bool full() const { return true; }
+    double worstDist() const { return worst2; }
+    bool addPoint(double /*approximate*/, Eigen::Index i) {
+      keep(i, (tree.points.col(i) - p).squaredNorm(), worst2);
+      return true;
+    }
+  };
+  template <class Keep>
+  void visit(const Eigen::VectorXd& p, double radius2, Keep keep) const {
+    Visitor<Keep> visitor{*this, p, keep, radius2 * (1.0 + kSearchMargin)};
+    index.findNeighbors(visitor, p.data(), nanoflann::SearchParams());
+  }
+
+  // Points per leaf: measured with cdmp_bench_generalize (bench/README.md).
+  static constexpr std::size_t kLeafSize = 10;
+
+  Eigen::MatrixXd points;  // (D x M) scaled queries
+  Index index;
+};
+
 QueryIndex::QueryIndex(const Eigen::MatrixXd& queries, Eigen::VectorXd scale)
     : scale_(std::move(scale)) {
   if (scale_.size() == 0) scale_ = Eigen::VectorXd::Ones(queries.rows());
@@ -56,59 +112,17 @@ QueryIndex::QueryIndex(const Eigen::MatrixXd& queries, Eigen::VectorXd scale)
           fmt::format("query scale {} of dimension {} must be finite and > 0", scale_(d), d));
     }
   }
+  if (queries.rows() == 0 && queries.cols() > 0) {
+    throw UsageError("the demos' queries have no dimension");
+  }
   if (!queries.allFinite()) throw DataError("", "a demo's query is not finite");
-  points_ = scale_.cwiseInverse().asDiagonal() * queries;
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(points_.cols()));
-  std::iota(order.begin(), order.end(), Eigen::Index{0});
-  nodes_.reserve(order.size());
-  root_ = build(order, 0, order.size(), 0);
+  tree_ = std::make_shared<const Tree>(scale_.cwiseInverse().asDiagonal() * queries);
 }
 
-int QueryIndex::build(std::vector<Eigen::Index>& order, std::size_t begin, std::size_t end,
-                      int depth) {
-  if (begin >= end) return -1;
-  const int axis = dim() ? depth % static_cast<int>(dim()) : 0;
-  const std::size_t mid = begin + (end - begin) / 2;
-  const auto first = order.begin() + static_cast<std::ptrdiff_t>(begin);
-  std::nth_element(
-      first, order.begin() + static_cast<std::ptrdiff_t>(mid),
-      order.begin() + static_cast<std::ptrdiff_t>(end),
-      [&](Eigen::Index a, Eigen::Index b) { return points_(axis, a) < points_(axis, b); });
-  const int node = static_cast<int>(nodes_.size());
-  nodes_.push_back(Node{order[mid], axis, -1, -1});
-  const int left = build(order, begin, mid, depth + 1);
-  const int right = build(order, mid + 1, end, depth + 1);
-  nodes_[static_cast<std::size_t>(node)].left = left;
-  nodes_[static_cast<std::size_t>(node)].right = right;
-  return node;
-}
+Eigen::Index QueryIndex::size() const { return tree_ ? tree_->points.cols() : 0; }
 
-void QueryIndex::search(int node, const Eigen::VectorXd& p, double radius2,
-                        std::vector<Neighbour>& out) const {
-  while (node >= 0) {
-    const Node& n = nodes_[static_cast<std::size_t>(node)];
-    const double d2 = (points_.col(n.point) - p).squaredNorm();
-    if (d2 < radius2) out.push_back(Neighbour{n.point, std::sqrt(d2), 0.0});
-    const double delta = p(n.axis) - points_(n.axis, n.point);
-    const int near = delta < 0.0 ? n.left : n.right;
-    const int far = delta < 0.0 ? n.right : n.left;
-    if (delta * delta < radius2) search(far, p, radius2, out);
-    node = near;
-  }
-}
-
-void QueryIndex::nearest(int node, const Eigen::VectorXd& p, Eigen::Index exclude,
-                         Eigen::Index& best, double& best2) const {
-  if (node < 0) return;
-  const Node& n = nodes_[static_cast<std::size_t>(node)];
-  const double d2 = (points_.col(n.point) - p).squaredNorm();
-  if (n.point != exclude && d2 < best2) {
-    best2 = d2;
-    best = n.point;
-  }
-  const double delta = p(n.axis) - points_(n.axis, n.point);
-  nearest(delta < 0.0 ? n.left : n.right, p, exclude, best, best2);
-  if (delta * delta < best2) nearest(delta < 0.0 ? n.right : n.left, p, exclude, best, best2);
+Eigen::VectorXd QueryIndex::query(Eigen::Index i) const {
+  return tree_->points.col(i).cwiseProduct(scale_);
 }
 
 std::vector<Neighbour> QueryIndex::within(const Eigen::VectorXd& query, double radius) const {
@@ -119,7 +133,12 @@ std::vector<Neighbour> QueryIndex::within(const Eigen::VectorXd& query, double r
   }
   if (!query.allFinite()) throw UsageError("the query is not finite");
   std::vector<Neighbour> out;
-  search(root_, scale_.cwiseInverse().cwiseProduct(query), radius * radius, out);
+  if (size() == 0) return out;
+  const double radius2 = radius * radius;
+  const Eigen::VectorXd p = scale_.cwiseInverse().cwiseProduct(query);
+  tree_->visit(p, radius2, [&](Eigen::Index i, double d2, double& /*worst2*/) {
+    if (d2 < radius2) out.push_back(Neighbour{i, std::sqrt(d2), 0.0});
+  });
   std::sort(out.begin(), out.end(),
             [](const Neighbour& a, const Neighbour& b) { return a.index < b.index; });
   return out;
@@ -144,9 +163,15 @@ double QueryIndex::median_spacing() const {
   std::vector<double> spacing;
   spacing.reserve(static_cast<std::size_t>(size()));
   for (Eigen::Index i = 0; i < size(); ++i) {
-    Eigen::Index best = -1;
+    // The nearest other demo: the search radius shrinks to the best distance found so far (with
+    // the margin, so an exact tie or a nearer point by the exact distance is still visited).
     double best2 = std::numeric_limits<double>::infinity();
-    nearest(root_, points_.col(i), i, best, best2);
+    const Eigen::VectorXd p = tree_->points.col(i);
+    tree_->visit(p, best2, [&](Eigen::Index j, double d2, double& worst2) {
+      if (j == i || !(d2 < best2)) return;
+      best2 = d2;
+      worst2 = d2 * (1.0 + Tree::kSearchMargin);
+    });
     spacing.push_back(std::sqrt(best2));
   }
   const auto mid = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,22 +32,23 @@ struct Neighbour {
   double weight = 0.0;     ///< K(s, s_i) of Eq. 17, > 0
 };
 
-/// The demos' query points, scaled per dimension, with a k-d tree over them. A query's
-/// neighbours are found in O(log M + neighbours) instead of a scan of all M demos.
+/// The demos' query points, scaled per dimension, with a k-d tree over them (nanoflann's). A
+/// query's neighbours are found in O(log M + neighbours) instead of a scan of all M demos.
 /// Distances are Euclidean in scaled coordinates: d(s, s_i) = |(s - s_i) ./ scale|, so that
 /// mixed units (degrees and metres) can be combined by stating how much of each counts as one.
+/// Copies share the (immutable) tree.
 class QueryIndex {
  public:
   QueryIndex() = default;
   /// `queries` (D x M): demo i's query in column i. `scale` (D), all > 0; empty means all ones.
-  /// Throws DataError for non-finite queries, UsageError for a bad scale.
+  /// Throws DataError for non-finite queries, UsageError for a bad scale or D = 0 with M > 0.
   QueryIndex(const Eigen::MatrixXd& queries, Eigen::VectorXd scale);
 
-  Eigen::Index dim() const { return points_.rows(); }
-  Eigen::Index size() const { return points_.cols(); }
+  Eigen::Index dim() const { return scale_.size(); }
+  Eigen::Index size() const;
   const Eigen::VectorXd& scale() const { return scale_; }
   /// Demo i's query as given (unscaled).
-  Eigen::VectorXd query(Eigen::Index i) const { return points_.col(i).cwiseProduct(scale_); }
+  Eigen::VectorXd query(Eigen::Index i) const;
 
   /// Every demo with scaled distance < radius from `query`, sorted by demo index.
   /// Throws UsageError if `query` has the wrong dimension.
@@ -62,21 +64,9 @@ class QueryIndex {
   double median_spacing() const;
 
  private:
-  struct Node {
-    Eigen::Index point = 0;  ///< demo index stored at this node
-    int axis = 0;            ///< splitting dimension
-    int left = -1, right = -1;
-  };
-  int build(std::vector<Eigen::Index>& order, std::size_t begin, std::size_t end, int depth);
-  void search(int node, const Eigen::VectorXd& p, double radius2,
-              std::vector<Neighbour>& out) const;
-  void nearest(int node, const Eigen::VectorXd& p, Eigen::Index exclude, Eigen::Index& best,
-               double& best2) const;
-
-  Eigen::MatrixXd points_;  ///< (D x M) scaled queries
-  Eigen::VectorXd scale_;   ///< (D)
-  std::vector<Node> nodes_;
-  int root_ = -1;
+  struct Tree;  // the scaled queries (D x M) and nanoflann's tree over them (lwr.cpp)
+  Eigen::VectorXd scale_;  ///< (D)
+  std::shared_ptr<const Tree> tree_;
 };
 
 /// The coefficients c_i of the local estimator at `query`: the estimate of any quantity y is

@@ -1,8 +1,11 @@
 // Tests of cdmp/lwr.hpp: the kernel of Eq. 17, the k-d tree index against a brute-force scan, the
 // locally constant and linear estimators, the pooled fit of Eq. 22 and the means on S^3 (Eq. 30).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "cdmp/error.hpp"
 #include "cdmp/lwr.hpp"
@@ -81,6 +84,57 @@ TEST_CASE("k-d tree kernel weights equal a brute-force scan", "[lwr]") {
         CHECK(without.size() + 1 == expected.size());
       }
     }
+  }
+}
+
+TEST_CASE("k-d tree neighbours and spacing are a brute-force scan's, to the last bit", "[lwr]") {
+  // The scan computes the documented distance |(s - s_i) ./ scale| as the scaled points minus the
+  // scaled query, the same floating-point operations the index reports, so the values must be
+  // equal, not only close; on grids many points tie, and duplicates have spacing 0.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int dims = 1; dims <= 5; ++dims) {
+    const Eigen::Index m = 700;
+    Eigen::MatrixXd queries(dims, m);
+    for (Eigen::Index i = 0; i < queries.size(); ++i) queries.data()[i] = u(rng);
+    for (Eigen::Index i = 0; i < 100; ++i) {  // a grid part with ties, and duplicates
+      for (int d = 0; d < dims; ++d) queries(d, i) = 0.25 * static_cast<double>((i >> d) % 4);
+    }
+    queries.col(m - 1) = queries.col(m - 2);
+    const Eigen::VectorXd scale = Eigen::VectorXd::LinSpaced(dims, 0.5, 2.0);
+    const QueryIndex index(queries, scale);
+    const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * queries;
+    for (int trial = 0; trial < 40; ++trial) {
+      Eigen::VectorXd s(dims);
+      for (int d = 0; d < dims; ++d) s(d) = trial % 4 == 0 ? queries(d, trial) : u(rng) * scale(d);
+      const Eigen::VectorXd p = scale.cwiseInverse().cwiseProduct(s);
+      // Radii exactly at a point's distance (which is left out: < radius) and in between.
+      const double radius = trial % 2 == 0 ? std::sqrt((scaled.col(3 * trial) - p).squaredNorm())
+                                           : 0.1 + 0.02 * trial;
+      std::vector<Neighbour> expected;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double d2 = (scaled.col(i) - p).squaredNorm();
+        if (d2 < radius * radius) expected.push_back(Neighbour{i, std::sqrt(d2), 0.0});
+      }
+      const auto got = index.within(s, radius);
+      INFO("dims " << dims << ", trial " << trial);
+      REQUIRE(got.size() == expected.size());
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        CHECK(got[i].index == expected[i].index);
+        CHECK(got[i].distance == expected[i].distance);
+      }
+    }
+    std::vector<double> nearest(static_cast<std::size_t>(m));
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double best2 = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const Eigen::VectorXd pi = scaled.col(i);
+        if (j != i) best2 = std::min(best2, (scaled.col(j) - pi).squaredNorm());
+      }
+      nearest[static_cast<std::size_t>(i)] = std::sqrt(best2);
+    }
+    std::nth_element(nearest.begin(), nearest.begin() + m / 2, nearest.end());
+    CHECK(index.median_spacing() == nearest[static_cast<std::size_t>(m / 2)]);
   }
 }
 
