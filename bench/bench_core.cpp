@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "../src/gaussian_kernels.hpp"
+#include "../src/core/gaussian_kernels.hpp"
 #include "bench_common.hpp"
 #include "cdmp/dmp.hpp"
 #include "cdmp/quaternion.hpp"

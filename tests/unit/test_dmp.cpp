@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "../../src/gaussian_kernels.hpp"
+#include "../../src/core/gaussian_kernels.hpp"
 #include "cdmp/dmp.hpp"
 #include "cdmp/error.hpp"
 
