@@ -70,8 +70,9 @@ struct QueryIndex::Tree {
     return false;  // nanoflann computes the bounding box itself
   }
 
-  // Visits every point whose squared distance nanoflann finds below `worstDist()`, the
-  // interface of nanoflann's result sets; `keep(i, d2)` sees the exact squared distance.
+  // nanoflann's result-set interface: every point whose distance by nanoflann's sum is below
+  // worstDist() is handed to `keep(i, d2, worst2)` with its squared distance by Eigen; `keep`
+  // may shrink the radius (a nearest-neighbour search).
   template <class Keep>
   struct Visitor {
     const Tree& tree;
@@ -92,7 +93,7 @@ struct QueryIndex::Tree {
     index.findNeighbors(visitor, p.data(), nanoflann::SearchParams());
   }
 
-  // Points per leaf: measured with cdmp_bench_generalize (bench/README.md).
+  // Points per leaf: nanoflann's default (a query visits few leaves of so small databases).
   static constexpr std::size_t kLeafSize = 10;
 
   Eigen::MatrixXd points;  // (D x M) scaled queries
