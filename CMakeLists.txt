@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(nanoflann REQUIRED)  # header-only k-d tree of lwr::QueryIndex
 # Debian's shared libhdf5 pulls in libcurl and its TLS and Kerberos stack (41 shared libraries in
 # all): loading them cost each tool about 25 ms of CPU before main(), measured with
 # `perf stat cdmp-fit --version`; linked statically, the tools load 10 and start in about 10 ms,
@@ -44,7 +45,8 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
 # cdmp::core, the maths: Eigen in its public headers, fmt privately for messages.
 set(CDMP_CORE_SOURCES
-  src/core/coefficient_model.cpp src/core/compare.cpp src/core/differentiate.cpp src/core/dmp.cpp
+  src/core/basis.cpp src/core/coefficient_model.cpp src/core/compare.cpp src/core/differentiate.cpp
+  src/core/dmp.cpp
   src/core/evaluate.cpp src/core/fit.cpp src/core/gaussian_kernels.cpp src/core/generalize.cpp
   src/core/lwr.cpp src/core/min_jerk.cpp src/core/orientation_method.cpp
   src/core/prepared_database.cpp src/core/quaternion.cpp src/core/rollout.cpp
@@ -55,7 +57,8 @@ set_target_properties(cdmp_core PROPERTIES OUTPUT_NAME cdmp-core EXPORT_NAME cor
                       POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cdmp_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cdmp_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt $<BUILD_INTERFACE:cdmp_warnings>)
+target_link_libraries(cdmp_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt $<BUILD_INTERFACE:nanoflann::nanoflann>
+                      $<BUILD_INTERFACE:cdmp_warnings>)
 target_link_libraries(cdmp_core PUBLIC $<BUILD_INTERFACE:cdmp_sanitizers>)
 
 # cdmp::io, the file formats: core plus HDF5, nlohmann-json and fmt, all private.
