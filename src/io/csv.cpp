@@ -690,7 +690,46 @@ std::string format_csv(const Database& db, const WriteOptions& options) {
   return out;
 }
 
-QueryTable read_query_table(const std::string& path) {
+namespace {
+
+// The key columns a query table may have (man/cdmp-formats.5): `demo` names the demonstration a
+// row gives the query of, `name` the query a row asks for; either is accepted for both uses.
+bool is_key_column(const std::string& column) { return column == "demo" || column == "name"; }
+
+// The header of a query table: its key column (-1 for none) and the query columns.
+int read_query_header(const std::vector<Field>& fields, const std::string& place,
+                      QueryTable& table) {
+  int key_field = -1;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    std::string column = field_string(fields[f]);
+    if (column.empty())
+      throw DataError(place, fmt::format("field {} of the header is empty", f + 1));
+    if (is_key_column(column)) {
+      if (key_field >= 0) {
+        throw DataError(place, fmt::format("columns '{}' and '{}': a query table has one key "
+                                           "column, 'demo' or 'name'",
+                                           table.key, column));
+      }
+      key_field = static_cast<int>(f);
+      table.key = std::move(column);
+      continue;
+    }
+    if (std::find(table.columns.begin(), table.columns.end(), column) != table.columns.end()) {
+      throw DataError(place, fmt::format("column '{}' appears twice", detail::printable(column)));
+    }
+    table.columns.push_back(std::move(column));
+  }
+  return key_field;
+}
+
+}  // namespace
+
+const QueryRow* QueryTable::find(const std::string& name) const {
+  const auto it = by_name.find(name);
+  return it == by_name.end() ? nullptr : &rows[it->second];
+}
+
+QueryTable read_query_table(const std::string& path, QueryKey key) {
   const std::string name = display_name(path);
   const std::string text = read_all(path);
   CsvLines lines(text);
@@ -699,57 +738,72 @@ QueryTable read_query_table(const std::string& path) {
   if (!lines.next(line)) {
     throw DataError(name,
                     "no header row; a query table starts with a header 'demo,<query "
-                    "dimension names...>'");
+                    "dimension names...>' (or 'name,...')");
   }
   const std::string header_place = LinePlace{name, lines.line()};
   split_fields(line, fields, LinePlace{name, lines.line()});
   QueryTable table;
-  int demo_field = -1;
-  for (std::size_t f = 0; f < fields.size(); ++f) {
-    std::string column = field_string(fields[f]);
-    if (column.empty())
-      throw DataError(header_place, fmt::format("field {} of the header is empty", f + 1));
-    if (column == "demo") {
-      if (demo_field >= 0) throw DataError(header_place, "column 'demo' appears twice");
-      demo_field = static_cast<int>(f);
-      continue;
-    }
-    if (std::find(table.columns.begin(), table.columns.end(), column) != table.columns.end()) {
-      throw DataError(header_place,
-                      fmt::format("column '{}' appears twice", detail::printable(column)));
-    }
-    table.columns.push_back(std::move(column));
+  const int key_field = read_query_header(fields, header_place, table);
+  if (key_field < 0 && key == QueryKey::required) {
+    throw DataError(header_place, "missing column 'demo' (or 'name')");
   }
-  if (demo_field < 0) throw DataError(header_place, "missing column 'demo'");
   if (table.columns.empty()) {
     throw DataError(header_place, "no query columns; expected 'demo,<query dimension names...>'");
   }
-  std::map<std::string, std::size_t> line_of;
+  const std::size_t width = table.columns.size() + (key_field >= 0 ? 1 : 0);
   while (lines.next(line)) {
     const LinePlace where{name, lines.line()};
     split_fields(line, fields, where);
-    if (fields.size() != table.columns.size() + 1) {
-      throw DataError(where, fmt::format("{} fields, the header has {}", fields.size(),
-                                         table.columns.size() + 1));
+    if (fields.size() != width) {
+      throw DataError(where, fmt::format("{} fields, the header has {}", fields.size(), width));
     }
-    std::string demo = field_string(fields[static_cast<std::size_t>(demo_field)]);
-    if (demo.empty()) throw DataError(where, "column demo: empty demo name");
-    Eigen::VectorXd query(static_cast<Eigen::Index>(table.columns.size()));
+    QueryRow row;
+    row.line = lines.line();
+    row.query.resize(static_cast<Eigen::Index>(table.columns.size()));
     Eigen::Index d = 0;
     for (std::size_t f = 0; f < fields.size(); ++f) {
-      if (static_cast<int>(f) == demo_field) continue;
-      query(d) = number_or_throw(fields[f].text, table.columns[static_cast<std::size_t>(d)], where);
+      if (static_cast<int>(f) == key_field) {
+        row.name = field_string(fields[f]);
+        continue;
+      }
+      row.query(d) =
+          number_or_throw(fields[f].text, table.columns[static_cast<std::size_t>(d)], where);
       ++d;
     }
-    const auto [it, inserted] = line_of.emplace(demo, lines.line());
-    if (!inserted) {
-      throw DataError(where, fmt::format("demo '{}' already has a query on line {}",
-                                         detail::printable(demo), it->second));
+    if (key_field >= 0) {
+      if (row.name.empty()) {
+        throw DataError(where, fmt::format("column {}: empty {}", table.key,
+                                           table.key == "demo" ? "demo name" : "name"));
+      }
+      const auto [it, inserted] = table.by_name.emplace(row.name, table.rows.size());
+      if (!inserted) {
+        throw DataError(where, fmt::format("{} '{}' already has a query on line {}", table.key,
+                                           detail::printable(row.name),
+                                           table.rows[it->second].line));
+      }
     }
-    table.rows.emplace(std::move(demo), std::move(query));
+    table.rows.push_back(std::move(row));
   }
   if (table.rows.empty()) throw DataError(header_place, "no rows after the header");
   return table;
+}
+
+std::string format_query_table(const Database& db, const std::vector<std::string>& columns,
+                               const std::vector<std::string>& provenance) {
+  std::string text;
+  for (const std::string& line : provenance) text += "# " + line + "\n";
+  text += "demo";
+  for (const std::string& c : columns) text += "," + csv_field(c);
+  text += "\n";
+  for (const Trajectory& demo : db) {
+    append_name(text, demo.name);
+    for (Eigen::Index d = 0; d < demo.query.size(); ++d) {
+      text += ',';
+      append_number(text, demo.query(d));
+    }
+    text += "\n";
+  }
+  return text;
 }
 
 }  // namespace cdmp::io

@@ -102,7 +102,7 @@ expect_status 2 lwr-generalize db.h5 --query 40.5 --method other -o bad.json
 [ ! -e bad.json ] || fail "an output file was left after an error"
 printf 'angle\n40.5\n1e999\n' >badq.csv
 expect_status 1 lwr-generalize db.h5 --queries badq.csv -o bad.json
-expect_err_match 'badq.csv:3: .*not a finite number'
+expect_err_match 'badq.csv:3: column angle: 1e999 is out of the range of a double'
 # A CSV database without queries.
 expect_status 1 lwr-generalize db_noq.csv --query 40.5 -o bad.json
 expect_err_match 'has no query'

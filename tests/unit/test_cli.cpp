@@ -18,6 +18,8 @@
 #include "cdmp/io/printable.hpp"
 #include "common/sanitizers.hpp"
 #include "common/cli.hpp"
+#include "common/numbers.hpp"
+#include "scratch.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/version.hpp"
 
@@ -27,34 +29,10 @@ using Catch::Matchers::EndsWith;
 using Catch::Matchers::Equals;
 using Catch::Matchers::StartsWith;
 using cdmp::cli::Invocation;
+using cdmp_test::Scratch;
+using cdmp_test::slurp;
 
 namespace {
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-/// A scratch folder, removed with everything in it at the end of the test.
-struct Scratch {
-  fs::path dir;
-  Scratch() {
-    std::string name = (fs::current_path() / "test_cli.XXXXXX").string();
-    REQUIRE(::mkdtemp(name.data()) != nullptr);
-    dir = name;
-  }
-  ~Scratch() { fs::remove_all(dir); }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-      names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-};
 
 struct Outcome {
   int status = -1;  // exit status, or -signal when killed
@@ -506,4 +484,33 @@ TEST_CASE("tune_allocator puts the tools' large arrays on huge pages", "[cli]") 
     CHECK(tuned_child(true, "1") == 0);
   }
 #endif
+}
+
+TEST_CASE("parse_number_list: the one parser of numbers given on the command line", "[cli]") {
+  using cdmp::cli::parse_number_list;
+  using cdmp::cli::parse_numbers;
+  CHECK(parse_number_list("35,10", "--query") == std::vector<double>{35.0, 10.0});
+  CHECK(parse_number_list(" -1.5e3 ,\t2", "--query") == std::vector<double>{-1500.0, 2.0});
+  CHECK(parse_number_list("1e-400", "--query") == std::vector<double>{0.0});  // underflow
+  CHECK(parse_numbers("0.1,0.2,0.3", "--goal-position", 3, "x,y,z") ==
+        Eigen::Vector3d(0.1, 0.2, 0.3));
+  const auto refused = [](const std::string& text, const std::string& item) {
+    CHECK_THROWS_AS(parse_number_list(text, "--scale"), cdmp::UsageError);
+    CHECK_THROWS_WITH(parse_number_list(text, "--scale"),
+                      Equals("--scale '" + text + "': '" + item + "' is not a finite number"));
+  };
+  refused("", "");
+  refused("abc", "abc");
+  refused("1,,2", "");
+  refused("1,2,", "");
+  refused(",1", "");
+  refused("1x", "1x");
+  refused("1 2", "1 2");
+  refused("nan", "nan");
+  refused("inf", "inf");
+  refused("1e999", "1e999");
+  refused("0x", "0x");
+  CHECK_THROWS_WITH(parse_numbers("1,2", "--goal-position", 3, "x,y,z"),
+                    Equals("--goal-position '1,2': expected 3 numbers x,y,z, got 2"));
+  CHECK_THROWS_AS(parse_numbers("1,2,3,4", "--start", 3, "x,y,z"), cdmp::UsageError);
 }

@@ -299,33 +299,88 @@ TEST_CASE("CSV writer: demo column, shared derivative groups, queries", "[io_csv
 }
 
 TEST_CASE("query tables", "[io_csv]") {
+  using cdmp::io::QueryKey;
+  using cdmp::io::read_query_table;
   // read_query_table reads a path; this test file stands in for one through a temp file.
   const std::string path = "test_io_csv_queries.csv";
-  {
+  const auto write = [&path](const std::string& text) {
     std::ofstream out(path, std::ios::binary);
-    out << "# queries\nangle,demo,height\n0.5,b_demo,2\n-1,a_demo,3e-3\n";
-  }
-  const auto table = cdmp::io::read_query_table(path);
+    out << text;
+  };
+  write("# queries\nangle,demo,height\n0.5,b_demo,2\n-1,a_demo,3e-3\n");
+  const auto table = read_query_table(path);
+  CHECK(table.key == "demo");
   CHECK(table.columns == std::vector<std::string>{"angle", "height"});
   REQUIRE(table.rows.size() == 2);
-  CHECK(table.rows.at("b_demo") == Eigen::Vector2d(0.5, 2));
-  CHECK(table.rows.at("a_demo") == Eigen::Vector2d(-1, 3e-3));
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << "demo,s\na,1\nb,2\na,3\n";
-  }
-  CHECK_THROWS_WITH(cdmp::io::read_query_table(path),
+  CHECK(table.rows[0].name == "b_demo");  // in the order of the file
+  CHECK(table.rows[0].line == 3);
+  REQUIRE(table.find("a_demo") != nullptr);
+  CHECK(table.find("b_demo")->query == Eigen::Vector2d(0.5, 2));
+  CHECK(table.find("a_demo")->query == Eigen::Vector2d(-1, 3e-3));
+  CHECK(table.find("c_demo") == nullptr);
+
+  // The key `name` (lwr-generalize --queries) is the same format.
+  write("name,s0,s1\nlow,1,2\n\"a, b\",3,4\n");
+  const auto named = read_query_table(path);
+  CHECK(named.key == "name");
+  REQUIRE(named.rows.size() == 2);
+  CHECK(named.rows[1].name == "a, b");
+  CHECK(named.rows[1].query == Eigen::Vector2d(3, 4));
+
+  // No key column: an error unless the key is optional; then the rows have no names.
+  write("s0\n1\n2.5\n");
+  CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":1: missing column 'demo' (or 'name')"));
+  const auto unnamed = read_query_table(path, QueryKey::optional);
+  CHECK(unnamed.key.empty());
+  REQUIRE(unnamed.rows.size() == 2);
+  CHECK(unnamed.rows[1].name.empty());
+  CHECK(unnamed.rows[1].query == Eigen::VectorXd::Constant(1, 2.5));
+
+  write("demo,s\na,1\nb,2\na,3\n");
+  CHECK_THROWS_WITH(read_query_table(path),
                     Equals(path + ":4: demo 'a' already has a query on line 2"));
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << "name,s\na,1\n";
-  }
-  CHECK_THROWS_WITH(cdmp::io::read_query_table(path), Equals(path + ":1: missing column 'demo'"));
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << "demo,s\na,x\n";
-  }
-  CHECK_THROWS_WITH(cdmp::io::read_query_table(path),
-                    Equals(path + ":2: column s: 'x' is not a number"));
+  write("demo,name,s\na,b,1\n");
+  CHECK_THROWS_WITH(read_query_table(path),
+                    Equals(path + ":1: columns 'demo' and 'name': a query table has one key "
+                                  "column, 'demo' or 'name'"));
+  write("name,s,s\na,1,2\n");
+  CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":1: column 's' appears twice"));
+  write("name\na\n");
+  CHECK_THROWS_WITH(read_query_table(path),
+                    Equals(path + ":1: no query columns; expected 'demo,<query dimension names...>'"));
+  write("demo,s\na,x\n");
+  CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":2: column s: 'x' is not a number"));
+  write("demo,s\na,1,2\n");
+  CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":2: 3 fields, the header has 2"));
+  write("name,s\n,1\n");
+  CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":2: column name: empty name"));
+  write("s0\n");
+  CHECK_THROWS_WITH(read_query_table(path, QueryKey::optional),
+                    Equals(path + ":1: no rows after the header"));
+  write("");
+  CHECK_THROWS_AS(read_query_table(path, QueryKey::optional), DataError);
   std::remove(path.c_str());
+}
+
+TEST_CASE("query tables: what format_query_table writes reads back", "[io_csv]") {
+  cdmp::Database db(3);
+  const std::vector<std::string> names = {"plain", "with, comma", " blank"};
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    db[i].name = names[i];
+    db[i].query = Eigen::Vector2d(0.1 * static_cast<double>(i), -1.0 / 3.0);
+  }
+  const std::string text =
+      cdmp::io::format_query_table(db, {"angle_deg", "height"}, {"make-synthetic 0.1"});
+  CHECK_THAT(text, StartsWith("# make-synthetic 0.1\ndemo,angle_deg,height\nplain,0,"));
+  CHECK_THAT(text, Contains("\n\"with, comma\",0.1,") && Contains("\n\" blank\",0.2"));
+  const std::string path = "test_io_csv_query_table.csv";
+  { std::ofstream(path, std::ios::binary) << text; }
+  const auto table = cdmp::io::read_query_table(path);
+  std::remove(path.c_str());
+  CHECK(table.columns == std::vector<std::string>{"angle_deg", "height"});
+  REQUIRE(table.rows.size() == 3);
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    CHECK(table.rows[i].name == names[i]);
+    CHECK(table.rows[i].query == db[i].query);  // bit for bit
+  }
 }

@@ -1,4 +1,7 @@
-// cdmp-fit: see man/cdmp-fit.1; the tool itself is cdmp::tools::cdmp_fit_main in the library.
-#include "common/tools.hpp"
+// cdmp-fit: see man/cdmp-fit.1; the tool itself is cdmp::tools::cdmp_fit (cdmp_fit.hpp).
+#include "cdmp-fit/cdmp_fit.hpp"
 
-int main(int argc, char** argv) { return cdmp::tools::cdmp_fit_main(argc, argv); }
+int main(int argc, char** argv) {
+  using namespace cdmp::tools::cdmp_fit;
+  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+}

@@ -1,105 +1,74 @@
 // cdmp-run: integrate DMPs read from a parameter file into trajectories (man/cdmp-run.1).
+#include "cdmp-run/cdmp_run.hpp"
+
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
-#include <sstream>
-
-#include "common/cli.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/dmp_json.hpp"
 #include "cdmp/io/trajectory_io.hpp"
-#include "cdmp/rollout.hpp"
-#include "common/tools.hpp"
+#include "common/fit_options.hpp"
+#include "common/numbers.hpp"
 
-namespace cdmp::tools {
+namespace cdmp::tools::cdmp_run {
+
+const char* const kDescription =
+    "Integrate the Cartesian DMPs of a parameter file (orientation on S^3 by Eq. 11) and write "
+    "the trajectories, optionally with a new goal, start, duration tau or time step.";
 
 namespace {
 
-constexpr const char* kTool = "cdmp-run";
-
-struct RunArgs {
-  std::string input = "-";
-  std::string output = "-";
-  io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
+/// The options as given, before parse() reads them into Args.
+struct Given {
   double dt = RunOptions{}.dt;
-  Integrator integrator = Integrator::euler;
   double duration = 0.0;
-  CLI::Option* duration_option = nullptr;
-  bool until_converged = false;
-  std::string goal_position, goal_orientation, start_position, start_orientation;
   double tau = 0.0;
-  CLI::Option* tau_option = nullptr;
-  CLI::Option* dt_option = nullptr;
-  std::vector<std::string> demos;
-  double position_scale = 1.0;
-  bool no_derivatives = false;
+  std::string goal_position, goal_orientation, start_position, start_orientation;
 };
 
-// "x,y,z" (or "w,x,y,z") from an option value: exactly `size` finite numbers.
-Eigen::VectorXd parse_numbers(const std::string& text, int size, const std::string& option) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    const bool blank_rest = item.find_first_not_of(" \t", used) == std::string::npos;
-    if (used == 0 || !blank_rest || !std::isfinite(v)) {
-      throw UsageError(fmt::format("{} {}: '{}' is not a finite number", option, text, item));
-    }
-    values.push_back(v);
-  }
-  if (static_cast<int>(values.size()) != size || (!text.empty() && text.back() == ',')) {
-    throw UsageError(fmt::format("{} {}: expected {} comma-separated numbers", option, text, size));
-  }
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), size);
-}
-
 Quat parse_quaternion(const std::string& text, const std::string& option) {
-  const Eigen::Vector4d wxyz = parse_numbers(text, 4, option);
+  const Eigen::Vector4d wxyz = cli::parse_numbers(text, option, 4, "w,x,y,z");
   if (!(wxyz.norm() > 0.0)) throw UsageError(option + " " + text + ": a zero quaternion");
   return quat_from_wxyz(wxyz);
 }
 
-void configure(CLI::App& app, RunArgs& a) {
+Eigen::Vector3d parse_position(const std::string& text, const std::string& option) {
+  return cli::parse_numbers(text, option, 3, "x,y,z");
+}
+
+void add_options(CLI::App& app, Args& a, Given& g, CLI::Option*& dt, CLI::Option*& duration,
+                 CLI::Option*& tau) {
   app.add_option("input", a.input, "DMP parameter file (JSON, as cdmp-fit writes); - reads stdin")
       ->capture_default_str();
   cli::add_output_option(app, a.output, "trajectories");
   cli::add_format_option(app, a.format);
-  a.dt_option = app.add_option("--dt", a.dt,
-                               "Time step in seconds; the last step ends exactly at the duration")
-                    ->capture_default_str()
-                    ->check(CLI::PositiveNumber);
-  cli::add_choice_option(app, "--integrator", a.integrator,
+  dt = app.add_option("--dt", g.dt,
+                      "Time step in seconds; the last step ends exactly at the duration")
+           ->capture_default_str()
+           ->check(CLI::PositiveNumber);
+  cli::add_choice_option(app, "--integrator", a.run.integrator,
                          {{"euler", Integrator::euler}, {"rk4", Integrator::rk4}},
                          "euler: the paper's scheme (Eq. 11), order 1; rk4: "
                          "Runge-Kutta(-Munthe-Kaas), order 4")
       ->type_name("INTEGRATOR")
       ->default_str("euler");
-  a.duration_option = app.add_option("--duration", a.duration,
-                                     "Run for this many seconds (default: tau, after --tau)")
-                          ->check(CLI::PositiveNumber);
-  app.add_flag("--until-converged", a.until_converged,
+  duration = app.add_option("--duration", g.duration,
+                            "Run for this many seconds (default: tau, after --tau)")
+                 ->check(CLI::PositiveNumber);
+  app.add_flag("--until-converged", a.run.until_converged,
                "After the duration, keep stepping until position, orientation and their "
                "velocities have converged to the goal (1e-6 m, rad, m/s, rad/s), at most 10 tau");
-  app.add_option("--goal-position", a.goal_position, "New goal position x,y,z in metres")
+  app.add_option("--goal-position", g.goal_position, "New goal position x,y,z in metres")
       ->type_name("X,Y,Z");
-  app.add_option("--goal-orientation", a.goal_orientation,
+  app.add_option("--goal-orientation", g.goal_orientation,
                  "New goal orientation w,x,y,z (normalized)")
       ->type_name("W,X,Y,Z");
-  app.add_option("--start-position", a.start_position, "New start position x,y,z in metres")
+  app.add_option("--start-position", g.start_position, "New start position x,y,z in metres")
       ->type_name("X,Y,Z");
-  app.add_option("--start-orientation", a.start_orientation,
+  app.add_option("--start-orientation", g.start_orientation,
                  "New start orientation w,x,y,z (normalized)")
       ->type_name("W,X,Y,Z");
-  a.tau_option = app.add_option("--tau", a.tau, "New duration tau in seconds (stretches in time)")
-                     ->check(CLI::PositiveNumber);
+  tau = app.add_option("--tau", g.tau, "New duration tau in seconds (stretches in time)")
+            ->check(CLI::PositiveNumber);
   app.add_option("--demo", a.demos,
                  "Run only the DMP of this name (repeatable; default: every DMP of the file)")
       ->allow_extra_args(false)
@@ -113,28 +82,38 @@ void configure(CLI::App& app, RunArgs& a) {
                "Write only t, positions and orientations, no velocities and accelerations");
 }
 
-int run(const RunArgs& a, const cli::Invocation& inv) {
-  // Every option is checked before any work, so a usage error never follows a long run.
-  Overrides overrides;
-  if (!a.goal_position.empty()) {
-    overrides.goal_p = parse_numbers(a.goal_position, 3, "--goal-position");
-  }
-  if (!a.goal_orientation.empty()) {
-    overrides.goal_o = parse_quaternion(a.goal_orientation, "--goal-orientation");
-  }
-  if (!a.start_position.empty()) {
-    overrides.p0 = parse_numbers(a.start_position, 3, "--start-position");
-  }
-  if (!a.start_orientation.empty()) {
-    overrides.q0 = parse_quaternion(a.start_orientation, "--start-orientation");
-  }
-  if (*a.tau_option) overrides.tau = a.tau;
-  RunOptions options;
-  options.dt = a.dt;
-  options.integrator = a.integrator;
-  if (*a.duration_option) options.end_time = a.duration;
-  options.until_converged = a.until_converged;
+}  // namespace
 
+Args parse(CLI::App& app, int argc, const char* const* argv) {
+  Args a;
+  Given g;
+  CLI::Option* dt = nullptr;
+  CLI::Option* duration = nullptr;
+  CLI::Option* tau = nullptr;
+  add_options(app, a, g, dt, duration, tau);
+  cli::parse_command_line(app, argc, argv);
+  // Every option is read before any work, so a usage error never follows a long run.
+  Overrides& o = a.overrides;
+  if (!g.goal_position.empty()) o.goal_p = parse_position(g.goal_position, "--goal-position");
+  if (!g.goal_orientation.empty()) {
+    o.goal_o = parse_quaternion(g.goal_orientation, "--goal-orientation");
+  }
+  if (!g.start_position.empty()) o.p0 = parse_position(g.start_position, "--start-position");
+  if (!g.start_orientation.empty()) {
+    o.q0 = parse_quaternion(g.start_orientation, "--start-orientation");
+  }
+  if (*tau) o.tau = g.tau;
+  a.run.dt = g.dt;
+  if (*duration) a.run.end_time = g.duration;
+  a.timing_given = *dt || *tau || *duration;
+  return a;
+}
+
+Args parse(int argc, const char* const* argv) {
+  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
+}
+
+int run(const Args& a, cli::Streams& streams) {
   const io::DmpFile file = io::read_dmp_json(a.input);
   std::vector<const CartesianDmp*> chosen;
   if (a.demos.empty()) {
@@ -148,42 +127,24 @@ int run(const RunArgs& a, const cli::Invocation& inv) {
   // A rollout refused for its length or its stability is the command line's fault when it set the
   // time step, tau or the duration (exit 2); with none of them, the DMP file's tau alone made it
   // (exit 1, a data error at that DMP).
-  const bool timing_given = *a.dt_option || *a.tau_option || *a.duration_option;
   const std::string input_name = io::display_name(a.input);
   Database db;
   for (const CartesianDmp* dmp : chosen) {
     try {
-      db.push_back(rollout(*dmp, options, overrides));
+      db.push_back(rollout(*dmp, a.run, a.overrides));
     } catch (const UsageError& e) {
-      if (timing_given) throw UsageError(fmt::format("DMP '{}': {}", dmp->name, e.what()));
+      if (a.timing_given) throw UsageError(fmt::format("DMP '{}': {}", dmp->name, e.what()));
       throw DataError(fmt::format("{}: DMP '{}'", input_name, dmp->name), e.what());
     }
-    Trajectory& traj = db.back();
-    if (a.position_scale != 1.0) {
-      traj.ps *= a.position_scale;
-      if (traj.vs) *traj.vs *= a.position_scale;
-      if (traj.as) *traj.as *= a.position_scale;
-    }
+    if (a.position_scale != 1.0) cli::scale_positions(db.back(), a.position_scale);
   }
 
   io::WriteOptions write;
   write.format = io::resolve_format(a.format, a.output);
   write.derivatives = !a.no_derivatives;
-  write.provenance = cli::provenance_lines(inv);
+  write.provenance = cli::provenance_lines(streams.invocation);
   io::write_trajectories(a.output, db, write);
   return cli::kExitOk;
 }
 
-}  // namespace
-
-int cdmp_run_main(int argc, char** argv) {
-  RunArgs args;
-  return cli::run_main(
-      kTool,
-      "Integrate the Cartesian DMPs of a parameter file (orientation on S^3 by Eq. 11) and write "
-      "the trajectories, optionally with a new goal, start, duration tau or time step.",
-      argc, argv, [&](CLI::App& app, cli::Invocation&) { configure(app, args); },
-      [&](const cli::Invocation& inv) { return run(args, inv); });
-}
-
-}  // namespace cdmp::tools
+}  // namespace cdmp::tools::cdmp_run

@@ -1,4 +1,7 @@
-// cdmp-run: see man/cdmp-run.1; the tool itself is cdmp::tools::cdmp_run_main in the library.
-#include "common/tools.hpp"
+// cdmp-run: see man/cdmp-run.1; the tool itself is cdmp::tools::cdmp_run (cdmp_run.hpp).
+#include "cdmp-run/cdmp_run.hpp"
 
-int main(int argc, char** argv) { return cdmp::tools::cdmp_run_main(argc, argv); }
+int main(int argc, char** argv) {
+  using namespace cdmp::tools::cdmp_run;
+  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+}

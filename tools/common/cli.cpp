@@ -55,7 +55,7 @@ std::string shell_quote(const std::string& arg) {
 
 /// The command line: argv shell-quoted where needed. argv[0] is reduced to the tool's file name,
 /// so that provenance does not depend on where the tool was installed.
-std::string command_line(int argc, char** argv) {
+std::string command_line(int argc, const char* const* argv) {
   std::string out;
   for (int i = 0; i < argc; ++i) {
     std::string arg = argv[i];
@@ -175,23 +175,18 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
   int status = kExitOk;
   bool reported = false;  // an error line is on stderr
   try {
-    Invocation invocation;
-    invocation.tool = tool;
-    invocation.command_line = command_line(argc, argv);
+    Invocation invocation = make_invocation(tool, argc, argv);
     CLI::App app(description, tool);
-    app.set_version_flag("--version", [&tool] { return version_text(tool); });
     bool no_provenance = false;
-    app.add_flag("--no-provenance", no_provenance,
-                 "write outputs without the tool, version and command line that made them");
-    configure(app, invocation);
-    if (argc == 2 && std::strcmp(argv[1], "--cdmp-options-json") == 0) {
-      std::cout << options_json(app);
-      return finish_stdout(tool, kExitOk, failure_status, false);
-    }
+    add_common_options(app, tool, no_provenance);
     bool parsed = false;
     try {
-      app.parse(argc, argv);
+      configure(app, invocation);
+      parse_command_line(app, argc, argv);
       parsed = true;
+    } catch (const OptionsJsonRequest&) {
+      std::cout << options_json(app);
+      return finish_stdout(tool, kExitOk, failure_status, false);
     } catch (const CLI::ParseError& e) {
       if (e.get_exit_code() != 0) {
         return finish_stdout(tool, report_usage(tool, e.what()), failure_status, true);
@@ -216,6 +211,31 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
     reported = true;
   }
   return finish_stdout(tool, status, failure_status, reported);
+}
+
+Invocation make_invocation(const std::string& tool, int argc, const char* const* argv,
+                           bool provenance) {
+  return Invocation{tool, command_line(argc, argv), provenance};
+}
+
+void add_common_options(CLI::App& app, const std::string& tool, bool& no_provenance) {
+  app.set_version_flag("--version", [tool] { return version_text(tool); });
+  app.add_flag("--no-provenance", no_provenance,
+               "write outputs without the tool, version and command line that made them");
+}
+
+void parse_command_line(CLI::App& app, int argc, const char* const* argv) {
+  if (app.parsed()) return;
+  if (argc == 2 && std::strcmp(argv[1], "--cdmp-options-json") == 0) throw OptionsJsonRequest{};
+  app.parse(argc, argv);
+}
+
+Streams standard_streams(const Invocation& invocation) {
+  return Streams{std::cout, std::cerr, invocation, ::isatty(STDERR_FILENO) == 1};
+}
+
+Progress Streams::progress(std::string what, std::size_t total, bool wanted) const {
+  return Progress(err, wanted && err_is_terminal, invocation.tool, std::move(what), total);
 }
 
 std::vector<std::string> provenance_lines(const Invocation& inv) {

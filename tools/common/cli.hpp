@@ -27,24 +27,71 @@ struct Invocation {
   bool provenance = true;    ///< false after --no-provenance: outputs carry no tool/command line
 };
 
+/// The invocation run_main makes: `tool`, the command line of argv (its argv[0] reduced to the
+/// file name, arguments shell-quoted where needed) and `provenance`.
+Invocation make_invocation(const std::string& tool, int argc, const char* const* argv,
+                           bool provenance = true);
+
+class Progress;
+
+/// What a tool's run() writes to besides its files: `out` for data meant for stdout (a summary,
+/// quat-diff's), `err` for diagnostics that are not errors (a bandwidth, residuals), and the
+/// invocation for provenance. Outputs named "-" go to the process's stdout through
+/// io::AtomicOutput, which flushes std::cout first. run_main gives std::cout and std::cerr; a
+/// test may give string streams.
+struct Streams {
+  std::ostream& out;
+  std::ostream& err;
+  Invocation invocation;
+  bool err_is_terminal = false;  ///< progress is drawn on `err` only when it is a terminal
+
+  /// Progress of `total` items called `what` on `err`, shown when err_is_terminal and `wanted`.
+  Progress progress(std::string what, std::size_t total, bool wanted = true) const;
+};
+
+/// Thrown by parse_command_line when the command line is `tool --cdmp-options-json`: run_main
+/// then prints the option table (options_json) instead of running the tool.
+struct OptionsJsonRequest {};
+
+/// Parses argv with `app`, into which the tool put its options: the one place a tool's parse()
+/// hands the command line to CLI11. Throws CLI::ParseError (--help and --version too, with exit
+/// code 0) and OptionsJsonRequest; does nothing when `app` has parsed already.
+void parse_command_line(CLI::App& app, int argc, const char* const* argv);
+
+/// The options every tool has, added by run_main before the tool's own: --version (the text of
+/// version_text) and --no-provenance (sets `no_provenance`).
+void add_common_options(CLI::App& app, const std::string& tool, bool& no_provenance);
+
 /// The provenance comment lines of a CSV or HDF5 output: "<tool> <version>" and "command: <command
 /// line>"; none after --no-provenance.
 std::vector<std::string> provenance_lines(const Invocation& inv);
 
-/// Run a tool: build the CLI11 app with `configure`, parse, then call `run`, which returns the
-/// exit status. Adds --version and --no-provenance. Maps errors to one line on stderr and a
-/// status: CLI11 parse errors and cdmp::UsageError give 2, cdmp::Error gives `failure_status`
-/// (1; quat-diff uses 2 for trouble, like diff), anything else 1. --help goes to stdout, exit 0.
-/// Checks that stdout was written and closed without error (a failure is an error with
-/// `failure_status`); stdout is closed when it returns, so call it once, from main. Restores
-/// SIGPIPE's default so that `tool | head` ends quietly. Invocation::command_line starts with the
-/// file name of argv[0] (not the folder it ran from), so provenance does not name the machine.
-/// `tool --cdmp-options-json` (the only argument; not in --help) prints the configured app as
-/// JSON (options_json) and exits 0: scripts/gen-completions.py makes the shell completions
-/// from it, so they follow the tools' own option tables.
+/// Run a tool: build the CLI11 app with `configure` (which may parse it too, through
+/// parse_command_line), parse, then call `run`, which returns the exit status. Adds --version and
+/// --no-provenance. Maps errors to one line on stderr and a status: CLI11 parse errors and
+/// cdmp::UsageError give 2, cdmp::Error gives `failure_status` (1; quat-diff uses 2 for trouble,
+/// like diff), anything else 1. --help goes to stdout, exit 0. Checks that stdout was written and
+/// closed without error (a failure is an error with `failure_status`); stdout is closed when it
+/// returns, so call it once, from main. Restores SIGPIPE's default so that `tool | head` ends
+/// quietly. Invocation::command_line starts with the file name of argv[0] (not the folder it ran
+/// from), so provenance does not name the machine. `tool --cdmp-options-json` (the only argument;
+/// not in --help) prints the configured app as JSON (options_json) and exits 0:
+/// scripts/gen-completions.py makes the shell completions from it, so they follow the tools' own
+/// option tables.
 int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
+
+/// run_main for a tool made of `parse` (its option table into the app, CLI11's parse, the usage
+/// checks that come before any work) and `run` (the work, with std::cout, std::cerr and the
+/// invocation as its Streams): what each tools/<tool>/main.cpp calls.
+template <typename Args>
+int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
+             Args (*parse)(CLI::App&, int, const char* const*), int (*run)(const Args&, Streams&),
+             int failure_status = kExitFailure);
+
+/// std::cout and std::cerr as a tool's Streams, with `invocation`; err_is_terminal from isatty.
+Streams standard_streams(const Invocation& invocation);
 
 /// Tunes glibc's allocator for what the tools do: read a file, build large arrays once, write,
 /// exit. Requests up to 32 MB come from the heap (not a mapping each), freed memory is kept for
@@ -97,6 +144,33 @@ class Progress {
   double last_ = -1.0;  // seconds (steady clock) of the last redraw
   bool drawn_ = false;
 };
+
+template <typename Args>
+int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
+             Args (*parse)(CLI::App&, int, const char* const*), int (*run)(const Args&, Streams&),
+             int failure_status) {
+  std::unique_ptr<Args> args;
+  return run_main(
+      tool, description, argc, argv,
+      [&](CLI::App& app, Invocation&) { args = std::make_unique<Args>(parse(app, argc, argv)); },
+      [&](const Invocation& invocation) {
+        Streams streams = standard_streams(invocation);
+        return run(*args, streams);
+      },
+      failure_status);
+}
+
+/// A tool's `parse` with an app of its own made as run_main makes it (description, --version,
+/// --no-provenance), for tests and other in-process callers. --no-provenance is accepted and has
+/// no effect here: provenance is the caller's Invocation's.
+template <typename Args>
+Args parse_alone(const std::string& tool, const std::string& description, int argc,
+                 const char* const* argv, Args (*parse)(CLI::App&, int, const char* const*)) {
+  CLI::App app(description, tool);
+  bool no_provenance = false;
+  add_common_options(app, tool, no_provenance);
+  return parse(app, argc, argv);
+}
 
 // Options shared by several tools, spelled and meaning the same in each.
 

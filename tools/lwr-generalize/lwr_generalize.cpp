@@ -1,80 +1,28 @@
 // lwr-generalize: DMP parameters for unseen queries from a database of demonstrations, by the
 // generalization of Kramberger et al. 2016, Sec. IV (man/lwr-generalize.1).
+#include "lwr-generalize/lwr_generalize.hpp"
+
 #include <fmt/format.h>
 
-#include <cerrno>
-#include <cstdlib>
-#include <map>
-#include <set>
 #include <utility>
+#include <vector>
 
-#include "cdmp/io/printable.hpp"
-#include "common/cli.hpp"
 #include "cdmp/error.hpp"
-#include "cdmp/generalize.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/io/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
-#include "common/tools.hpp"
 #include "cdmp/version.hpp"
+#include "common/numbers.hpp"
 
-namespace cdmp::tools {
+namespace cdmp::tools::lwr_generalize {
+
+const char* const kDescription =
+    "Generalize Cartesian DMPs to unseen queries by locally weighted regression over a "
+    "database of demonstrations (Kramberger et al. 2016, Sec. IV), writing DMP parameters "
+    "(JSON) that cdmp-run runs.";
 
 namespace {
-
-constexpr const char* kTool = "lwr-generalize";
-
-struct Args {
-  std::string database = "-";
-  std::string query;
-  std::string queries_file;
-  std::string query_table;
-  std::string output = "-";
-  std::string trajectory;
-  std::string difference_vectors;
-  io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
-  double dt = 0.001;
-  GeneralizeMethod method = GeneralizeMethod::paper;
-  lwr::LocalModel model = lwr::LocalModel::constant;
-  lwr::SphereMean mean = lwr::SphereMean::karcher;
-  std::string bandwidth;
-  std::string scale;
-  SampleWeighting weighting = SampleWeighting::duration;
-  double servo_dt = 0.001;
-  double blend = GeneralizeOptions{}.blend_fraction;
-  FitOptions fit;
-  CLI::Option* beta_z_option = nullptr;
-  double smooth_sigma = SmoothingOptions{}.bandwidth_s;
-  bool no_smooth = false;
-  double position_scale = 1.0;
-  io::QuatOrder quat_order = io::QuatOrder::unstated;
-  bool leave_one_out = false;
-  bool quiet = false;
-};
-
-// "35,10" -> (35, 10). `what` names the value in messages.
-Eigen::VectorXd parse_numbers(const std::string& text, const std::string& what, bool usage = true) {
-  std::vector<double> values;
-  std::size_t begin = 0;
-  while (true) {
-    const std::size_t end = text.find(',', begin);
-    const std::string field = text.substr(begin, end == std::string::npos ? end : end - begin);
-    char* stop = nullptr;
-    errno = 0;
-    const double v = std::strtod(field.c_str(), &stop);
-    if (field.empty() || stop != field.c_str() + field.size() || errno == ERANGE ||
-        !std::isfinite(v)) {
-      const std::string msg =
-          fmt::format("{}: '{}' is not a finite number (expected e.g. 0.35 or 35,10)", what, field);
-      if (usage) throw UsageError(msg);
-      throw DataError("", msg);
-    }
-    values.push_back(v);
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
-}
 
 struct NamedQuery {
   std::string name;
@@ -82,81 +30,24 @@ struct NamedQuery {
   std::string place;  // file:line of a query from --queries, for errors that concern it
 };
 
-// The --queries file: a header naming the query dimensions (any names, in order) and
-// optionally a `name` column; '#' lines are comments.
+// The --queries file: a query table (man/cdmp-formats.5) whose key column, `name` or `demo`,
+// may be left out; a row without a key is named query_00, query_01, ...
 std::vector<NamedQuery> read_queries(const std::string& path) {
+  const io::QueryTable table = io::read_query_table(path, io::QueryKey::optional);
   const std::string file = io::display_name(path);
-  const std::string text = io::read_all(path);
   std::vector<NamedQuery> out;
-  std::vector<std::string> header;
-  int name_column = -1;
-  std::size_t line_no = 0, pos = 0;
-  std::set<std::string> names;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::size_t b = 0;
-    while (true) {
-      const std::size_t e = line.find(',', b);
-      fields.push_back(line.substr(b, e == std::string::npos ? e : e - b));
-      if (e == std::string::npos) break;
-      b = e + 1;
-    }
-    const std::string place = fmt::format("{}:{}", file, line_no);
-    if (header.empty()) {
-      header = fields;
-      std::set<std::string> seen;
-      for (std::size_t f = 0; f < header.size(); ++f) {
-        if (header[f] == "name") name_column = static_cast<int>(f);
-        if (!seen.insert(header[f]).second) {
-          throw DataError(place,
-                          fmt::format("column '{}' appears twice", detail::printable(header[f])));
-        }
-      }
-      if (header.size() - (name_column >= 0 ? 1 : 0) == 0) {
-        throw DataError(place,
-                        "the header names no query column (expected e.g. 's0' or "
-                        "'name,s0,s1')");
-      }
-      continue;
-    }
-    if (fields.size() != header.size()) {
-      throw DataError(
-          place, fmt::format("{} fields, but the header has {}", fields.size(), header.size()));
-    }
+  for (const io::QueryRow& row : table.rows) {
     NamedQuery q;
-    std::string numbers;
-    for (std::size_t f = 0; f < fields.size(); ++f) {
-      if (static_cast<int>(f) == name_column) {
-        q.name = fields[f];
-      } else {
-        numbers += (numbers.empty() ? "" : ",") + fields[f];
-      }
-    }
-    try {
-      q.query = parse_numbers(numbers, "query", false);
-    } catch (const DataError& e) {
-      throw DataError(place, e.what());
-    }
-    if (q.name.empty()) q.name = fmt::format("query_{:02d}", out.size());
-    q.name = detail::printable(q.name);
-    q.place = place;
-    if (!names.insert(q.name).second) {
-      throw DataError(place, fmt::format("query name '{}' appears twice", q.name));
-    }
+    q.name =
+        row.name.empty() ? fmt::format("query_{:02d}", out.size()) : detail::printable(row.name);
+    q.query = row.query;
+    q.place = fmt::format("{}:{}", file, row.line);
     out.push_back(std::move(q));
   }
-  if (out.empty()) throw DataError(file, "no queries (a header row and at least one query row)");
   return out;
 }
 
-void configure(CLI::App& app, Args& a) {
+void add_query_options(CLI::App& app, Args& a) {
   app.add_option("database", a.database,
                  "Demonstrations with a query each: HDF5 with a query attribute per demo, or CSV "
                  "with a demo column and query columns s0,s1,... (or --query-table); - is stdin")
@@ -165,14 +56,17 @@ void configure(CLI::App& app, Args& a) {
                              "One query: its values separated by commas, e.g. 0.35 or 35,10")
                   ->type_name("S0[,S1...]");
   auto* many = app.add_option("--queries", a.queries_file,
-                              "CSV of queries: a header naming the query dimensions and "
-                              "optionally a 'name' column; one DMP per row")
+                              "Query table of queries (cdmp-formats(5)): a header naming the "
+                              "query dimensions and optionally a 'name' column; one DMP per row")
                    ->type_name("FILE");
   one->excludes(many);
   app.add_option("--query-table", a.query_table,
-                 "CSV with a 'demo' column and one column per query dimension, giving each "
-                 "demo of a CSV database its query")
+                 "Query table (cdmp-formats(5)) with a 'demo' column and one column per query "
+                 "dimension, giving each demo of a CSV database its query")
       ->type_name("FILE");
+}
+
+void add_output_options(CLI::App& app, Args& a) {
   cli::add_output_option(app, a.output,
                          "DMP parameter file (JSON) of all queries; with --leave-one-out the "
                          "CSV report");
@@ -188,6 +82,9 @@ void configure(CLI::App& app, Args& a) {
   app.add_option("--dt", a.dt, "Time step of --trajectory and of the leave-one-out rollouts, s")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+}
+
+void add_method_options(CLI::App& app, Args& a, std::string& scale) {
   cli::add_choice_option<GeneralizeMethod>(
       app, "--method", a.method,
       {{"paper", GeneralizeMethod::paper}, {"naive", GeneralizeMethod::naive}},
@@ -207,7 +104,7 @@ void configure(CLI::App& app, Args& a) {
                  "Kernel bandwidth h of Eq. 17 in scaled query units, or 'auto' (chosen by "
                  "leave-one-out); default 2 times the median query spacing")
       ->type_name("H|auto");
-  app.add_option("--scale", a.scale,
+  app.add_option("--scale", scale,
                  "Per-dimension query scale, comma separated: distances are |(s - s_i) / scale| "
                  "(e.g. 10,0.05 for degrees and metres); default 1 for every dimension")
       ->type_name("S0[,S1...]");
@@ -225,41 +122,106 @@ void configure(CLI::App& app, Args& a) {
                  "generalized start and goal before the re-fit, in (0, 0.5]")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 0.5));
-  app.add_option("-N,--basis", a.fit.n_basis, "Gaussian basis functions per DMP (Eq. 5), >= 2")
-      ->capture_default_str()
-      ->check(CLI::Range(2, 100000));
-  app.add_option("--alpha-z", a.fit.constants.alpha_z, "Damping alpha_z")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  a.beta_z_option =
-      app.add_option("--beta-z", a.fit.constants.beta_z, "Stiffness beta_z (default alpha_z/4)")
-          ->check(CLI::PositiveNumber);
-  app.add_option("--alpha-x", a.fit.constants.alpha_x, "Phase decay alpha_x (Eq. 3)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--ridge", a.fit.ridge, "Ridge regularization of every weight fit, relative")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--smooth", a.smooth_sigma,
-                 "Smoothing bandwidth (s) of demos whose derivatives are estimated; 0 = none")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--no-smooth", a.no_smooth, "No smoothing (same as --smooth 0)");
-  app.add_option("--position-scale", a.position_scale,
-                 "Multiply input positions by this, e.g. 0.01 for centimetres")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cli::add_quat_order_option(app, a.quat_order);
-  app.add_flag("--leave-one-out", a.leave_one_out,
-               "Instead of generalizing queries, report for every demo the error of "
-               "generalizing it from the others (CSV)");
-  app.add_flag("-q,--quiet", a.quiet, "Do not print the bandwidth used on stderr");
 }
 
-std::string csv_quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+// Every option is checked before the database is read, so a usage error never follows a long
+// read; the values that depend on the database (--query, --bandwidth) are read once it is ready.
+void check_usage(const Args& a) {
+  if (!a.leave_one_out && a.query.empty() && a.queries_file.empty()) {
+    throw UsageError("give --query, --queries FILE or --leave-one-out");
+  }
+  if (!a.difference_vectors.empty() && a.leave_one_out) {
+    throw UsageError(
+        "--difference-vectors is written for --query or --queries, not with "
+        "--leave-one-out");
+  }
+  for (const auto& [option, file] :
+       {std::pair<const char*, const std::string*>{"--difference-vectors", &a.difference_vectors},
+        {"--trajectory", &a.trajectory}}) {
+    if (*file == "-" && a.output == "-") {
+      throw UsageError(
+          fmt::format("{} - and the DMP file cannot both go to stdout; use -o", option));
+    }
+  }
+  if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
+    throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
+  }
+}
+
+// The database with its queries (from --query-table when given), in metres.
+Database read_database(const Args& a) {
+  io::ReadOptions read;
+  read.quat_order = a.quat_order;
+  Database db = io::read_trajectories(a.database, read);
+  const std::string where = io::display_name(a.database);
+  if (!a.query_table.empty()) {
+    const io::QueryTable table = io::read_query_table(a.query_table);
+    for (Trajectory& demo : db) {
+      const io::QueryRow* row = table.find(demo.name);
+      if (row == nullptr) {
+        throw DataError(io::display_name(a.query_table),
+                        fmt::format("no row for demo '{}' of {}", demo.name, where));
+      }
+      demo.query = row->query;
+    }
+  }
+  for (Trajectory& demo : db) cli::scale_positions(demo, a.position_scale);
+  if (a.query_scale.size() && !db.empty() && a.query_scale.size() != db.front().query.size()) {
+    throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
+                                 a.query_scale.size(), db.front().query.size()));
+  }
+  return db;
+}
+
+GeneralizeOptions generalize_options(const Args& a) {
+  GeneralizeOptions options;
+  options.method = a.method;
+  options.local_model = a.model;
+  options.mean.kind = a.mean;
+  if (a.mean == lwr::SphereMean::median) options.mean.max_iterations = 10000;
+  options.servo_dt = a.servo_dt;
+  options.blend_fraction = a.blend;
+  return options;
+}
+
+// The bandwidth of --bandwidth (default, auto or given) into `options`; returns how it was
+// chosen, for the line on stderr.
+std::string choose(const Args& a, const PreparedDatabase& prepared, const Database& db,
+                   GeneralizeOptions& options) {
+  if (a.bandwidth.empty()) {
+    options.bandwidth = prepared.default_bandwidth();
+    return fmt::format("default: {:g} x median query spacing {:g}",
+                       PreparedDatabase::kDefaultBandwidthFactor, prepared.median_spacing());
+  }
+  if (a.bandwidth == "auto") {
+    options.bandwidth = choose_bandwidth(prepared, db, options);
+    return fmt::format("auto: leave-one-out, {:g} x median query spacing {:g}",
+                       options.bandwidth / prepared.median_spacing(), prepared.median_spacing());
+  }
+  const Eigen::VectorXd h = cli::parse_numbers(a.bandwidth, "--bandwidth");
+  if (h.size() != 1 || !(h(0) > 0.0)) {
+    throw UsageError(fmt::format("--bandwidth {}: expected one number > 0 or 'auto'", a.bandwidth));
+  }
+  options.bandwidth = h(0);
+  return "given";
+}
+
+// The --leave-one-out report (CSV): one row per demo generalized from the others.
+std::string leave_one_out_table(const PreparedDatabase& prepared, const Database& db,
+                                const GeneralizeOptions& options) {
+  std::string csv = "demo";
+  for (Eigen::Index d = 0; d < prepared.dim(); ++d) csv += fmt::format(",s{}", d);
+  csv +=
+      ",ok,max_orientation_rad,max_position_m,nearest,nearest_max_orientation_rad,"
+      "nearest_max_position_m,error\n";
+  for (const LeaveOneOutResult& r : leave_one_out(prepared, db, options)) {
+    csv += io::csv_field(r.name);
+    for (Eigen::Index d = 0; d < r.query.size(); ++d) csv += fmt::format(",{}", r.query(d));
+    csv += fmt::format(",{},{},{},{},{},{},{}\n", r.ok ? 1 : 0, r.max_orientation_rad,
+                       r.max_position_m, io::csv_field(r.nearest), r.nearest_max_orientation_rad,
+                       r.nearest_max_position_m, r.ok ? "" : io::csv_field(r.error));
+  }
+  return csv;
 }
 
 // The rows of --difference-vectors for one query: kind "demo" for r_ij of Eq. 19 of each demo in
@@ -289,191 +251,141 @@ void append_differences(std::string& csv, const std::string& query,
   }
 }
 
-int run(const Args& a, const cli::Invocation& inv) {
-  if (!a.leave_one_out && a.query.empty() && a.queries_file.empty()) {
-    throw UsageError("give --query, --queries FILE or --leave-one-out");
-  }
-  if (!a.difference_vectors.empty() && a.leave_one_out) {
-    throw UsageError(
-        "--difference-vectors is written for --query or --queries, not with "
-        "--leave-one-out");
-  }
-  for (const auto& [option, file] :
-       {std::pair<const char*, const std::string*>{"--difference-vectors", &a.difference_vectors},
-        {"--trajectory", &a.trajectory}}) {
-    if (*file == "-" && a.output == "-") {
-      throw UsageError(
-          fmt::format("{} - and the DMP file cannot both go to stdout; use -o", option));
-    }
-  }
-  if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
-    throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
-  }
-  PrepareOptions prep;
-  prep.fit = a.fit;
-  if (!*a.beta_z_option) prep.fit.constants.beta_z = prep.fit.constants.alpha_z / 4.0;
-  prep.fit.smoothing.enabled = !a.no_smooth && a.smooth_sigma > 0.0;
-  if (prep.fit.smoothing.enabled) prep.fit.smoothing.bandwidth_s = a.smooth_sigma;
-  prep.weighting = a.weighting;
-  if (!a.scale.empty()) prep.query_scale = parse_numbers(a.scale, "--scale");
+io::DmpProvenance provenance_of(const Args& a, const cli::Invocation& inv,
+                                const GeneralizeOptions& options) {
+  io::DmpProvenance p;
+  p.tool = kTool;
+  p.version = kVersion;
+  p.command_line = inv.command_line;
+  p.settings["database"] = io::display_name(a.database);
+  p.settings["bandwidth"] = options.bandwidth;
+  p.settings["method"] = std::string(a.method == GeneralizeMethod::paper ? "paper" : "naive");
+  p.settings["local_model"] =
+      std::string(a.model == lwr::LocalModel::constant ? "constant" : "linear");
+  p.settings["mean"] = std::string(a.mean == lwr::SphereMean::karcher ? "karcher" : "median");
+  p.settings["weighting"] =
+      std::string(a.weighting == SampleWeighting::duration ? "duration" : "per-sample");
+  p.settings["basis"] = std::int64_t{a.fit.fit.n_basis};
+  p.settings["servo_dt_s"] = a.servo_dt;
+  p.settings["blend_fraction"] = a.blend;
+  p.settings["position_scale"] = a.position_scale;
+  return p;
+}
 
-  io::ReadOptions read;
-  read.quat_order = a.quat_order;
-  Database db = io::read_trajectories(a.database, read);
-  const std::string where = io::display_name(a.database);
-  if (!a.query_table.empty()) {
-    const io::QueryTable table = io::read_query_table(a.query_table);
-    for (Trajectory& demo : db) {
-      const auto it = table.rows.find(demo.name);
-      if (it == table.rows.end()) {
-        throw DataError(io::display_name(a.query_table),
-                        fmt::format("no row for demo '{}' of {}", demo.name, where));
-      }
-      demo.query = it->second;
+/// What the queries give: their DMPs, and the rollouts and difference vectors when asked for.
+struct Answers {
+  io::DmpFile file;
+  Database rollouts;
+  std::string differences;  // --difference-vectors: the CSV text
+};
+
+Answers answer(const Args& a, const std::vector<NamedQuery>& queries,
+               const PreparedDatabase& prepared, const GeneralizeOptions& options,
+               cli::Streams& streams) {
+  Answers out;
+  const bool differences = !a.difference_vectors.empty();
+  if (differences) {
+    for (const std::string& line : cli::provenance_lines(streams.invocation)) {
+      out.differences += "# " + line + "\n";
+    }
+    out.differences += "query,nearest,kind,name,t,phase,qlog_x,qlog_y,qlog_z\n";
+  }
+  cli::Progress progress = streams.progress("query", queries.size(), !a.quiet);
+  for (const NamedQuery& q : queries) {
+    GeneralizeDiagnostics diagnostics;
+    try {
+      out.file.dmps.push_back(
+          prepared.generalize(q.query, options, q.name, -1, differences ? &diagnostics : nullptr));
+    } catch (const DataError& e) {
+      if (q.place.empty()) throw;
+      throw DataError(q.place, fmt::format("query '{}': {}", q.name, e.what()));
+    }
+    if (differences) {
+      append_differences(out.differences, q.name, prepared, diagnostics, out.file.dmps.back());
+    }
+    progress.update(out.file.dmps.size());
+    if (!a.trajectory.empty()) {
+      RunOptions run;
+      run.dt = a.dt;
+      out.rollouts.push_back(rollout(out.file.dmps.back(), run));
     }
   }
-  for (Trajectory& demo : db) {
-    demo.ps *= a.position_scale;
-    if (demo.vs) *demo.vs *= a.position_scale;
-    if (demo.as) *demo.as *= a.position_scale;
-  }
-  if (prep.query_scale.size() && !db.empty() &&
-      prep.query_scale.size() != db.front().query.size()) {
-    throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
-                                 prep.query_scale.size(), db.front().query.size()));
-  }
-  const PreparedDatabase prepared(db, prep, where);
+  return out;
+}
+
+}  // namespace
+
+Args parse(CLI::App& app, int argc, const char* const* argv) {
+  Args a;
+  std::string scale;
+  add_query_options(app, a);
+  add_output_options(app, a);
+  add_method_options(app, a, scale);
+  cli::add_fit_options(app, a.fit);
+  cli::add_input_scale_option(app, a.position_scale);
+  cli::add_quat_order_option(app, a.quat_order);
+  app.add_flag("--leave-one-out", a.leave_one_out,
+               "Instead of generalizing queries, report for every demo the error of "
+               "generalizing it from the others (CSV)");
+  app.add_flag("-q,--quiet", a.quiet, "Do not print the bandwidth used on stderr");
+  cli::parse_command_line(app, argc, argv);
+  check_usage(a);
+  if (!scale.empty()) a.query_scale = cli::parse_numbers(scale, "--scale");
+  return a;
+}
+
+Args parse(int argc, const char* const* argv) {
+  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
+}
+
+int run(const Args& a, cli::Streams& streams) {
+  PrepareOptions prep;
+  prep.fit = a.fit.resolve();
+  prep.weighting = a.weighting;
+  prep.query_scale = a.query_scale;
+  Database db = read_database(a);
+  const PreparedDatabase prepared(db, prep, io::display_name(a.database));
   // The prepared database holds what queries need; the demos themselves are needed again only
   // to compare with them (leave-one-out, the automatic bandwidth). Freed now, the raw and the
   // prepared database are never both alive while queries are answered.
   const bool compares = a.leave_one_out || a.bandwidth == "auto";
   if (!compares) Database().swap(db);
 
-  GeneralizeOptions options;
-  options.method = a.method;
-  options.local_model = a.model;
-  options.mean.kind = a.mean;
-  if (a.mean == lwr::SphereMean::median) options.mean.max_iterations = 10000;
-  options.servo_dt = a.servo_dt;
-  options.blend_fraction = a.blend;
-  std::string how;
-  if (a.bandwidth.empty()) {
-    options.bandwidth = prepared.default_bandwidth();
-    how = fmt::format("default: {:g} x median query spacing {:g}",
-                      PreparedDatabase::kDefaultBandwidthFactor, prepared.median_spacing());
-  } else if (a.bandwidth == "auto") {
-    options.bandwidth = choose_bandwidth(prepared, db, options);
-    how = fmt::format("auto: leave-one-out, {:g} x median query spacing {:g}",
-                      options.bandwidth / prepared.median_spacing(), prepared.median_spacing());
-  } else {
-    const Eigen::VectorXd h = parse_numbers(a.bandwidth, "--bandwidth");
-    if (h.size() != 1 || !(h(0) > 0.0)) {
-      throw UsageError(
-          fmt::format("--bandwidth {}: expected one number > 0 or 'auto'", a.bandwidth));
-    }
-    options.bandwidth = h(0);
-    how = "given";
-  }
+  GeneralizeOptions options = generalize_options(a);
+  const std::string how = choose(a, prepared, db, options);
   // Printed once the work succeeded, so that a failure is a single line on stderr.
   const auto print_bandwidth = [&] {
-    if (!a.quiet) fmt::print(stderr, "{}: bandwidth {:g} ({})\n", kTool, options.bandwidth, how);
-  };
-
-  if (a.leave_one_out) {
-    std::string csv = "demo";
-    for (Eigen::Index d = 0; d < prepared.dim(); ++d) csv += fmt::format(",s{}", d);
-    csv +=
-        ",ok,max_orientation_rad,max_position_m,nearest,nearest_max_orientation_rad,"
-        "nearest_max_position_m,error\n";
-    for (const LeaveOneOutResult& r : leave_one_out(prepared, db, options)) {
-      csv += r.name;
-      for (Eigen::Index d = 0; d < r.query.size(); ++d) csv += fmt::format(",{}", r.query(d));
-      csv += fmt::format(",{},{},{},{},{},{},{}\n", r.ok ? 1 : 0, r.max_orientation_rad,
-                         r.max_position_m, r.nearest, r.nearest_max_orientation_rad,
-                         r.nearest_max_position_m, r.ok ? "" : csv_quote(r.error));
+    if (!a.quiet) {
+      streams.err << fmt::format("{}: bandwidth {:g} ({})\n", kTool, options.bandwidth, how);
     }
+  };
+  if (a.leave_one_out) {
+    const std::string csv = leave_one_out_table(prepared, db, options);
     print_bandwidth();
     io::write_file_atomically(a.output, csv);
     return cli::kExitOk;
   }
 
-  std::vector<NamedQuery> queries;
-  if (!a.query.empty()) {
-    queries.push_back(NamedQuery{"query", parse_numbers(a.query, "--query"), ""});
-  } else {
-    queries = read_queries(a.queries_file);
-  }
-  io::DmpFile file;
-  Database rollouts;
-  std::string differences;  // --difference-vectors: the CSV text
-  if (!a.difference_vectors.empty()) {
-    if (inv.provenance) {
-      for (const std::string& line : cli::provenance_lines(inv)) differences += "# " + line + "\n";
-    }
-    differences += "query,nearest,kind,name,t,phase,qlog_x,qlog_y,qlog_z\n";
-  }
-  cli::Progress progress = cli::Progress::on_stderr(kTool, "query", queries.size(), !a.quiet);
-  for (const NamedQuery& q : queries) {
-    GeneralizeDiagnostics diagnostics;
-    try {
-      file.dmps.push_back(prepared.generalize(
-          q.query, options, q.name, -1, a.difference_vectors.empty() ? nullptr : &diagnostics));
-    } catch (const DataError& e) {
-      if (q.place.empty()) throw;
-      throw DataError(q.place, fmt::format("query '{}': {}", q.name, e.what()));
-    }
-    if (!a.difference_vectors.empty()) {
-      append_differences(differences, q.name, prepared, diagnostics, file.dmps.back());
-    }
-    progress.update(file.dmps.size());
-    if (!a.trajectory.empty()) {
-      RunOptions run;
-      run.dt = a.dt;
-      rollouts.push_back(rollout(file.dmps.back(), run));
-    }
-  }
-  if (inv.provenance) {
-    io::DmpProvenance p;
-    p.tool = kTool;
-    p.version = kVersion;
-    p.command_line = inv.command_line;
-    p.settings["database"] = where;
-    p.settings["bandwidth"] = options.bandwidth;
-    p.settings["method"] = std::string(a.method == GeneralizeMethod::paper ? "paper" : "naive");
-    p.settings["local_model"] =
-        std::string(a.model == lwr::LocalModel::constant ? "constant" : "linear");
-    p.settings["mean"] = std::string(a.mean == lwr::SphereMean::karcher ? "karcher" : "median");
-    p.settings["weighting"] =
-        std::string(a.weighting == SampleWeighting::duration ? "duration" : "per-sample");
-    p.settings["basis"] = std::int64_t{prep.fit.n_basis};
-    p.settings["servo_dt_s"] = a.servo_dt;
-    p.settings["blend_fraction"] = a.blend;
-    p.settings["position_scale"] = a.position_scale;
-    file.provenance = p;
+  const std::vector<NamedQuery> queries =
+      a.query.empty() ? read_queries(a.queries_file)
+                      : std::vector<NamedQuery>{
+                            NamedQuery{"query", cli::parse_numbers(a.query, "--query"), ""}};
+  Answers answers = answer(a, queries, prepared, options, streams);
+  if (streams.invocation.provenance) {
+    answers.file.provenance = provenance_of(a, streams.invocation, options);
   }
   print_bandwidth();
-  if (!a.difference_vectors.empty()) io::write_file_atomically(a.difference_vectors, differences);
+  if (!a.difference_vectors.empty()) {
+    io::write_file_atomically(a.difference_vectors, answers.differences);
+  }
   if (!a.trajectory.empty()) {
     io::WriteOptions w;
     w.format = io::resolve_format(a.format, a.trajectory);
-    w.provenance = cli::provenance_lines(inv);
-    io::write_trajectories(a.trajectory, rollouts, w);
+    w.provenance = cli::provenance_lines(streams.invocation);
+    io::write_trajectories(a.trajectory, answers.rollouts, w);
   }
-  io::write_dmp_json(a.output, file);
+  io::write_dmp_json(a.output, answers.file);
   return cli::kExitOk;
 }
 
-}  // namespace
-
-int lwr_generalize_main(int argc, char** argv) {
-  Args args;
-  return cli::run_main(
-      kTool,
-      "Generalize Cartesian DMPs to unseen queries by locally weighted regression over a "
-      "database of demonstrations (Kramberger et al. 2016, Sec. IV), writing DMP parameters "
-      "(JSON) that cdmp-run runs.",
-      argc, argv, [&](CLI::App& app, cli::Invocation&) { configure(app, args); },
-      [&](const cli::Invocation& inv) { return run(args, inv); });
-}
-
-}  // namespace cdmp::tools
+}  // namespace cdmp::tools::lwr_generalize

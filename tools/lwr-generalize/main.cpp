@@ -1,5 +1,8 @@
-// lwr-generalize: see man/lwr-generalize.1; the tool itself is cdmp::tools::lwr_generalize_main in
-// the library.
-#include "common/tools.hpp"
+// lwr-generalize: see man/lwr-generalize.1; the tool itself is cdmp::tools::lwr_generalize
+// (lwr_generalize.hpp).
+#include "lwr-generalize/lwr_generalize.hpp"
 
-int main(int argc, char** argv) { return cdmp::tools::lwr_generalize_main(argc, argv); }
+int main(int argc, char** argv) {
+  using namespace cdmp::tools::lwr_generalize;
+  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+}

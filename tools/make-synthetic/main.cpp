@@ -1,4 +1,8 @@
-// make-synthetic: see man/make-synthetic.1; the tool itself is cdmp::tools::make_synthetic_main.
-#include "common/tools.hpp"
+// make-synthetic: see man/make-synthetic.1; the tool itself is cdmp::tools::make_synthetic
+// (make_synthetic.hpp).
+#include "make-synthetic/make_synthetic.hpp"
 
-int main(int argc, char** argv) { return cdmp::tools::make_synthetic_main(argc, argv); }
+int main(int argc, char** argv) {
+  using namespace cdmp::tools::make_synthetic;
+  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+}

@@ -1,84 +1,30 @@
 // make-synthetic: databases of synthetic demonstrations with known ground truth, and the exact
 // trajectory for any query (man/make-synthetic.1). One subcommand per family.
+#include "make-synthetic/make_synthetic.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
+#include <memory>
 #include <utility>
 
-#include "common/cli.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
-#include "cdmp/synthetic.hpp"
-#include "common/tools.hpp"
+#include "common/numbers.hpp"
 
-namespace cdmp::tools {
+namespace cdmp::tools::make_synthetic {
+
+const char* const kDescription =
+    "Make synthetic demonstrations with known ground truth: databases of a movement family "
+    "with one query per demo, or the exact trajectory for any query (--truth).";
 
 namespace {
 
-constexpr const char* kTool = "make-synthetic";
-
-// What every family's subcommand writes and how.
-struct OutputArgs {
-  std::string output = "-";
-  io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
-  std::string query_table;
-  std::string truth;  // "" = the database; else the query of the one exact trajectory
-  std::string name_prefix;
-  bool no_derivatives = false;
-  double noise_rad = 0.0;
-  double noise_m = 0.0;
-  std::uint64_t seed = synthetic::DatabaseSpec{}.seed;
-};
-
-struct SlerpArgs {
-  synthetic::SlerpFamily family;
-  synthetic::DatabaseSpec spec;
-  std::string axis = "1,2,2";
-  std::string axis2 = "2,-2,1";
-  std::vector<double> start = {0.8, 0.2, -0.4, 0.4};  // w, x, y, z
-  std::vector<double> start_position = {0.0, 0.0, 0.0};
-  std::vector<double> translation = {0.0, 0.0, 0.0};
-  std::vector<std::string> position_per_query;
-};
-
-struct ValveArgs {
-  synthetic::ValveFamily family;
-  synthetic::ValveSpec spec;
-  std::string angles = "-45,-22.5,0,22.5,45";
-  std::vector<double> center = {0.55, 0.1, 0.35};
-  std::vector<double> plane = {0.9, 0.3, -0.3, 0.1};  // w, x, y, z
-  std::vector<double> grasp = {0.5, -0.5, 0.5, 0.5};  // w, x, y, z
-  bool no_variation = false;
-};
-
-// A comma-separated list of finite numbers; `what` names the option for messages.
-std::vector<double> parse_list(const std::string& text, const std::string& what) {
-  std::vector<double> values;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    const std::string item = text.substr(pos, comma == std::string::npos ? comma : comma - pos);
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v)) {
-      throw UsageError(fmt::format("{} '{}': '{}' is not a finite number", what, text, item));
-    }
-    values.push_back(v);
-    if (comma == std::string::npos) return values;
-    pos = comma + 1;
-  }
-}
-
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& what) {
-  const std::vector<double> v = parse_list(text, what);
-  if (v.size() != 3) {
-    throw UsageError(
-        fmt::format("{} '{}': expected 3 numbers x,y,z, got {}", what, text, v.size()));
-  }
-  return {v[0], v[1], v[2]};
+  return cli::parse_numbers(text, what, 3, "x,y,z");
 }
 
 // An axis: x, y, z (optionally signed, -x) or three numbers x,y,z (normalized on use).
@@ -264,7 +210,7 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
 
 // The query of --truth: one or two finite numbers.
 Eigen::VectorXd parse_truth_query(const std::string& text) {
-  const std::vector<double> v = parse_list(text, "--truth");
+  const std::vector<double> v = cli::parse_number_list(text, "--truth");
   if (v.size() > 2) {
     throw UsageError(
         fmt::format("--truth '{}': a query has 1 or 2 values, got {}", text, v.size()));
@@ -303,22 +249,6 @@ void resolve_slerp(SlerpArgs& a, const OutputArgs& o, const Eigen::VectorXd& tru
   a.spec.derivatives = !o.no_derivatives;
 }
 
-// The query table: demo,<one column per query dimension>, provenance as '#' comment lines.
-std::string format_query_table(const Database& db, const std::vector<std::string>& columns,
-                               const std::vector<std::string>& provenance) {
-  std::string text;
-  for (const std::string& line : provenance) text += "# " + line + "\n";
-  text += "demo";
-  for (const std::string& c : columns) text += "," + c;
-  text += "\n";
-  for (const Trajectory& demo : db) {
-    text += demo.name;
-    for (Eigen::Index d = 0; d < demo.query.size(); ++d) text += fmt::format(",{}", demo.query(d));
-    text += "\n";
-  }
-  return text;
-}
-
 std::string describe_slerp(const synthetic::SlerpFamily& f, Eigen::Index dims) {
   const Eigen::Vector3d n = f.axis.normalized(), n2 = f.axis2.normalized();
   std::string text = fmt::format(
@@ -346,12 +276,12 @@ void write_outputs(Database db, const OutputArgs& o, const std::vector<std::stri
   std::unique_ptr<io::AtomicOutput> table;
   if (!o.query_table.empty()) table = std::make_unique<io::AtomicOutput>(o.query_table);
   io::write_trajectories(out, db, write);
-  if (table) table->stream() << format_query_table(db, columns, provenance);
+  if (table) table->stream() << io::format_query_table(db, columns, provenance);
   out.commit();
   if (table) table->commit();
 }
 
-int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
+int run_slerp(SlerpArgs a, const OutputArgs& o, const cli::Invocation& inv) {
   const Eigen::VectorXd truth_query =
       o.truth.empty() ? Eigen::VectorXd() : parse_truth_query(o.truth);
   resolve_slerp(a, o, truth_query);
@@ -373,11 +303,11 @@ int run_slerp(SlerpArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
   return cli::kExitOk;
 }
 
-int run_valve(ValveArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
+int run_valve(ValveArgs a, const OutputArgs& o, const cli::Invocation& inv) {
   const Eigen::VectorXd truth_query =
       o.truth.empty() ? Eigen::VectorXd() : parse_truth_query(o.truth);
   if (truth_query.size() > 1) throw UsageError("--truth: a valve query is one start angle");
-  a.spec.angles = parse_list(a.angles, "--angles");
+  a.spec.angles = cli::parse_number_list(a.angles, "--angles");
   a.family.center = to_vector3(a.center);
   a.family.plane = quat_wxyz(a.plane.at(0), a.plane.at(1), a.plane.at(2), a.plane.at(3));
   a.family.grasp = quat_wxyz(a.grasp.at(0), a.grasp.at(1), a.grasp.at(2), a.grasp.at(3));
@@ -404,37 +334,38 @@ int run_valve(ValveArgs& a, const OutputArgs& o, const cli::Invocation& inv) {
 
 }  // namespace
 
-int make_synthetic_main(int argc, char** argv) {
-  OutputArgs out, valve_out;
+Args parse(CLI::App& app, int argc, const char* const* argv) {
+  Args a;
+  OutputArgs slerp_out, valve_out;
   valve_out.noise_rad = synthetic::ValveSpec{}.noise.orientation_rad;
   valve_out.noise_m = synthetic::ValveSpec{}.noise.position_m;
-  SlerpArgs slerp;
-  ValveArgs valve;
-  CLI::App* slerp_cmd = nullptr;
-  return cli::run_main(
-      kTool,
-      "Make synthetic demonstrations with known ground truth: databases of a movement family "
-      "with one query per demo, or the exact trajectory for any query (--truth).",
-      argc, argv,
-      [&](CLI::App& app, cli::Invocation&) {
-        app.require_subcommand(1);
-        app.fallthrough();  // --no-provenance after the family's name too
-        slerp_cmd = app.add_subcommand(
-            "slerp",
-            "minimum-jerk SLERP movements from one start orientation to goals rotated by the "
-            "query angle(s) about fixed world axes (the paper's simulation, Sec. V-A)");
-        add_slerp_options(*slerp_cmd, slerp);
-        add_output_options(*slerp_cmd, out);
-        CLI::App* valve_cmd = app.add_subcommand(
-            "valve",
-            "a hand turning a valve from the query angle to a common end angle, with the "
-            "variation of human demonstrations (a stand-in for the paper's Sec. V-B)");
-        add_valve_options(*valve_cmd, valve);
-        add_output_options(*valve_cmd, valve_out);
-      },
-      [&](const cli::Invocation& inv) {
-        return slerp_cmd->parsed() ? run_slerp(slerp, out, inv) : run_valve(valve, valve_out, inv);
-      });
+  app.require_subcommand(1);
+  app.fallthrough();  // --no-provenance after the family's name too
+  CLI::App* slerp = app.add_subcommand(
+      "slerp",
+      "minimum-jerk SLERP movements from one start orientation to goals rotated by the "
+      "query angle(s) about fixed world axes (the paper's simulation, Sec. V-A)");
+  add_slerp_options(*slerp, a.slerp);
+  add_output_options(*slerp, slerp_out);
+  CLI::App* valve = app.add_subcommand(
+      "valve",
+      "a hand turning a valve from the query angle to a common end angle, with the "
+      "variation of human demonstrations (a stand-in for the paper's Sec. V-B)");
+  add_valve_options(*valve, a.valve);
+  add_output_options(*valve, valve_out);
+  cli::parse_command_line(app, argc, argv);
+  a.family = slerp->parsed() ? Args::Family::slerp : Args::Family::valve;
+  a.output = slerp->parsed() ? slerp_out : valve_out;
+  return a;
 }
 
-}  // namespace cdmp::tools
+Args parse(int argc, const char* const* argv) {
+  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
+}
+
+int run(const Args& a, cli::Streams& streams) {
+  return a.family == Args::Family::slerp ? run_slerp(a.slerp, a.output, streams.invocation)
+                                         : run_valve(a.valve, a.output, streams.invocation);
+}
+
+}  // namespace cdmp::tools::make_synthetic

@@ -1,4 +1,8 @@
-// quat-diff: see man/quat-diff.1; the tool itself is cdmp::tools::quat_diff_main.
-#include "common/tools.hpp"
+// quat-diff: see man/quat-diff.1; the tool itself is cdmp::tools::quat_diff (quat_diff.hpp).
+#include "quat-diff/quat_diff.hpp"
 
-int main(int argc, char** argv) { return cdmp::tools::quat_diff_main(argc, argv); }
+int main(int argc, char** argv) {
+  using namespace cdmp::tools::quat_diff;
+  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run,
+                                   cdmp::cli::kExitUsage);
+}

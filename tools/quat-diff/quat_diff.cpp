@@ -1,40 +1,28 @@
 // quat-diff: compare two trajectories sample by sample, orientation by the distance of Eq. 9 and
 // position by the Euclidean distance (man/quat-diff.1). Exit status like diff(1): 0 within the
 // tolerances (or none given), 1 beyond them, 2 trouble.
+#include "quat-diff/quat_diff.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <iostream>
 #include <nlohmann/json.hpp>
-#include <optional>
 
-#include "common/cli.hpp"
-#include "cdmp/compare.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
-#include "common/tools.hpp"
 
-namespace cdmp::tools {
+namespace cdmp::tools::quat_diff {
+
+const char* const kDescription =
+    "Compare two trajectories sample by sample: orientation distance of Eq. 9 (the rotation "
+    "angle between them, sign-invariant) and position distance, with max, RMS, mean and final "
+    "values. Exit status 0 within the tolerances, 1 beyond, 2 trouble.";
 
 namespace {
 
-constexpr const char* kTool = "quat-diff";
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
-struct DiffArgs {
-  std::string a;
-  std::string b;
-  bool json = false;
-  std::string per_sample;
-  std::optional<double> tolerance_rad;
-  std::optional<double> tolerance_m;
-  bool overlap = false;
-  double time_tolerance = CompareOptions{}.time_tolerance;
-  std::string demo;
-  io::QuatOrder quat_order = io::QuatOrder::unstated;
-};
-
-void configure(CLI::App& app, DiffArgs& d) {
+void add_options(CLI::App& app, Args& d) {
   app.add_option("A", d.a,
                  "first trajectory file (CSV or HDF5; - is stdin); its time stamps are used")
       ->required()
@@ -82,16 +70,6 @@ Database select(Database db, const std::string& demo, const std::string& where) 
                   fmt::format("no demo '{}'; the file holds {}", demo, fmt::join(names, ", ")));
 }
 
-// A CSV field: quoted when it holds a comma, a quote or starts with '#'.
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos && (text.empty() || text[0] != '#')) {
-    return text;
-  }
-  std::string out = "\"";
-  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
 std::string per_sample_csv(const std::vector<Comparison>& cs,
                            const std::vector<std::string>& provenance) {
   std::string text;
@@ -99,7 +77,7 @@ std::string per_sample_csv(const std::vector<Comparison>& cs,
   const bool demo_column = cs.size() > 1;
   text += demo_column ? "demo,t,d_rad,d_m\n" : "t,d_rad,d_m\n";
   for (const Comparison& c : cs) {
-    const std::string prefix = demo_column ? csv_field(c.name) + "," : std::string();
+    const std::string prefix = demo_column ? io::csv_field(c.name) + "," : std::string();
     for (Eigen::Index j = 0; j < c.ts.size(); ++j) {
       text += prefix + fmt::format("{},{},{}\n", c.ts(j), c.d_rads(j), c.d_ms(j));
     }
@@ -119,7 +97,7 @@ nlohmann::ordered_json tolerance_json(const std::optional<double>& tol) {
   return tol ? nlohmann::ordered_json(*tol) : nlohmann::ordered_json(nullptr);
 }
 
-std::string json_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
+std::string json_summary(const Args& d, const std::vector<Comparison>& cs,
                          const PooledStats& pooled, std::optional<bool> within) {
   nlohmann::ordered_json j;
   j["a"] = io::display_name(d.a);
@@ -147,7 +125,7 @@ std::string json_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
   return j.dump(2) + "\n";
 }
 
-std::string text_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
+std::string text_summary(const Args& d, const std::vector<Comparison>& cs,
                          const PooledStats& pooled, std::optional<bool> within) {
   const bool interpolated =
       std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
@@ -185,8 +163,21 @@ std::string text_summary(const DiffArgs& d, const std::vector<Comparison>& cs,
   return text;
 }
 
-int run(const DiffArgs& d, const cli::Invocation& inv) {
+}  // namespace
+
+Args parse(CLI::App& app, int argc, const char* const* argv) {
+  Args d;
+  add_options(app, d);
+  cli::parse_command_line(app, argc, argv);
   if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
+  return d;
+}
+
+Args parse(int argc, const char* const* argv) {
+  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
+}
+
+int run(const Args& d, cli::Streams& streams) {
   io::ReadOptions read;
   read.quat_order = d.quat_order;
   const std::string name_a = io::display_name(d.a);
@@ -221,27 +212,15 @@ int run(const DiffArgs& d, const cli::Invocation& inv) {
              (!d.tolerance_m || pooled.position.max <= *d.tolerance_m);
   }
   if (!d.per_sample.empty()) {
-    io::write_file_atomically(d.per_sample, per_sample_csv(cs, cli::provenance_lines(inv)));
+    io::write_file_atomically(d.per_sample,
+                              per_sample_csv(cs, cli::provenance_lines(streams.invocation)));
   }
   // With --per-sample -, the series is what stdout carries; the summary would corrupt it.
   if (d.per_sample != "-") {
-    std::cout << (d.json ? json_summary(d, cs, pooled, within)
-                         : text_summary(d, cs, pooled, within));
+    streams.out << (d.json ? json_summary(d, cs, pooled, within)
+                           : text_summary(d, cs, pooled, within));
   }
   return within.value_or(true) ? cli::kExitOk : cli::kExitFailure;
 }
 
-}  // namespace
-
-int quat_diff_main(int argc, char** argv) {
-  DiffArgs args;
-  return cli::run_main(
-      kTool,
-      "Compare two trajectories sample by sample: orientation distance of Eq. 9 (the rotation "
-      "angle between them, sign-invariant) and position distance, with max, RMS, mean and final "
-      "values. Exit status 0 within the tolerances, 1 beyond, 2 trouble.",
-      argc, argv, [&](CLI::App& app, cli::Invocation&) { configure(app, args); },
-      [&](const cli::Invocation& inv) { return run(args, inv); }, cli::kExitUsage);
-}
-
-}  // namespace cdmp::tools
+}  // namespace cdmp::tools::quat_diff

@@ -173,12 +173,33 @@ std::string format_hdf5(const Database& db, const WriteOptions& options);
 void write_hdf5_file(const std::string& path, const Database& db, const WriteOptions& options,
                      const std::string& name = "");
 
-/// A query table: CSV with a `demo` column and one column per query dimension (any names, kept
-/// in order). Returns demo name -> query, plus the column names.
-struct QueryTable {
-  std::vector<std::string> columns;             ///< names of the query dimensions
-  std::map<std::string, Eigen::VectorXd> rows;  ///< demo name -> query
+/// A query table (man/cdmp-formats.5, QUERY TABLES): CSV whose header names a key column, `demo`
+/// or `name`, and one column per query dimension (any names, kept in order); each row gives the
+/// query of the demo or the query named by its key. The same format gives a CSV database its
+/// queries (lwr-generalize --query-table, make-synthetic --query-table) and lists queries to
+/// answer (lwr-generalize --queries, where the key column may be left out).
+struct QueryRow {
+  std::string name;       ///< the key, as written (empty when the table has no key column)
+  Eigen::VectorXd query;  ///< one value per query column
+  std::size_t line = 0;   ///< of the file, 1-based, for messages about this row
 };
-QueryTable read_query_table(const std::string& path);
+struct QueryTable {
+  std::string key;                             ///< "demo", "name", or "" (no key column)
+  std::vector<std::string> columns;            ///< names of the query dimensions
+  std::vector<QueryRow> rows;                  ///< in the order of the file
+  std::map<std::string, std::size_t> by_name;  ///< key -> index into rows
+  /// The row keyed `name`, or nullptr.
+  const QueryRow* find(const std::string& name) const;
+};
+/// Whether a query table must have a key column.
+enum class QueryKey { required, optional };
+/// Reads the query table `path` ("-" = stdin). Throws DataError naming the file and the line: no
+/// header, no query column, two key columns, a column twice, an empty key, a key twice, a field
+/// that is not a finite number, a row of the wrong length, no rows.
+QueryTable read_query_table(const std::string& path, QueryKey key = QueryKey::required);
+/// The text of a query table keyed `demo` for the demos of `db` (make-synthetic --query-table):
+/// provenance as '#' comment lines, names as csv_field writes them, numbers as format_csv does.
+std::string format_query_table(const Database& db, const std::vector<std::string>& columns,
+                               const std::vector<std::string>& provenance);
 
 }  // namespace cdmp::io

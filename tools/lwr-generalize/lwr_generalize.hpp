@@ -1,0 +1,54 @@
+// lwr-generalize as a library (GDAL apps style): parse() turns a command line into Args, run()
+// does the work, so that main.cpp is one call and tests run the tool in-process
+// (man/lwr-generalize.1).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "cdmp/generalize.hpp"
+#include "common/cli.hpp"
+#include "common/fit_options.hpp"
+
+namespace cdmp::tools::lwr_generalize {
+
+inline constexpr const char* kTool = "lwr-generalize";
+extern const char* const kDescription;
+
+struct Args {
+  std::string database = "-";
+  std::string query;         ///< --query, as given (read when the database is ready)
+  std::string queries_file;  ///< --queries
+  std::string query_table;
+  std::string output = "-";
+  std::string trajectory;
+  std::string difference_vectors;
+  io::TrajectoryFormat format = io::TrajectoryFormat::automatic;
+  double dt = 0.001;
+  GeneralizeMethod method = GeneralizeMethod::paper;
+  lwr::LocalModel model = lwr::LocalModel::constant;
+  lwr::SphereMean mean = lwr::SphereMean::karcher;
+  std::string bandwidth;        ///< "", "auto" or a number (read when the database is ready)
+  Eigen::VectorXd query_scale;  ///< --scale; empty: 1 for every dimension
+  SampleWeighting weighting = SampleWeighting::duration;
+  double servo_dt = 0.001;
+  double blend = GeneralizeOptions{}.blend_fraction;
+  cli::FitArgs fit;
+  double position_scale = 1.0;
+  io::QuatOrder quat_order = io::QuatOrder::unstated;
+  bool leave_one_out = false;
+  bool quiet = false;
+};
+
+/// lwr-generalize's options put into `app` and argv parsed with them; the usage errors that need
+/// no input (no query, outputs that collide, --scale) are thrown as UsageError, CLI11's as
+/// CLI::ParseError.
+Args parse(CLI::App& app, int argc, const char* const* argv);
+/// parse() with an app of its own (the options every tool has included).
+Args parse(int argc, const char* const* argv);
+
+/// Generalizes the queries (or runs the leave-one-out) and writes the outputs; returns the exit
+/// status, throws cdmp::Error like the tool reports them.
+int run(const Args& args, cli::Streams& streams);
+
+}  // namespace cdmp::tools::lwr_generalize

@@ -1,0 +1,40 @@
+// quat-diff as a library (GDAL apps style): parse() turns a command line into Args, run() does
+// the work, so that main.cpp is one call and tests run the tool in-process (man/quat-diff.1).
+// Exit status like diff(1): 0 within the tolerances (or none given), 1 beyond them, 2 trouble.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "cdmp/compare.hpp"
+#include "common/cli.hpp"
+
+namespace cdmp::tools::quat_diff {
+
+inline constexpr const char* kTool = "quat-diff";
+extern const char* const kDescription;
+
+struct Args {
+  std::string a;
+  std::string b;
+  bool json = false;
+  std::string per_sample;
+  std::optional<double> tolerance_rad;
+  std::optional<double> tolerance_m;
+  bool overlap = false;
+  double time_tolerance = CompareOptions{}.time_tolerance;
+  std::string demo;
+  io::QuatOrder quat_order = io::QuatOrder::unstated;
+};
+
+/// quat-diff's options put into `app` and argv parsed with them (UsageError for A and B both
+/// stdin; CLI11's errors as CLI::ParseError).
+Args parse(CLI::App& app, int argc, const char* const* argv);
+/// parse() with an app of its own (the options every tool has included).
+Args parse(int argc, const char* const* argv);
+
+/// Compares A and B, writes the summary to streams.out (and --per-sample); returns 0 within
+/// the tolerances, 1 beyond; throws cdmp::Error for trouble (status 2 from run_main).
+int run(const Args& args, cli::Streams& streams);
+
+}  // namespace cdmp::tools::quat_diff
