@@ -281,7 +281,7 @@ struct Answers {
 
 Answers answer(const Args& a, const std::vector<NamedQuery>& queries,
                const PreparedDatabase& prepared, const GeneralizeOptions& options,
-               cli::Streams& streams) {
+               const cli::Streams& streams, cli::Progress& progress) {
   Answers out;
   const bool differences = !a.difference_vectors.empty();
   if (differences) {
@@ -290,7 +290,6 @@ Answers answer(const Args& a, const std::vector<NamedQuery>& queries,
     }
     out.differences += "query,nearest,kind,name,t,phase,qlog_x,qlog_y,qlog_z\n";
   }
-  cli::Progress progress = streams.progress("query", queries.size(), !a.quiet);
   for (const NamedQuery& q : queries) {
     GeneralizeDiagnostics diagnostics;
     try {
@@ -370,7 +369,10 @@ int run(const Args& a, cli::Streams& streams) {
       a.query.empty() ? read_queries(a.queries_file)
                       : std::vector<NamedQuery>{
                             NamedQuery{"query", cli::parse_numbers(a.query, "--query"), ""}};
-  Answers answers = answer(a, queries, prepared, options, streams);
+  // The progress line stays until the outputs are written (or an error unwinds), as it always
+  // did: what the terminal shows is unchanged.
+  cli::Progress progress = streams.progress("query", queries.size(), !a.quiet);
+  Answers answers = answer(a, queries, prepared, options, streams, progress);
   if (streams.invocation.provenance) {
     answers.file.provenance = provenance_of(a, streams.invocation, options);
   }
