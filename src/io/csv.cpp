@@ -14,10 +14,10 @@
 #include <unordered_set>
 
 #include "cdmp/detail/trajectory_validation.hpp"
-#include "cdmp/io/file.hpp"
 #include "cdmp/error.hpp"
-#include "cdmp/io/trajectory_io.hpp"
+#include "cdmp/io/file.hpp"
 #include "cdmp/io/printable.hpp"
+#include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {
 
@@ -777,9 +777,9 @@ QueryTable read_query_table(const std::string& path, QueryKey key) {
       }
       const auto [it, inserted] = table.by_name.emplace(row.name, table.rows.size());
       if (!inserted) {
-        throw DataError(where, fmt::format("{} '{}' already has a query on line {}", table.key,
-                                           detail::printable(row.name),
-                                           table.rows[it->second].line));
+        throw DataError(where,
+                        fmt::format("{} '{}' already has a query on line {}", table.key,
+                                    detail::printable(row.name), table.rows[it->second].line));
       }
     }
     table.rows.push_back(std::move(row));

@@ -15,13 +15,13 @@
 #include <sstream>
 #include <thread>
 
+#include "cdmp/error.hpp"
 #include "cdmp/io/printable.hpp"
-#include "common/sanitizers.hpp"
+#include "cdmp/version.hpp"
 #include "common/cli.hpp"
 #include "common/numbers.hpp"
+#include "common/sanitizers.hpp"
 #include "scratch.hpp"
-#include "cdmp/error.hpp"
-#include "cdmp/version.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;

@@ -346,8 +346,9 @@ TEST_CASE("query tables", "[io_csv]") {
   write("name,s,s\na,1,2\n");
   CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":1: column 's' appears twice"));
   write("name\na\n");
-  CHECK_THROWS_WITH(read_query_table(path),
-                    Equals(path + ":1: no query columns; expected 'demo,<query dimension names...>'"));
+  CHECK_THROWS_WITH(
+      read_query_table(path),
+      Equals(path + ":1: no query columns; expected 'demo,<query dimension names...>'"));
   write("demo,s\na,x\n");
   CHECK_THROWS_WITH(read_query_table(path), Equals(path + ":2: column s: 'x' is not a number"));
   write("demo,s\na,1,2\n");

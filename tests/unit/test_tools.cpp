@@ -16,10 +16,10 @@
 #include "quat-diff/quat_diff.hpp"
 #include "scratch.hpp"
 
-using cdmp_test::Scratch;
-using cdmp_test::slurp;
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
+using cdmp_test::Scratch;
+using cdmp_test::slurp;
 
 namespace {
 

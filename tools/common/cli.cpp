@@ -16,7 +16,6 @@
 #include <new>
 #include <nlohmann/json.hpp>
 
-
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/version.hpp"
@@ -160,9 +159,9 @@ std::string options_json(CLI::App& app) { return app_json(app).dump(2) + "\n"; }
 
 std::string version_text(const std::string& tool) {
   return fmt::format(
-      "{} (cdmp) {}\nEigen {}.{}.{}, HDF5 {}, CLI11 {}, nlohmann-json {}.{}.{}, fmt {}.{}.{}",
-      tool, kVersion, EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION,
-      io::hdf5_version(), CLI11_VERSION, NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
+      "{} (cdmp) {}\nEigen {}.{}.{}, HDF5 {}, CLI11 {}, nlohmann-json {}.{}.{}, fmt {}.{}.{}", tool,
+      kVersion, EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, io::hdf5_version(),
+      CLI11_VERSION, NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
       NLOHMANN_JSON_VERSION_PATCH, FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100);
 }
 

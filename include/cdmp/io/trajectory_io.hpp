@@ -1,5 +1,6 @@
-// Reading and writing trajectory files: CSV and HDF5, as man/cdmp-formats.5 describes them. Every reader validates what it read (cdmp/trajectory.hpp) and throws DataError
-// naming the file and the line (CSV) or the object path (HDF5).
+// Reading and writing trajectory files: CSV and HDF5, as man/cdmp-formats.5 describes them. Every
+// reader validates what it read (cdmp/trajectory.hpp) and throws DataError naming the file and the
+// line (CSV) or the object path (HDF5).
 #pragma once
 
 #include <cstdint>
