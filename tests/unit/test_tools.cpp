@@ -76,12 +76,12 @@ TEST_CASE("cdmp-fit in-process writes the bytes of the executable", "[tools]") {
 
   const Argv command(
       {"cdmp-fit", demos, "--basis", "15", "-o", inside, "--residuals-file", residuals});
-  const tool::Args args = tool::parse(command.argc(), command.argv());
+  const tool::Args args = tool::kTool.parse_alone(command.argc(), command.argv());
   CHECK(args.input == demos);
   CHECK(args.fit.fit.n_basis == 15);
   std::ostringstream out, err;
   cdmp::cli::Streams streams{
-      out, err, cdmp::cli::make_invocation(tool::kTool, command.argc(), command.argv())};
+      out, err, cdmp::cli::make_invocation(tool::kTool.name, command.argc(), command.argv())};
   CHECK(tool::run(args, streams) == 0);
   CHECK(out.str().empty());
   CHECK(err.str().empty());  // the residuals went to their file
@@ -95,21 +95,21 @@ TEST_CASE("cdmp-fit in-process writes the bytes of the executable", "[tools]") {
 TEST_CASE("cdmp-fit parse: usage errors before any work", "[tools]") {
   namespace tool = cdmp::tools::cdmp_fit;
   const Argv both({"cdmp-fit", "no-such-file.csv", "--residuals-file", "-"});
-  CHECK_THROWS_WITH(tool::parse(both.argc(), both.argv()),
+  CHECK_THROWS_WITH(tool::kTool.parse_alone(both.argc(), both.argv()),
                     Equals("--residuals-file - and the DMP file cannot both go to stdout; use -o"));
-  CHECK_THROWS_AS(tool::parse(both.argc(), both.argv()), cdmp::UsageError);
+  CHECK_THROWS_AS(tool::kTool.parse_alone(both.argc(), both.argv()), cdmp::UsageError);
   const Argv twice({"cdmp-fit", "x.csv", "--demo", "a", "--demo", "a"});
-  CHECK_THROWS_WITH(tool::parse(twice.argc(), twice.argv()),
+  CHECK_THROWS_WITH(tool::kTool.parse_alone(twice.argc(), twice.argv()),
                     Equals("--demo a is given more than once"));
   const Argv basis({"cdmp-fit", "x.csv", "--basis", "1"});
-  CHECK_THROWS_AS(tool::parse(basis.argc(), basis.argv()), CLI::ValidationError);
+  CHECK_THROWS_AS(tool::kTool.parse_alone(basis.argc(), basis.argv()), CLI::ValidationError);
   // The shared fit options resolve like the tool always did: beta_z = alpha_z / 4 unless given.
   const Argv alpha({"cdmp-fit", "x.csv", "--alpha-z", "40", "--no-smooth"});
-  const cdmp::FitOptions fit = tool::parse(alpha.argc(), alpha.argv()).fit.resolve();
+  const cdmp::FitOptions fit = tool::kTool.parse_alone(alpha.argc(), alpha.argv()).fit.resolve();
   CHECK(fit.constants.beta_z == 10.0);
   CHECK_FALSE(fit.smoothing.enabled);
   const Argv beta({"cdmp-fit", "x.csv", "--alpha-z", "40", "--beta-z", "3"});
-  CHECK(tool::parse(beta.argc(), beta.argv()).fit.resolve().constants.beta_z == 3.0);
+  CHECK(tool::kTool.parse_alone(beta.argc(), beta.argv()).fit.resolve().constants.beta_z == 3.0);
 }
 
 TEST_CASE("lwr-generalize in-process: --smooth-degree and a query table keyed name", "[tools]") {
@@ -121,10 +121,10 @@ TEST_CASE("lwr-generalize in-process: --smooth-degree and a query table keyed na
   const std::string dmps = scratch / "dmps.json";
   const Argv command({"lwr-generalize", demos, "--queries", queries, "--smooth-degree", "3", "-N",
                       "10", "-o", dmps, "--no-provenance"});
-  const tool::Args args = tool::parse(command.argc(), command.argv());
+  const tool::Args args = tool::kTool.parse_alone(command.argc(), command.argv());
   CHECK(args.fit.fit.smoothing.degree == 3);
   std::ostringstream out, err;
-  cdmp::cli::Streams streams{out, err, cdmp::cli::Invocation{tool::kTool, "", false}};
+  cdmp::cli::Streams streams{out, err, cdmp::cli::Invocation{tool::kTool.name, "", false}};
   CHECK(tool::run(args, streams) == 0);
   CHECK_THAT(err.str(), Contains("lwr-generalize: bandwidth "));
   const std::string json = slurp(dmps);
@@ -132,10 +132,10 @@ TEST_CASE("lwr-generalize in-process: --smooth-degree and a query table keyed na
   CHECK(json.find("\"low\"") < json.find("\"high\""));  // in the order of the file
 
   const Argv no_query({"lwr-generalize", demos});
-  CHECK_THROWS_WITH(tool::parse(no_query.argc(), no_query.argv()),
+  CHECK_THROWS_WITH(tool::kTool.parse_alone(no_query.argc(), no_query.argv()),
                     Equals("give --query, --queries FILE or --leave-one-out"));
   const Argv bad_scale({"lwr-generalize", demos, "--query", "1", "--scale", "1,x"});
-  CHECK_THROWS_WITH(tool::parse(bad_scale.argc(), bad_scale.argv()),
+  CHECK_THROWS_WITH(tool::kTool.parse_alone(bad_scale.argc(), bad_scale.argv()),
                     Equals("--scale '1,x': 'x' is not a finite number"));
 }
 
@@ -145,12 +145,12 @@ TEST_CASE("quat-diff in-process: the summary goes to Streams::out", "[tools]") {
   const std::string demos = write_demos(scratch);
   const Argv command({"quat-diff", demos, demos, "--tolerance-rad", "0"});
   std::ostringstream out, err;
-  cdmp::cli::Streams streams{out, err, cdmp::cli::Invocation{tool::kTool, "", true}};
-  CHECK(tool::run(tool::parse(command.argc(), command.argv()), streams) == 0);
+  cdmp::cli::Streams streams{out, err, cdmp::cli::Invocation{tool::kTool.name, "", true}};
+  CHECK(tool::run(tool::kTool.parse_alone(command.argc(), command.argv()), streams) == 0);
   CHECK_THAT(out.str(), Contains(": 3 demos, 303 samples\n") &&
                             Contains("orientation (Eq. 9): max 0 rad") &&
                             Contains("within tolerance (0 rad)"));
   const Argv stdin_twice({"quat-diff", "-", "-"});
-  CHECK_THROWS_WITH(tool::parse(stdin_twice.argc(), stdin_twice.argv()),
+  CHECK_THROWS_WITH(tool::kTool.parse_alone(stdin_twice.argc(), stdin_twice.argv()),
                     Equals("A and B cannot both be stdin"));
 }

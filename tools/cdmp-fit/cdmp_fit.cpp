@@ -26,10 +26,6 @@
 
 namespace cdmp::tools::cdmp_fit {
 
-const char* const kDescription =
-    "Fit Cartesian DMPs (position, and unit-quaternion orientation: Kramberger et al. 2016, "
-    "Eqs. 1-5) to each demonstration of a trajectory file and write their parameters as JSON.";
-
 namespace {
 
 // The reproduction error of --residuals integrates the fitted DMP with RK4 in steps of at most
@@ -407,7 +403,7 @@ void FitBatch::residuals(std::string& csv, std::vector<std::string>& lines) cons
         "{}: demo {}: {} samples, tau {:.6g} s: position RMS {:.4g} mm max {:.4g} mm, "
         "orientation RMS {:.4g} deg max {:.4g} deg; forcing residual RMS {:.4g} (position), "
         "{:.4g} (orientation)",
-        kTool, f.name, f.samples, f.tau, 1e3 * r.rms_position, 1e3 * r.max_position,
+        kTool.name, f.name, f.samples, f.tau, 1e3 * r.rms_position, 1e3 * r.max_position,
         kDegPerRad * r.rms_orientation, kDegPerRad * r.max_orientation, report.rms_position,
         report.rms_orientation));
   }
@@ -436,7 +432,7 @@ std::optional<io::DmpProvenance> provenance_of(const Args& a, const cli::Invocat
   if (!inv.provenance) return provenance;
   const FitOptions options = a.fit.resolve();
   io::DmpProvenance& p = provenance.emplace();
-  p.tool = kTool;
+  p.tool = kTool.name;
   p.version = kVersion;
   p.command_line = inv.command_line;
   p.settings["input"] = io::display_name(a.input);
@@ -468,10 +464,6 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   return a;
 }
 
-Args parse(int argc, const char* const* argv) {
-  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
-}
-
 int run(const Args& a, cli::Streams& streams) {
   FitBatch batch(a, provenance_of(a, streams.invocation), streams);
   batch.read_and_fit();
@@ -485,5 +477,11 @@ int run(const Args& a, cli::Streams& streams) {
   }
   return cli::kExitOk;
 }
+
+const cli::Tool<Args> kTool{
+    "cdmp-fit",
+    "Fit Cartesian DMPs (position, and unit-quaternion orientation: Kramberger et al. 2016, "
+    "Eqs. 1-5) to each demonstration of a trajectory file and write their parameters as JSON.",
+    parse, run};
 
 }  // namespace cdmp::tools::cdmp_fit

@@ -10,9 +10,6 @@
 
 namespace cdmp::tools::cdmp_fit {
 
-inline constexpr const char* kTool = "cdmp-fit";
-extern const char* const kDescription;
-
 struct Args {
   std::string input = "-";
   std::string output = "-";
@@ -25,15 +22,16 @@ struct Args {
   int jobs = 1;
 };
 
-/// cdmp-fit's options put into `app` (made by run_main, or by parse(argc, argv)) and argv parsed
+/// cdmp-fit's options put into `app` (made by run_main, or by kTool.parse_alone) and argv parsed
 /// with them; usage errors that need no input (--demo twice, two outputs on stdout) are thrown
 /// as UsageError, CLI11's errors as CLI::ParseError.
 Args parse(CLI::App& app, int argc, const char* const* argv);
-/// parse() with an app of its own (the options every tool has included).
-Args parse(int argc, const char* const* argv);
 
 /// Fits every demo of args.input (or those of --demo) and writes the DMP file and the residuals;
 /// returns the exit status, throws cdmp::Error like the tool reports them.
 int run(const Args& args, cli::Streams& streams);
+
+/// cdmp-fit as run_main runs it and tests call it: its name, --help description, parse and run.
+extern const cli::Tool<Args> kTool;
 
 }  // namespace cdmp::tools::cdmp_fit

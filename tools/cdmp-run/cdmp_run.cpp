@@ -11,10 +11,6 @@
 
 namespace cdmp::tools::cdmp_run {
 
-const char* const kDescription =
-    "Integrate the Cartesian DMPs of a parameter file (orientation on S^3 by Eq. 11) and write "
-    "the trajectories, optionally with a new goal, start, duration tau or time step.";
-
 namespace {
 
 /// The options as given, before parse() reads them into Args.
@@ -109,10 +105,6 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   return a;
 }
 
-Args parse(int argc, const char* const* argv) {
-  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
-}
-
 int run(const Args& a, cli::Streams& streams) {
   const io::DmpFile file = io::read_dmp_json(a.input);
   std::vector<const CartesianDmp*> chosen;
@@ -146,5 +138,11 @@ int run(const Args& a, cli::Streams& streams) {
   io::write_trajectories(a.output, db, write);
   return cli::kExitOk;
 }
+
+const cli::Tool<Args> kTool{
+    "cdmp-run",
+    "Integrate the Cartesian DMPs of a parameter file (orientation on S^3 by Eq. 11) and write "
+    "the trajectories, optionally with a new goal, start, duration tau or time step.",
+    parse, run};
 
 }  // namespace cdmp::tools::cdmp_run

@@ -10,9 +10,6 @@
 
 namespace cdmp::tools::cdmp_run {
 
-inline constexpr const char* kTool = "cdmp-run";
-extern const char* const kDescription;
-
 struct Args {
   std::string input = "-";
   std::string output = "-";
@@ -28,11 +25,12 @@ struct Args {
 /// cdmp-run's options put into `app` and argv parsed with them; the new goal and start are read
 /// here, so that a usage error never follows a long run (UsageError; CLI11's as CLI::ParseError).
 Args parse(CLI::App& app, int argc, const char* const* argv);
-/// parse() with an app of its own (the options every tool has included).
-Args parse(int argc, const char* const* argv);
 
 /// Runs the chosen DMPs of args.input and writes their trajectories; returns the exit status,
 /// throws cdmp::Error like the tool reports them.
 int run(const Args& args, cli::Streams& streams);
+
+/// cdmp-run as run_main runs it and tests call it: its name, --help description, parse and run.
+extern const cli::Tool<Args> kTool;
 
 }  // namespace cdmp::tools::cdmp_run

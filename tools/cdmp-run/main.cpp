@@ -3,5 +3,5 @@
 
 int main(int argc, char** argv) {
   using namespace cdmp::tools::cdmp_run;
-  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+  return cdmp::cli::run_main(kTool, argc, argv);
 }

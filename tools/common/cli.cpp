@@ -159,8 +159,8 @@ nlohmann::json entry_json(CLI::Option& option) {
   return {{"value", flag ? nlohmann::json(nullptr) : nlohmann::json(value_name(option))},
           {"choices", choices_of(option)},
           {"checks", checks_of(option)},
-          {"default", flag || default_value.empty() ? nlohmann::json(nullptr)
-                                                    : nlohmann::json(default_value)},
+          {"default",
+           flag || default_value.empty() ? nlohmann::json(nullptr) : nlohmann::json(default_value)},
           // --help marks such an option "NAME ..." (CLI11's Formatter::make_option_opts)
           {"repeatable", option.get_expected_max() >= CLI::detail::expected_max_vector_size},
           {"required", option.get_required()},
@@ -329,19 +329,32 @@ CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::stri
 
 namespace {
 // Names of choices, in the order help and errors list them.
-const std::vector<std::pair<std::string, io::TrajectoryFormat>> kFormats = {
-    {"auto", io::TrajectoryFormat::automatic},
-    {"csv", io::TrajectoryFormat::csv},
-    {"hdf5", io::TrajectoryFormat::hdf5}};
+// The --format choices: auto, then every layout of io's dispatch table by name (sorted), so that
+// a new layout is a choice without a change here.
+std::vector<std::pair<std::string, io::TrajectoryFormat>> format_choices() {
+  std::vector<std::pair<std::string, io::TrajectoryFormat>> layouts;
+  for (const io::TrajectoryLayout& layout : io::trajectory_layouts()) {
+    layouts.emplace_back(layout.name, layout.format);
+  }
+  std::sort(layouts.begin(), layouts.end());
+  layouts.insert(layouts.begin(), {"auto", io::TrajectoryFormat::automatic});
+  return layouts;
+}
 const std::vector<std::pair<std::string, io::QuatOrder>> kQuatOrders = {
     {"wxyz", io::QuatOrder::wxyz}, {"xyzw", io::QuatOrder::xyzw}};
 }  // namespace
 
 CLI::Option* add_format_option(CLI::App& app, io::TrajectoryFormat& format) {
+  const auto choices = format_choices();
+  std::string names;  // "csv or hdf5"
+  for (std::size_t i = 1; i < choices.size(); ++i) {
+    names += (i == 1 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i].first;
+  }
   return add_choice_option(
-             app, "--format", format, kFormats,
+             app, "--format", format, choices,
              "output format: auto (HDF5 for an output name ending in .h5 or .hdf5, else "
-             "CSV), csv or hdf5")
+             "CSV), " +
+                 names)
       ->type_name("FORMAT")
       ->default_str("auto");
 }

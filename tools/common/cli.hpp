@@ -82,14 +82,6 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
              const std::function<void(CLI::App&, Invocation&)>& configure,
              const std::function<int(const Invocation&)>& run, int failure_status = kExitFailure);
 
-/// run_main for a tool made of `parse` (its option table into the app, CLI11's parse, the usage
-/// checks that come before any work) and `run` (the work, with std::cout, std::cerr and the
-/// invocation as its Streams): what each tools/<tool>/main.cpp calls.
-template <typename Args>
-int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
-             Args (*parse)(CLI::App&, int, const char* const*), int (*run)(const Args&, Streams&),
-             int failure_status = kExitFailure);
-
 /// std::cout and std::cerr as a tool's Streams, with `invocation`; err_is_terminal from isatty.
 Streams standard_streams(const Invocation& invocation);
 
@@ -149,31 +141,43 @@ class Progress {
   bool drawn_ = false;
 };
 
+/// One tool, as tools/<tool>/<tool_name>.hpp declares it (kTool): its name ("cdmp-fit"), its
+/// --help description, `parse` (its option table into the app, CLI11's parse, the usage checks
+/// that come before any work), `run` (the work, with its Streams) and the status of a cdmp::Error.
 template <typename Args>
-int run_main(const std::string& tool, const std::string& description, int argc, char** argv,
-             Args (*parse)(CLI::App&, int, const char* const*), int (*run)(const Args&, Streams&),
-             int failure_status) {
+struct Tool {
+  const char* name;
+  const char* description;
+  Args (*parse)(CLI::App& app, int argc, const char* const* argv);
+  int (*run)(const Args& args, Streams& streams);
+  int failure_status = kExitFailure;
+
+  /// `parse` with an app of its own made as run_main makes it (description, --version,
+  /// --no-provenance), for tests and other in-process callers. --no-provenance is accepted and
+  /// has no effect here: provenance is the caller's Invocation's.
+  Args parse_alone(int argc, const char* const* argv) const {
+    CLI::App app(description, name);
+    bool no_provenance = false;
+    add_common_options(app, name, no_provenance);
+    return parse(app, argc, argv);
+  }
+};
+
+/// run_main for a Tool, with std::cout, std::cerr and the invocation as its Streams: what each
+/// tools/<tool>/main.cpp calls.
+template <typename Args>
+int run_main(const Tool<Args>& tool, int argc, char** argv) {
   std::unique_ptr<Args> args;
   return run_main(
-      tool, description, argc, argv,
-      [&](CLI::App& app, Invocation&) { args = std::make_unique<Args>(parse(app, argc, argv)); },
+      tool.name, tool.description, argc, argv,
+      [&](CLI::App& app, Invocation&) {
+        args = std::make_unique<Args>(tool.parse(app, argc, argv));
+      },
       [&](const Invocation& invocation) {
         Streams streams = standard_streams(invocation);
-        return run(*args, streams);
+        return tool.run(*args, streams);
       },
-      failure_status);
-}
-
-/// A tool's `parse` with an app of its own made as run_main makes it (description, --version,
-/// --no-provenance), for tests and other in-process callers. --no-provenance is accepted and has
-/// no effect here: provenance is the caller's Invocation's.
-template <typename Args>
-Args parse_alone(const std::string& tool, const std::string& description, int argc,
-                 const char* const* argv, Args (*parse)(CLI::App&, int, const char* const*)) {
-  CLI::App app(description, tool);
-  bool no_provenance = false;
-  add_common_options(app, tool, no_provenance);
-  return parse(app, argc, argv);
+      tool.failure_status);
 }
 
 // Options shared by several tools, spelled and meaning the same in each.
@@ -203,6 +207,18 @@ CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& va
           description)
       ->check(CLI::IsMember(names).name(kChoicesValidator))
       ->default_str(current);
+}
+
+/// An option `name` whose value is a number, shown as `type` in --help ("RAD"), with its default
+/// shown and checked by `check` (CLI::NonNegativeNumber, CLI::Range(1, 64), ...).
+template <typename Number>
+CLI::Option* add_number_option(CLI::App& app, const std::string& name, Number& value,
+                               const std::string& description, const std::string& type,
+                               const CLI::Validator& check) {
+  return app.add_option(name, value, description)
+      ->type_name(type)
+      ->capture_default_str()
+      ->check(check);
 }
 
 /// -o/--output FILE, default "-" (stdout).

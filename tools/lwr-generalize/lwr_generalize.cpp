@@ -19,11 +19,6 @@
 
 namespace cdmp::tools::lwr_generalize {
 
-const char* const kDescription =
-    "Generalize Cartesian DMPs to unseen queries by locally weighted regression over a "
-    "database of demonstrations (Kramberger et al. 2016, Sec. IV), writing DMP parameters "
-    "(JSON) that cdmp-run runs.";
-
 namespace {
 
 struct NamedQuery {
@@ -256,7 +251,7 @@ void append_differences(std::string& csv, const std::string& query,
 io::DmpProvenance provenance_of(const Args& a, const cli::Invocation& inv,
                                 const GeneralizeOptions& options) {
   io::DmpProvenance p;
-  p.tool = kTool;
+  p.tool = kTool.name;
   p.version = kVersion;
   p.command_line = inv.command_line;
   p.settings["database"] = io::display_name(a.database);
@@ -335,10 +330,6 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   return a;
 }
 
-Args parse(int argc, const char* const* argv) {
-  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
-}
-
 int run(const Args& a, cli::Streams& streams) {
   PrepareOptions prep;
   prep.fit = a.fit.resolve();
@@ -357,7 +348,7 @@ int run(const Args& a, cli::Streams& streams) {
   // Printed once the work succeeded, so that a failure is a single line on stderr.
   const auto print_bandwidth = [&] {
     if (!a.quiet) {
-      streams.err << fmt::format("{}: bandwidth {:g} ({})\n", kTool, options.bandwidth, how);
+      streams.err << fmt::format("{}: bandwidth {:g} ({})\n", kTool.name, options.bandwidth, how);
     }
   };
   if (a.leave_one_out) {
@@ -391,5 +382,12 @@ int run(const Args& a, cli::Streams& streams) {
   io::write_dmp_json(a.output, answers.file);
   return cli::kExitOk;
 }
+
+const cli::Tool<Args> kTool{
+    "lwr-generalize",
+    "Generalize Cartesian DMPs to unseen queries by locally weighted regression over a "
+    "database of demonstrations (Kramberger et al. 2016, Sec. IV), writing DMP parameters "
+    "(JSON) that cdmp-run runs.",
+    parse, run};
 
 }  // namespace cdmp::tools::lwr_generalize

@@ -12,9 +12,6 @@
 
 namespace cdmp::tools::lwr_generalize {
 
-inline constexpr const char* kTool = "lwr-generalize";
-extern const char* const kDescription;
-
 struct Args {
   std::string database = "-";
   std::string query;         ///< --query, as given (read when the database is ready)
@@ -44,11 +41,13 @@ struct Args {
 /// no input (no query, outputs that collide, --scale) are thrown as UsageError, CLI11's as
 /// CLI::ParseError.
 Args parse(CLI::App& app, int argc, const char* const* argv);
-/// parse() with an app of its own (the options every tool has included).
-Args parse(int argc, const char* const* argv);
 
 /// Generalizes the queries (or runs the leave-one-out) and writes the outputs; returns the exit
 /// status, throws cdmp::Error like the tool reports them.
 int run(const Args& args, cli::Streams& streams);
+
+/// lwr-generalize as run_main runs it and tests call it: its name, --help description, parse and
+/// run.
+extern const cli::Tool<Args> kTool;
 
 }  // namespace cdmp::tools::lwr_generalize

@@ -4,5 +4,5 @@
 
 int main(int argc, char** argv) {
   using namespace cdmp::tools::lwr_generalize;
-  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run);
+  return cdmp::cli::run_main(kTool, argc, argv);
 }

@@ -17,10 +17,6 @@
 
 namespace cdmp::tools::make_synthetic {
 
-const char* const kDescription =
-    "Make synthetic demonstrations with known ground truth: databases of a movement family "
-    "with one query per demo, or the exact trajectory for any query (--truth).";
-
 namespace {
 
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& what) {
@@ -64,10 +60,7 @@ void add_timing(CLI::App& sub, double& duration, double& rate_hz, const std::str
       ->type_name("SECONDS")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub.add_option("--rate", rate_hz, "sampling rate, Hz")
-      ->type_name("HZ")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  cli::add_number_option(sub, "--rate", rate_hz, "sampling rate, Hz", "HZ", CLI::PositiveNumber);
 }
 
 // Options every family has: outputs, truth, noise, derivatives.
@@ -94,34 +87,29 @@ void add_output_options(CLI::App& sub, OutputArgs& o) {
       });
   sub.add_flag("--no-derivatives", o.no_derivatives,
                "omit the analytic velocity and acceleration columns");
-  sub.add_option("--noise-rad", o.noise_rad,
-                 "orientation noise: standard deviation of each component of a random rotation "
-                 "vector left-multiplied onto every sample, rad (derivatives are then omitted)")
-      ->type_name("RAD")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub.add_option("--noise-m", o.noise_m,
-                 "position noise: standard deviation of each component, m (derivatives are then "
-                 "omitted)")
-      ->type_name("M")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cli::add_number_option(
+      sub, "--noise-rad", o.noise_rad,
+      "orientation noise: standard deviation of each component of a random rotation "
+      "vector left-multiplied onto every sample, rad (derivatives are then omitted)",
+      "RAD", CLI::NonNegativeNumber);
+  cli::add_number_option(
+      sub, "--noise-m", o.noise_m,
+      "position noise: standard deviation of each component, m (derivatives are then "
+      "omitted)",
+      "M", CLI::NonNegativeNumber);
   sub.add_option("--seed", o.seed, "seed of the noise; the same seed gives the same files")
       ->type_name("N")
       ->capture_default_str();
 }
 
 void add_slerp_options(CLI::App& sub, SlerpArgs& a) {
-  sub.add_option("--count", a.spec.count, "demos along the first query dimension")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  sub.add_option("--count2", a.spec.count2,
-                 "demos along the second query dimension; 0 makes queries 1-D, else the database "
-                 "is a count x count2 grid")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
+  cli::add_number_option(sub, "--count", a.spec.count, "demos along the first query dimension", "N",
+                         CLI::Range(1, 100000));
+  cli::add_number_option(
+      sub, "--count2", a.spec.count2,
+      "demos along the second query dimension; 0 makes queries 1-D, else the database "
+      "is a count x count2 grid",
+      "N", CLI::Range(0, 100000));
   sub.add_option("--axis", a.axis,
                  "first rotation axis (world frame): x, y, z, -x, ... or X,Y,Z (normalized)")
       ->type_name("AXIS")
@@ -167,10 +155,9 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
       ->type_name("DEG")
       ->capture_default_str();
   add_timing(sub, a.family.duration, a.family.rate_hz, "nominal duration of a movement, s");
-  sub.add_option("--radius", a.family.radius, "distance of the handle from the valve's centre, m")
-      ->type_name("M")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cli::add_number_option(sub, "--radius", a.family.radius,
+                         "distance of the handle from the valve's centre, m", "M",
+                         CLI::NonNegativeNumber);
   add_numbers(sub, "--center", a.center, "X,Y,Z", "valve centre X,Y,Z, m");
   sub.add_option("--plane", a.plane,
                  "valve frame W,X,Y,Z in the world (its z axis is the valve's axis; normalized)")
@@ -180,29 +167,20 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
       ->default_str("0.9,0.3,-0.3,0.1");
   add_numbers(sub, "--grasp", a.grasp, "W,X,Y,Z",
               "hand orientation W,X,Y,Z in the handle frame (normalized)");
-  sub.add_option("--duration-spread", v.duration_rel,
-                 "standard deviation of each demo's relative change of duration")
-      ->type_name("REL")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub.add_option("--speed-warp", v.speed_warp,
-                 "standard deviation of the amplitude of each demo's time warp (uneven speed; "
-                 "clipped to 0.5)")
-      ->type_name("A")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub.add_option("--tremor-rad", v.tremor_rad, "amplitude of the orientation tremor, rad")
-      ->type_name("RAD")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub.add_option("--tremor-m", v.tremor_m, "amplitude of the position tremor, m")
-      ->type_name("M")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub.add_option("--tremor-hz", v.tremor_hz, "tremor frequency, Hz")
-      ->type_name("HZ")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cli::add_number_option(sub, "--duration-spread", v.duration_rel,
+                         "standard deviation of each demo's relative change of duration", "REL",
+                         CLI::NonNegativeNumber);
+  cli::add_number_option(
+      sub, "--speed-warp", v.speed_warp,
+      "standard deviation of the amplitude of each demo's time warp (uneven speed; "
+      "clipped to 0.5)",
+      "A", CLI::NonNegativeNumber);
+  cli::add_number_option(sub, "--tremor-rad", v.tremor_rad,
+                         "amplitude of the orientation tremor, rad", "RAD", CLI::NonNegativeNumber);
+  cli::add_number_option(sub, "--tremor-m", v.tremor_m, "amplitude of the position tremor, m", "M",
+                         CLI::NonNegativeNumber);
+  cli::add_number_option(sub, "--tremor-hz", v.tremor_hz, "tremor frequency, Hz", "HZ",
+                         CLI::NonNegativeNumber);
   sub.add_flag("--no-variation", a.no_variation,
                "no human variation: nominal durations and speed, no tremor (noise stays as "
                "--noise-rad/--noise-m say)");
@@ -359,13 +337,15 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   return a;
 }
 
-Args parse(int argc, const char* const* argv) {
-  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
-}
-
 int run(const Args& a, cli::Streams& streams) {
   return a.family == Args::Family::slerp ? run_slerp(a.slerp, a.output, streams.invocation)
                                          : run_valve(a.valve, a.output, streams.invocation);
 }
+
+const cli::Tool<Args> kTool{
+    "make-synthetic",
+    "Make synthetic demonstrations with known ground truth: databases of a movement family "
+    "with one query per demo, or the exact trajectory for any query (--truth).",
+    parse, run};
 
 }  // namespace cdmp::tools::make_synthetic

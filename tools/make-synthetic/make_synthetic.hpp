@@ -12,9 +12,6 @@
 
 namespace cdmp::tools::make_synthetic {
 
-inline constexpr const char* kTool = "make-synthetic";
-extern const char* const kDescription;
-
 /// What every family's subcommand writes and how.
 struct OutputArgs {
   std::string output = "-";
@@ -62,12 +59,14 @@ struct Args {
 /// make-synthetic's subcommands and options put into `app` and argv parsed with them (CLI11's
 /// errors as CLI::ParseError).
 Args parse(CLI::App& app, int argc, const char* const* argv);
-/// parse() with an app of its own (the options every tool has included).
-Args parse(int argc, const char* const* argv);
 
 /// Makes the database (or the exact trajectory of --truth) and writes it with its query table;
 /// returns the exit status, throws cdmp::Error like the tool reports them (UsageError for
 /// values that make no family).
 int run(const Args& args, cli::Streams& streams);
+
+/// make-synthetic as run_main runs it and tests call it: its name, --help description, parse and
+/// run.
+extern const cli::Tool<Args> kTool;
 
 }  // namespace cdmp::tools::make_synthetic

@@ -3,6 +3,5 @@
 
 int main(int argc, char** argv) {
   using namespace cdmp::tools::quat_diff;
-  return cdmp::cli::run_main<Args>(kTool, kDescription, argc, argv, parse, run,
-                                   cdmp::cli::kExitUsage);
+  return cdmp::cli::run_main(kTool, argc, argv);
 }

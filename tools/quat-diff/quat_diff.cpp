@@ -13,11 +13,6 @@
 
 namespace cdmp::tools::quat_diff {
 
-const char* const kDescription =
-    "Compare two trajectories sample by sample: orientation distance of Eq. 9 (the rotation "
-    "angle between them, sign-invariant) and position distance, with max, RMS, mean and final "
-    "values. Exit status 0 within the tolerances, 1 beyond, 2 trouble.";
-
 namespace {
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
@@ -46,11 +41,9 @@ void add_options(CLI::App& app, Args& d) {
   app.add_flag("--overlap", d.overlap,
                "compare only at A's time stamps that B covers, instead of refusing a B that does "
                "not cover A's time span");
-  app.add_option("--time-tolerance", d.time_tolerance,
-                 "seconds by which B may fall short of A's time span and still cover it")
-      ->type_name("SECONDS")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cli::add_number_option(app, "--time-tolerance", d.time_tolerance,
+                         "seconds by which B may fall short of A's time span and still cover it",
+                         "SECONDS", CLI::NonNegativeNumber);
   app.add_option("--demo", d.demo,
                  "compare only the demo of this name (a file holding one demo uses it whatever "
                  "its name)")
@@ -173,10 +166,6 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   return d;
 }
 
-Args parse(int argc, const char* const* argv) {
-  return cli::parse_alone<Args>(kTool, kDescription, argc, argv, parse);
-}
-
 int run(const Args& d, cli::Streams& streams) {
   io::ReadOptions read;
   read.quat_order = d.quat_order;
@@ -222,5 +211,12 @@ int run(const Args& d, cli::Streams& streams) {
   }
   return within.value_or(true) ? cli::kExitOk : cli::kExitFailure;
 }
+
+const cli::Tool<Args> kTool{
+    "quat-diff",
+    "Compare two trajectories sample by sample: orientation distance of Eq. 9 (the rotation "
+    "angle between them, sign-invariant) and position distance, with max, RMS, mean and final "
+    "values. Exit status 0 within the tolerances, 1 beyond, 2 trouble.",
+    parse, run, cli::kExitUsage};
 
 }  // namespace cdmp::tools::quat_diff

@@ -11,9 +11,6 @@
 
 namespace cdmp::tools::quat_diff {
 
-inline constexpr const char* kTool = "quat-diff";
-extern const char* const kDescription;
-
 struct Args {
   std::string a;
   std::string b;
@@ -30,11 +27,12 @@ struct Args {
 /// quat-diff's options put into `app` and argv parsed with them (UsageError for A and B both
 /// stdin; CLI11's errors as CLI::ParseError).
 Args parse(CLI::App& app, int argc, const char* const* argv);
-/// parse() with an app of its own (the options every tool has included).
-Args parse(int argc, const char* const* argv);
 
 /// Compares A and B, writes the summary to streams.out (and --per-sample); returns 0 within
 /// the tolerances, 1 beyond; throws cdmp::Error for trouble (status 2 from run_main).
 int run(const Args& args, cli::Streams& streams);
+
+/// quat-diff as run_main runs it and tests call it: its name, --help description, parse and run.
+extern const cli::Tool<Args> kTool;
 
 }  // namespace cdmp::tools::quat_diff
