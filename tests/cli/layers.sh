@@ -12,15 +12,16 @@ mkdir -p bad/include/cdmp/io bad/src/core bad/src/io bad/tools/common bad/tools/
 printf '#include "cdmp/io/trajectory_io.hpp"\n' >bad/src/core/x.cpp
 printf '#include <CLI/CLI.hpp>\n' >bad/src/core/y.cpp
 printf '#include <fmt/format.h>\n' >bad/include/cdmp/z.hpp
+printf '#include <nanoflann.hpp>\n' >bad/include/cdmp/t.hpp
 printf '#include "common/cli.hpp"\n' >bad/src/io/w.cpp
 printf '#include <H5Cpp.h>\n' >bad/include/cdmp/io/v.hpp
 printf '#include "../core/x.hpp"\n' >bad/src/io/u.cpp
 printf '#include "tools/b/b.hpp"\n' >bad/tools/a/a.cpp
-printf '#include "cdmp/dmp.hpp"\n#include <vector>\n#include <Eigen/Core>\n' >bad/src/core/ok.cpp
+printf '#include "cdmp/dmp.hpp"\n#include <vector>\n#include <Eigen/Core>\n#include <nanoflann.hpp>\n' >bad/src/core/ok.cpp
 status=0
 python3 "$checker" bad >bad.out || status=$?
 [ "$status" = 1 ] || fail "the checker passed a tree with wrong includes (status $status)"
-for file in src/core/x.cpp src/core/y.cpp include/cdmp/z.hpp src/io/w.cpp include/cdmp/io/v.hpp \
+for file in src/core/x.cpp src/core/y.cpp include/cdmp/z.hpp include/cdmp/t.hpp src/io/w.cpp include/cdmp/io/v.hpp \
             src/io/u.cpp tools/a/a.cpp; do
   grep -q "^$file:1: " bad.out || { cat bad.out >&2; fail "the checker missed the include of $file"; }
 done
