@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <utility>
 
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
@@ -242,7 +243,7 @@ CartesianDmp generalize(const PreparedDatabase& db, const Eigen::VectorXd& query
   const Eigen::MatrixXd shapes = pooled_shapes(oq, method, *model, local, diagnostics);
   out.weights_p = shapes.leftCols(3);
   OrientationSamples samples = method.sample(oq, shapes.rightCols(shapes.cols() - 3));
-  std::vector<Quat> blended = samples.blended;
+  std::vector<Quat> blended = std::move(samples.blended);
   blend_start_and_rest(out, ts, window, blended);
   refit(db, ts, blended, out);
 
