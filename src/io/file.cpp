@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +16,60 @@
 #include "cdmp/error.hpp"
 
 namespace cdmp::io {
+
+namespace {
+
+// The temporary files of live AtomicOutputs, for remove_temporary_files_from_signal. A signal
+// handler may not allocate, lock or follow a std::string another thread may free, so each path is
+// copied into a fixed slot whose state says who may touch it: the registering thread fills a
+// free slot, the handler claims a live one before reading it, and a slot the handler claimed is
+// never written again (the process is ending).
+enum SlotState : int { kFree, kFilling, kLive, kRemoving, kRemoved };
+constexpr std::size_t kTemporarySlots = 16;      // a tool has at most three outputs open at once
+constexpr std::size_t kTemporaryPathMax = 4096;  // PATH_MAX on Linux
+struct TemporarySlot {
+  std::atomic<int> state{kFree};
+  char path[kTemporaryPathMax];
+};
+static_assert(std::atomic<int>::is_always_lock_free, "the handler's atomics must not lock");
+TemporarySlot temporary_slots[kTemporarySlots];
+
+/// The slot now holding `path`, or -1 when it is too long or every slot is taken (the file is
+/// then still removed by ~AtomicOutput, only not by a signal).
+int register_temporary(const std::string& path) {
+  if (path.size() >= kTemporaryPathMax) return -1;
+  for (std::size_t k = 0; k < kTemporarySlots; ++k) {
+    int expected = kFree;
+    if (temporary_slots[k].state.compare_exchange_strong(expected, kFilling)) {
+      std::memcpy(temporary_slots[k].path, path.c_str(), path.size() + 1);
+      temporary_slots[k].state.store(kLive);
+      return static_cast<int>(k);
+    }
+  }
+  return -1;
+}
+
+/// Frees the slot of a temporary file that was renamed or removed.
+void forget_temporary(int slot) {
+  if (slot < 0) return;
+  std::atomic<int>& state = temporary_slots[slot].state;
+  int expected = kLive;
+  if (state.compare_exchange_strong(expected, kFree)) return;
+  expected = kRemoved;  // removed by the handler already; kRemoving: the handler is at work
+  state.compare_exchange_strong(expected, kFree);
+}
+
+}  // namespace
+
+void remove_temporary_files_from_signal() noexcept {
+  for (TemporarySlot& slot : temporary_slots) {
+    int expected = kLive;
+    if (slot.state.compare_exchange_strong(expected, kRemoving)) {
+      ::unlink(slot.path);
+      slot.state.store(kRemoved);
+    }
+  }
+}
 
 std::string error_text(int err) { return err != 0 ? std::strerror(err) : "unknown error"; }
 
@@ -139,6 +194,7 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
     fd_ = ::mkostemp(name.data(), O_CLOEXEC);
     if (fd_ < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
     temp_path_ = name;
+    temp_slot_ = register_temporary(temp_path_);
     // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
     const mode_t mask = ::umask(0);
     ::umask(mask);
@@ -146,6 +202,7 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
       const int err = errno;
       ::close(fd_);
       ::unlink(temp_path_.c_str());
+      forget_temporary(temp_slot_);
       throw IoError(fmt::format("cannot create {}: {}", path_, error_text(err)));
     }
   }
@@ -156,6 +213,7 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
 AtomicOutput::~AtomicOutput() {
   if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
   if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+  forget_temporary(temp_slot_);  // after the unlink: a signal before it still removes the file
 }
 
 std::ostream& AtomicOutput::stream() { return *stream_; }
@@ -174,6 +232,8 @@ void AtomicOutput::commit() {
     throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
   }
   committed_ = true;
+  forget_temporary(temp_slot_);  // renamed: the name is the target's now
+  temp_slot_ = -1;
 }
 
 void write_file_atomically(const std::string& path, const std::string& data) {

@@ -21,6 +21,7 @@
 #include "cdmp/version.hpp"
 #include "common/cli.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 #include "common/sanitizers.hpp"
 #include "scratch.hpp"
 
@@ -315,6 +316,67 @@ TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli
   CHECK(scratch.entries() == std::vector<std::string>{"out.csv"});
   CHECK_THROWS_WITH(cdmp::io::AtomicOutput((scratch.dir / "no/such/out.csv").string()),
                     StartsWith("cannot create ") && Contains("No such file or directory"));
+}
+
+TEST_CASE("remove_temporary_files_from_signal removes the live temporaries only", "[cli]") {
+  Scratch scratch;
+  const std::string kept = (scratch.dir / "kept.csv").string();
+  const std::string open = (scratch.dir / "open.csv").string();
+  { std::ofstream(open) << "old\n"; }
+  cdmp::io::write_file_atomically(kept, "done\n");  // committed: its slot is free again
+  {
+    cdmp::io::AtomicOutput output(open);
+    output.stream() << "half";
+    output.stream().flush();
+    REQUIRE(scratch.entries().size() == 3);  // kept.csv, open.csv and the temporary
+    cdmp::io::remove_temporary_files_from_signal();
+    CHECK(scratch.entries() == std::vector<std::string>{"kept.csv", "open.csv"});
+  }  // its destructor finds the file gone, and frees the slot
+  CHECK(slurp(open) == "old\n");
+  CHECK(slurp(kept) == "done\n");
+  // Every slot is free again: more outputs than there are slots, one after the other, all work.
+  for (int k = 0; k < 40; ++k) cdmp::io::write_file_atomically(kept, std::to_string(k));
+  CHECK(slurp(kept) == "39");
+  cdmp::io::remove_temporary_files_from_signal();  // nothing live: removes nothing
+  CHECK(scratch.entries() == std::vector<std::string>{"kept.csv", "open.csv"});
+}
+
+TEST_CASE("check_outputs: an output that is an input or another output is refused", "[cli]") {
+  using cdmp::cli::check_outputs;
+  Scratch scratch;
+  const std::string in = (scratch.dir / "in.csv").string();
+  { std::ofstream(in) << "data\n"; }
+  const std::string hard = (scratch.dir / "hard.csv").string();
+  const std::string soft = (scratch.dir / "soft.csv").string();
+  REQUIRE(::link(in.c_str(), hard.c_str()) == 0);
+  REQUIRE(::symlink("in.csv", soft.c_str()) == 0);
+  const std::string dotted = (scratch.dir / "." / "in.csv").string();
+  const std::string fresh = (scratch.dir / "new.json").string();
+  const std::string fresh_dotted = (scratch.dir / "." / "new.json").string();
+
+  CHECK_THROWS_WITH(
+      check_outputs({{"", in}}, {{"-o", in}}),
+      "output '" + in + "' (-o) is the input '" + in + "'; choose another output name");
+  for (const std::string& other : {dotted, hard, soft}) {
+    INFO(other);
+    CHECK_THROWS_AS(check_outputs({{"", in}}, {{"-o", other}}), cdmp::UsageError);
+    CHECK_THROWS_AS(check_outputs({{"--queries", other}}, {{"-o", "-"}, {"--trajectory", in}}),
+                    cdmp::UsageError);
+  }
+  CHECK_THROWS_WITH(
+      check_outputs({{"A", soft}}, {{"--per-sample", hard}}),
+      Contains("output '" + hard + "' (--per-sample) is the input '" + soft + "' (A)"));
+  // Two outputs, neither existing yet, that are one entry of one folder.
+  CHECK_THROWS_WITH(
+      check_outputs({}, {{"-o", fresh}, {"--query-table", fresh_dotted}}),
+      Contains("output '" + fresh_dotted + "' (--query-table) is the output '" + fresh + "' (-o)"));
+  CHECK(scratch.entries().size() == 3);  // nothing was created
+
+  // Allowed: "-" and options not given, distinct files, a new file, devices written in place.
+  CHECK_NOTHROW(check_outputs({{"", "-"}, {"--queries", ""}}, {{"-o", "-"}, {"--trajectory", ""}}));
+  CHECK_NOTHROW(check_outputs({{"", in}}, {{"-o", fresh}, {"--residuals-file", "-"}}));
+  CHECK_NOTHROW(check_outputs({{"", in}}, {{"-o", "/dev/null"}, {"--trajectory", "/dev/null"}}));
+  CHECK_NOTHROW(check_outputs({{"", in}, {"--queries", in}}, {}));  // one file read twice
 }
 
 TEST_CASE("AtomicOutput writes a FIFO in place instead of renaming over it", "[cli]") {

@@ -23,6 +23,7 @@
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::cdmp_fit {
 
@@ -454,6 +455,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   if (a.residuals_file == "-" && a.output == "-") {
     throw UsageError("--residuals-file - and the DMP file cannot both go to stdout; use -o");
   }
+  cli::check_outputs({{"", a.input}}, {{"-o", a.output}, {"--residuals-file", a.residuals_file}});
   // --demo: each name once; its place in the list is the DMP's place in the output.
   std::map<std::string, std::size_t> wanted;
   for (const std::string& name : a.demos) {

@@ -8,6 +8,7 @@
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/fit_options.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::cdmp_run {
 
@@ -88,6 +89,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   CLI::Option* tau = nullptr;
   add_options(app, a, g, dt, duration, tau);
   cli::parse_command_line(app, argc, argv);
+  cli::check_outputs({{"", a.input}}, {{"-o", a.output}});
   // Every option is read before any work, so a usage error never follows a long run.
   Overrides& o = a.overrides;
   if (!g.goal_position.empty()) o.goal_p = parse_position(g.goal_position, "--goal-position");

@@ -21,6 +21,7 @@
 #include "cdmp/io/file.hpp"
 #include "cdmp/version.hpp"
 #include "common/hdf5_deadline.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::cli {
 
@@ -76,9 +77,28 @@ std::string one_line(std::string message) {
   return message;
 }
 
+/// "<tool>: error: <message>" and its line end, formatted first and written with one write(2)
+/// (more only after a partial write): two failing tools of a pipeline sharing stderr then never
+/// interleave inside a line (issue 13, item 1).
+void write_error_line(const std::string& tool, const std::string& message) {
+  std::cerr.flush();  // anything the tool wrote before comes first
+  const std::string line = fmt::format("{}: error: {}\n", tool, one_line(message));
+  const char* data = line.data();
+  std::size_t left = line.size();
+  while (left > 0) {
+    const ssize_t written = ::write(STDERR_FILENO, data, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      return;  // stderr itself is gone: there is nowhere left to say so
+    }
+    data += written;
+    left -= static_cast<std::size_t>(written);
+  }
+}
+
 int report(const std::string& tool, int status, const std::string& message) {
   std::cout.flush();  // data before the diagnostic
-  std::cerr << tool << ": error: " << one_line(message) << '\n';
+  write_error_line(tool, message);
   return status;
 }
 
@@ -95,7 +115,7 @@ int finish_stdout(const std::string& tool, int status, int failure_status, bool 
   if (std::fclose(stdout) != 0 && err == 0) err = errno != 0 ? errno : -1;
   if (err == 0) return status;
   if (reported) return status;
-  std::cerr << tool << ": error: " << io::write_failure("<stdout>", err > 0 ? err : 0) << '\n';
+  write_error_line(tool, io::write_failure("<stdout>", err > 0 ? err : 0));
   return failure_status;
 }
 
@@ -208,6 +228,7 @@ int run_main(const std::string& tool, const std::string& description, int argc, 
              const std::function<int(const Invocation&)>& run, int failure_status) {
   tune_allocator();
   install_hdf5_deadline(failure_status);
+  install_interrupt_cleanup();
   std::signal(SIGPIPE, SIG_DFL);
   int status = kExitOk;
   bool reported = false;  // an error line is on stderr

@@ -16,6 +16,7 @@
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::lwr_generalize {
 
@@ -143,6 +144,11 @@ void check_usage(const Args& a) {
   if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
     throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
   }
+  cli::check_outputs(
+      {{"", a.database}, {"--queries", a.queries_file}, {"--query-table", a.query_table}},
+      {{"-o", a.output},
+       {"--trajectory", a.trajectory},
+       {"--difference-vectors", a.difference_vectors}});
 }
 
 // The database with its queries (from --query-table when given), in metres.

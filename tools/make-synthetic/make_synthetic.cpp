@@ -14,6 +14,7 @@
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::make_synthetic {
 
@@ -334,6 +335,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   cli::parse_command_line(app, argc, argv);
   a.family = slerp->parsed() ? Args::Family::slerp : Args::Family::valve;
   a.output = slerp->parsed() ? slerp_out : valve_out;
+  cli::check_outputs({}, {{"-o", a.output.output}, {"--query-table", a.output.query_table}});
   return a;
 }
 

@@ -10,6 +10,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::quat_diff {
 
@@ -163,6 +164,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   add_options(app, d);
   cli::parse_command_line(app, argc, argv);
   if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
+  cli::check_outputs({{"A", d.a}, {"B", d.b}}, {{"--per-sample", d.per_sample}});
   return d;
 }
 

@@ -35,7 +35,8 @@ std::string name_list(const std::vector<std::string>& names, std::size_t shown =
 /// device") for the error commit() throws. A target
 /// that exists and is not a regular file (a device such as /dev/null, a FIFO) is written in
 /// place: renaming over it would replace the device. The temporary file gets the permissions a
-/// newly created file would get (0666 & ~umask).
+/// newly created file would get (0666 & ~umask). While it exists, the temporary file is also
+/// known to remove_temporary_files_from_signal.
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string path);
@@ -62,7 +63,15 @@ class AtomicOutput {
   std::unique_ptr<FdBuffer> buffer_;
   std::unique_ptr<std::ostream> stream_;
   bool committed_ = false;
+  int temp_slot_ = -1;  // its place among the temporary files a signal removes, or -1
 };
+
+/// Removes the temporary file of every AtomicOutput not yet committed or destroyed, using only
+/// async-signal-safe calls (unlink(2)): for a handler of SIGINT, SIGTERM or SIGHUP that a program
+/// installs (the library installs none; the tools' run_main does, tools/common/output_safety.hpp),
+/// so that an interrupted program leaves no temporary file and its targets as they were. The
+/// process is expected to end after it: the outputs it removed stay unusable.
+void remove_temporary_files_from_signal() noexcept;
 
 /// Write `data` to `path` ("-" = stdout) atomically.
 void write_file_atomically(const std::string& path, const std::string& data);
