@@ -29,10 +29,11 @@ using detail::Member;
 // Lines and fields.
 
 /// The data lines of a text: a line ends at '\n' (a '\r' before it is dropped); blank lines and
-/// lines whose first non-blank character is '#' are skipped.
+/// lines whose first non-blank character is '#' are skipped, and so is a UTF-8 byte-order mark
+/// before the first line (spreadsheets write one; man/cdmp-formats.5).
 class CsvLines {
  public:
-  explicit CsvLines(std::string_view text) : text_(text) {}
+  explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
 
   /// The next data line, without its end; false at the end of the text.
   bool next(std::string_view& out) {
@@ -148,20 +149,22 @@ NumberStatus parse_number(std::string_view text, double& value) {
 /// The number in `field` of column `column`, or a DataError at `where`.
 double number_or_throw(std::string_view text, std::string_view column, const LinePlace& where) {
   double value = 0.0;
+  // The column's name may come from the file (a query table's header): shown escaped.
+  const auto name = [column] { return detail::printable(column); };
   switch (parse_number(text, value)) {
     case NumberStatus::ok:
       return value;
     case NumberStatus::empty:
-      throw DataError(where, fmt::format("column {}: empty field", column));
+      throw DataError(where, fmt::format("column {}: empty field", name()));
     case NumberStatus::not_number:
       throw DataError(
-          where, fmt::format("column {}: '{}' is not a number", column, detail::printable(text)));
+          where, fmt::format("column {}: '{}' is not a number", name(), detail::printable(text)));
     case NumberStatus::out_of_range:
-      throw DataError(where, fmt::format("column {}: {} is out of the range of a double", column,
+      throw DataError(where, fmt::format("column {}: {} is out of the range of a double", name(),
                                          detail::printable(text)));
     case NumberStatus::not_finite:
       throw DataError(where,
-                      fmt::format("column {}: {} is not finite", column, detail::printable(text)));
+                      fmt::format("column {}: {} is not finite", name(), detail::printable(text)));
   }
   return value;
 }
@@ -706,9 +709,10 @@ int read_query_header(const std::vector<Field>& fields, const std::string& place
       throw DataError(place, fmt::format("field {} of the header is empty", f + 1));
     if (is_key_column(column)) {
       if (key_field >= 0) {
-        throw DataError(place, fmt::format("columns '{}' and '{}': a query table has one key "
-                                           "column, 'demo' or 'name'",
-                                           table.key, column));
+        throw DataError(place,
+                        fmt::format("columns '{}' and '{}': a query table has one key "
+                                    "column, 'demo' or 'name'",
+                                    detail::printable(table.key), detail::printable(column)));
       }
       key_field = static_cast<int>(f);
       table.key = std::move(column);

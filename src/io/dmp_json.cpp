@@ -9,8 +9,9 @@
 #include <set>
 #include <sstream>
 
-#include "cdmp/io/file.hpp"
 #include "cdmp/error.hpp"
+#include "cdmp/io/file.hpp"
+#include "cdmp/io/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {
@@ -53,7 +54,7 @@ Json matrix_rows(const MatrixX3& m, const std::string& what) {
 }
 
 Json dmp_to_json(const CartesianDmp& dmp) {
-  const std::string who = fmt::format("DMP \"{}\"", dmp.name);
+  const std::string who = fmt::format("DMP \"{}\"", detail::printable(dmp.name));
   const int n = dmp.basis.size();
   if (dmp.basis.widths().size() != n || dmp.weights_p.rows() != n || dmp.weights_o.rows() != n) {
     throw DataError("", fmt::format("{}: {} centers, {} widths, {} x 3 position weights and {} x "
@@ -239,7 +240,8 @@ class Reader {
         std::vector<std::string> all = required;
         all.insert(all.end(), optional.begin(), optional.end());
         fail(pointer + "/" + pointer_token(key),
-             fmt::format("unknown key \"{}\" (expected {})", key, fmt::join(all, ", ")));
+             fmt::format("unknown key \"{}\" (expected {})", detail::printable(key),
+                         fmt::join(all, ", ")));
       }
     }
     for (const std::string& key : required) {
@@ -267,7 +269,9 @@ class Reader {
 
   void expect_string(const Json& j, const std::string& pointer, const std::string& want) const {
     const std::string got = string(j, pointer);
-    if (got != want) fail(pointer, fmt::format("expected \"{}\", found \"{}\"", want, got));
+    if (got != want) {
+      fail(pointer, fmt::format("expected \"{}\", found \"{}\"", want, detail::printable(got)));
+    }
   }
 
   // One of the names of kFormulations.
@@ -278,7 +282,7 @@ class Reader {
     for (const FormulationName& entry : kFormulations) {
       names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", entry.name);
     }
-    fail(pointer, fmt::format("expected one of {}, found \"{}\"", names, got));
+    fail(pointer, fmt::format("expected one of {}, found \"{}\"", names, detail::printable(got)));
   }
 
   // An array of numbers; `size` < 0 accepts any length.
@@ -488,7 +492,10 @@ DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
   if (detect_format(text) == TrajectoryFormat::hdf5) {
     throw DataError(name, "an HDF5 file, not a DMP parameter file (JSON)");
   }
-  const char first = text[text.find_first_not_of(" \t\r\n")];
+  // nlohmann-json skips a UTF-8 byte-order mark itself; this first look must too.
+  const std::string_view body = without_utf8_bom(text);
+  const std::size_t start = body.find_first_not_of(" \t\r\n");
+  const char first = start == std::string_view::npos ? '\0' : body[start];
   if (first != '{' && first != '[') {
     throw DataError(name + ":1",
                     "not JSON; a DMP parameter file is a JSON object (a trajectory "
@@ -547,8 +554,8 @@ DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
     const std::string ptr = "/dmps/" + std::to_string(i);
     file.dmps.push_back(dmp_from_json(r, jd[i], ptr));
     if (!names.insert(file.dmps.back().name).second) {
-      r.fail(ptr + "/name",
-             fmt::format("a second DMP named \"{}\"; names must be unique", file.dmps.back().name));
+      r.fail(ptr + "/name", fmt::format("a second DMP named \"{}\"; names must be unique",
+                                        detail::printable(file.dmps.back().name)));
     }
   }
   return file;
@@ -565,8 +572,8 @@ const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,
     if (dmp.name == name) return dmp;
     names.push_back(dmp.name);
   }
-  throw UsageError(fmt::format("{}: no DMP named \"{}\" (the file has {})", file_name, name,
-                               name_list(names)));
+  throw UsageError(fmt::format("{}: no DMP named \"{}\" (the file has {})", file_name,
+                               detail::printable(name), name_list(names)));
 }
 
 }  // namespace cdmp::io

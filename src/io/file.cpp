@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "cdmp/error.hpp"
+#include "cdmp/io/printable.hpp"
 
 namespace cdmp::io {
 
@@ -112,7 +113,7 @@ std::string name_list(const std::vector<std::string>& names, std::size_t shown) 
   std::string out;
   for (std::size_t i = 0; i < names.size() && i < shown; ++i) {
     if (i > 0) out += ", ";
-    out += '"' + names[i] + '"';
+    out += '"' + detail::printable(names[i]) + '"';  // names from a file: maybe hostile
   }
   if (names.size() > shown) out += fmt::format(" and {} more", names.size() - shown);
   return out;

@@ -30,8 +30,8 @@ const hid_t kH5DefaultStack = H5E_DEFAULT;
 
 #include "cdmp/detail/trajectory_validation.hpp"
 #include "cdmp/error.hpp"
-#include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/io/printable.hpp"
+#include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {
 
@@ -458,7 +458,6 @@ Database read_hdf5(const std::string& bytes, const std::string& name, const Read
   return db;
 }
 
-
 namespace {
 
 // The file access of a file read demo by demo: each demo's object headers are read once, so
@@ -513,8 +512,8 @@ std::vector<std::string> checked_group_names(const Database& db) {
     const Trajectory& traj = db[i];
     const std::string& demo = traj.name;
     if (demo == "." || demo.find('/') != std::string::npos) {
-      throw DataError(
-          "", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.')", demo));
+      throw DataError("", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.')",
+                                      detail::printable(demo)));
     }
     group_names.push_back(demo.empty() ? fmt::format("demo_{}", i) : demo);
     bool ok =
@@ -524,7 +523,8 @@ std::vector<std::string> checked_group_names(const Database& db) {
                   (traj.*dataset.values)->rows() == traj.size());
     }
     if (!ok) {
-      throw DataError("", fmt::format("demo {} ('{}'): members of different lengths", i, demo));
+      throw DataError("", fmt::format("demo {} ('{}'): members of different lengths", i,
+                                      detail::printable(demo)));
     }
   }
   return group_names;

@@ -54,8 +54,9 @@ Database read_csv_not_json(const std::string& bytes, const std::string& name,
                            const ReadOptions& options) {
   // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most
   // likely a DMP parameter file given where trajectories are expected.
-  const std::size_t first = bytes.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && (bytes[first] == '{' || bytes[first] == '[')) {
+  const std::string_view body = without_utf8_bom(bytes);
+  const std::size_t first = body.find_first_not_of(" \t\r\n");
+  if (first != std::string_view::npos && (body[first] == '{' || body[first] == '[')) {
     throw DataError(name,
                     "this is JSON (a DMP parameter file?), not a trajectory file (CSV or HDF5)");
   }

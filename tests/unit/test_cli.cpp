@@ -466,6 +466,12 @@ TEST_CASE("Text from hostile files is quoted on one short line") {
   CHECK(printable("px") == "px");
   CHECK(printable("Bewegung \xc3\xbc") == "Bewegung \xc3\xbc");  // valid UTF-8 stays
   CHECK(printable(std::string("a\0b\n\xff", 5)) == "a\\x00b\\x0a\\xff");
+  // Invisible code points, valid UTF-8 or not: a byte-order mark, a zero-width space, a C1 control.
+  CHECK(printable("\xef\xbb\xbfpx") == "\\xef\\xbb\\xbfpx");
+  CHECK(printable("a\xe2\x80\x8b"
+                  "b") == "a\\xe2\\x80\\x8bb");
+  CHECK(printable("\xc2\x85") == "\\xc2\\x85");
+  CHECK(printable("\xc2\xa0\xe2\x82\xac") == "\xc2\xa0\xe2\x82\xac");  // no-break space, euro
   const std::string megabyte(1 << 20, '1');
   const std::string quoted = printable(megabyte);
   CHECK(quoted.size() < 100);

@@ -385,3 +385,42 @@ TEST_CASE("query tables: what format_query_table writes reads back", "[io_csv]")
     CHECK(table.rows[i].query == db[i].query);  // bit for bit
   }
 }
+
+TEST_CASE("a UTF-8 byte-order mark before a CSV is skipped", "[io_csv]") {
+  // Spreadsheets write one (issue 13, item 2); the file reads as the same file without it.
+  const std::string bom = "\xEF\xBB\xBF";
+  const std::string plain =
+      std::string("# a comment\n") + kHeader + "0,1,2,3,1,0,0,0\n" + "0.5,4,5,6,1,0,0,0\n";
+  require_same_bits(read(bom + plain), read(plain));
+  const std::string header_first = std::string(kHeader) + "0,1,2,3,1,0,0,0\n0.5,4,5,6,1,0,0,0\n";
+  require_same_bits(read(bom + header_first), read(header_first));
+  // Only at the start: elsewhere it is part of a field, and a message shows it escaped.
+  CHECK_THAT(error_of(std::string(kHeader) + bom + "0,1,2,3,1,0,0,0\n"),
+             Contains("'\\xef\\xbb\\xbf0' is not a number"));
+  CHECK_THAT(error_of("t,\x01px,py,pz,qw,qx,qy,qz\n0,1,2,3,1,0,0,0\n"),
+             Contains("unknown column '\\x01px'"));
+}
+
+TEST_CASE("a UTF-8 byte-order mark before a query table is skipped", "[io_csv]") {
+  const std::string path = "test_io_csv_bom_queries.csv";
+  const auto write = [&path](const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+  };
+  write(
+      "\xEF\xBB\xBF"
+      "demo,s0\na,1\nb,2\n");
+  const auto table = cdmp::io::read_query_table(path);
+  CHECK(table.key == "demo");
+  CHECK(table.columns == std::vector<std::string>{"s0"});
+  REQUIRE(table.rows.size() == 2);
+  CHECK(table.rows[1].query == Eigen::VectorXd::Constant(1, 2.0));
+  write("name,\x7fs0\nq,x\n");  // a control character in a column name is shown escaped
+  try {
+    cdmp::io::read_query_table(path);
+    FAIL("a non-number was accepted");
+  } catch (const DataError& e) {
+    CHECK_THAT(e.what(), Contains("column \\x7fs0: 'x' is not a number"));
+  }
+  std::remove(path.c_str());
+}

@@ -20,6 +20,7 @@
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/io/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"
@@ -80,7 +81,8 @@ CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, F
     if (!e.where().empty() && what.rfind(e.where() + ": ", 0) == 0) {
       what = what.substr(e.where().size() + 2);
     }
-    const std::string demo_part = demo.name.empty() ? "" : fmt::format("demo '{}': ", demo.name);
+    const std::string demo_part =
+        demo.name.empty() ? "" : fmt::format("demo '{}': ", detail::printable(demo.name));
     throw DataError(io::display_name(input), demo_part + what);
   }
 }

@@ -5,6 +5,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/io/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/fit_options.hpp"
 #include "common/numbers.hpp"
@@ -127,8 +128,10 @@ int run(const Args& a, cli::Streams& streams) {
     try {
       db.push_back(rollout(*dmp, a.run, a.overrides));
     } catch (const UsageError& e) {
-      if (a.timing_given) throw UsageError(fmt::format("DMP '{}': {}", dmp->name, e.what()));
-      throw DataError(fmt::format("{}: DMP '{}'", input_name, dmp->name), e.what());
+      if (a.timing_given)
+        throw UsageError(fmt::format("DMP '{}': {}", detail::printable(dmp->name), e.what()));
+      throw DataError(fmt::format("{}: DMP '{}'", input_name, detail::printable(dmp->name)),
+                      e.what());
     }
     if (a.position_scale != 1.0) cli::scale_positions(db.back(), a.position_scale);
   }

@@ -162,8 +162,9 @@ Database read_database(const Args& a) {
     for (Trajectory& demo : db) {
       const io::QueryRow* row = table.find(demo.name);
       if (row == nullptr) {
-        throw DataError(io::display_name(a.query_table),
-                        fmt::format("no row for demo '{}' of {}", demo.name, where));
+        throw DataError(
+            io::display_name(a.query_table),
+            fmt::format("no row for demo '{}' of {}", detail::printable(demo.name), where));
       }
       demo.query = row->query;
     }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdmp/error.hpp"
+#include "cdmp/io/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/output_safety.hpp"
 
@@ -59,9 +60,9 @@ Database select(Database db, const std::string& demo, const std::string& where) 
     if (traj.name == demo) return {std::move(traj)};
   }
   std::vector<std::string> names;
-  for (const Trajectory& traj : db) names.push_back(traj.name);
-  throw DataError(where,
-                  fmt::format("no demo '{}'; the file holds {}", demo, fmt::join(names, ", ")));
+  for (const Trajectory& traj : db) names.push_back(detail::printable(traj.name));
+  throw DataError(where, fmt::format("no demo '{}'; the file holds {}", detail::printable(demo),
+                                     fmt::join(names, ", ")));
 }
 
 std::string per_sample_csv(const std::vector<Comparison>& cs,
@@ -184,7 +185,7 @@ int run(const Args& d, cli::Streams& streams) {
     const bool many_a = a.size() > 1;
     const Database& many = many_a ? a : b;
     std::vector<std::string> names;
-    for (const Trajectory& traj : many) names.push_back(traj.name);
+    for (const Trajectory& traj : many) names.push_back(detail::printable(traj.name));
     throw DataError(many_a ? name_a : name_b,
                     fmt::format("holds {} demos and {} one: pick the demo to compare with --demo "
                                 "NAME (one of {})",

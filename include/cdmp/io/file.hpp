@@ -7,6 +7,7 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cdmp::io {
@@ -19,6 +20,13 @@ std::string write_failure(const std::string& what, int err);
 
 /// The whole content of a file, or of stdin when `path` is "-". Throws IoError naming the file.
 std::string read_all(const std::string& path);
+
+/// `text` without the UTF-8 byte-order mark (EF BB BF) it may start with: spreadsheets write
+/// one before a CSV's header, and the readers accept it (man/cdmp-formats.5).
+inline std::string_view without_utf8_bom(std::string_view text) {
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text;
+}
 
 /// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path itself.
 std::string display_name(const std::string& path, bool output = false);

@@ -12,8 +12,17 @@ namespace cdmp::detail {
 /// Longest quoted text, in bytes; longer text is cut and says how long it was.
 inline constexpr std::size_t kPrintableMax = 64;
 
-/// `text` with control characters and bytes that are not valid UTF-8 written as \xNN, and cut
-/// to kPrintableMax bytes ("...(N bytes)").
+/// Whether the code point `c` prints as nothing or moves text around: the C1 controls, the
+/// zero-width and direction marks (U+200B-U+200F, U+202A-U+202E, U+2060-U+2069), the line and
+/// paragraph separators and the byte-order mark U+FEFF, which a spreadsheet puts before a CSV's
+/// header (issue 13: a message quoting it looked like it quoted the right name).
+inline bool invisible(char32_t c) {
+  return (c >= 0x80 && c < 0xa0) || (c >= 0x200b && c <= 0x200f) || (c >= 0x2028 && c <= 0x202e) ||
+         (c >= 0x2060 && c <= 0x2069) || c == 0xfeff;
+}
+
+/// `text` with control characters, invisible code points (`invisible`) and bytes that are not
+/// valid UTF-8 written as \xNN (each byte), and cut to kPrintableMax bytes ("...(N bytes)").
 inline std::string printable(std::string_view text) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
@@ -41,15 +50,22 @@ inline std::string printable(std::string_view text) {
                                : c >= 0xf0 && c < 0xf5 ? 4
                                                        : 0;
     bool valid = length > 0 && k + length <= text.size();
+    char32_t code = length == 2 ? c & 0x1fu : length == 3 ? c & 0x0fu : c & 0x07u;
     for (std::size_t j = 1; valid && j < length; ++j) {
-      valid = (static_cast<unsigned char>(text[k + j]) & 0xc0) == 0x80;
+      const auto next = static_cast<unsigned char>(text[k + j]);
+      valid = (next & 0xc0) == 0x80;
+      code = (code << 6) | (next & 0x3fu);
     }
     if (!valid) {
       escape(c);
       ++k;
       continue;
     }
-    out.append(text.substr(k, length));
+    if (invisible(code)) {
+      for (std::size_t j = 0; j < length; ++j) escape(static_cast<unsigned char>(text[k + j]));
+    } else {
+      out.append(text.substr(k, length));
+    }
     k += length;
   }
   if (k < text.size()) out += "...(" + std::to_string(text.size()) + " bytes)";
