@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/quaternion.hpp"
 
@@ -15,7 +16,8 @@ namespace cdmp {
 namespace {
 
 std::string demo_label(const Trajectory& traj) {
-  return traj.name.empty() ? std::string("the trajectory") : fmt::format("demo '{}'", traj.name);
+  return traj.name.empty() ? std::string("the trajectory")
+                           : fmt::format("demo '{}'", detail::printable(traj.name));
 }
 
 // b's orientation and position at time t, within b's span (t is clamped to it): SLERP between
@@ -47,7 +49,7 @@ void check_names(const Database& x, const Database& y, const std::string& where_
   for (const Trajectory& demo : x) {
     const bool found = std::any_of(
         y.begin(), y.end(), [&](const Trajectory& other) { return other.name == demo.name; });
-    if (!found) missing.push_back(fmt::format("'{}'", demo.name));
+    if (!found) missing.push_back(fmt::format("'{}'", detail::printable(demo.name)));
   }
   if (missing.empty()) return;
   throw DataError(where_y,

@@ -9,6 +9,7 @@
 #include <memory>
 #include <utility>
 
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "format_vector.hpp"
 
@@ -201,8 +202,8 @@ Quat sphere_mean(const std::vector<Quat>& qs, const Eigen::VectorXd& cs, const M
                       fmt::format("demos {} and {} have {}s {:.3g} rad apart (more than {:.3g}): "
                                   "their weighted mean on S^3 is not well defined; use a "
                                   "smaller --bandwidth or check that the demos belong together",
-                                  names[static_cast<std::size_t>(ref)], names[i], what, angle,
-                                  options.max_spread));
+                                  detail::printable(names[static_cast<std::size_t>(ref)]),
+                                  detail::printable(names[i]), what, angle, options.max_spread));
     }
   }
   if (options.kind == SphereMean::median && cs.minCoeff() < 0.0) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/rollout.hpp"
 
@@ -50,7 +51,8 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
   double dense_bytes = 0.0;
   // A CSV file without a demo column holds one unnamed demo: say so instead of "demo  has".
   const auto label = [](const Trajectory& demo) {
-    return demo.name.empty() ? std::string("the unnamed demo") : "demo " + demo.name;
+    return demo.name.empty() ? std::string("the unnamed demo")
+                             : "demo " + detail::printable(demo.name);
   };
   for (const Trajectory& demo : db) {
     if (demo.query.size() == 0) {
@@ -62,7 +64,8 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
     if (demo.query.size() != dims) {
       throw DataError(where, fmt::format("demo {} has a {}-D query but demo {} a {}-D one: all "
                                          "queries must have the same dimension",
-                                         demo.name, demo.query.size(), db.front().name, dims));
+                                         detail::printable(demo.name), demo.query.size(),
+                                         detail::printable(db.front().name), dims));
     }
     dense_bytes += (demo.duration() / options.dense_dt + 2.0) *
                    (sizeof(Quat) + sizeof(Eigen::Vector3d) + sizeof(double));

@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/detail/trajectory_validation.hpp"
 
@@ -142,7 +143,7 @@ void DatabaseCheck::add(Trajectory& traj, std::size_t demo) {
   const auto [it, inserted] = seen_.emplace(traj.name, demo);
   if (!inserted) {
     throw DataError(locate_(demo, Member::ts, -1),
-                    fmt::format("demo name '{}' is used twice", traj.name));
+                    fmt::format("demo name '{}' is used twice", printable(traj.name)));
   }
   validate(traj, demo, options_, locate_);
   if (traj.query.size() == 0) return;
@@ -152,7 +153,7 @@ void DatabaseCheck::add(Trajectory& traj, std::size_t demo) {
   } else if (traj.query.size() != query_size_) {
     throw DataError(locate_(demo, Member::query, -1),
                     fmt::format("query has dimension {}, demo '{}' has {}", traj.query.size(),
-                                query_demo_, query_size_));
+                                printable(query_demo_), query_size_));
   }
 }
 
@@ -171,7 +172,7 @@ void validate(Trajectory& traj, const ValidationOptions& options, const std::str
 
 void validate(Database& db, const ValidationOptions& options, const std::string& where) {
   detail::validate(db, options, [&](std::size_t demo, detail::Member, Eigen::Index row) {
-    const std::string& name = db[demo].name;
+    const std::string name = detail::printable(db[demo].name);
     if (row < 0) return fmt::format("{}: demo '{}'", where, name);
     return fmt::format("{}: demo '{}', sample {}", where, name, row);
   });

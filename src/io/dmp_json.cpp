@@ -11,7 +11,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {

@@ -14,7 +14,7 @@
 #include <utility>
 
 #include "cdmp/error.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 
 namespace cdmp::io {
 

@@ -30,7 +30,7 @@ const hid_t kH5DefaultStack = H5E_DEFAULT;
 
 #include "cdmp/detail/trajectory_validation.hpp"
 #include "cdmp/error.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {

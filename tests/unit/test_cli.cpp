@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "cdmp/error.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/version.hpp"
 #include "common/cli.hpp"
 #include "common/numbers.hpp"

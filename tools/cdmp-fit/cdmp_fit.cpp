@@ -20,7 +20,7 @@
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/io/dmp_json.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"

@@ -5,7 +5,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/dmp_json.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/fit_options.hpp"
 #include "common/numbers.hpp"

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdmp/error.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/output_safety.hpp"
 
