@@ -17,10 +17,11 @@
 #include <thread>
 
 #include "cdmp/error.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/version.hpp"
 #include "common/cli.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 #include "common/sanitizers.hpp"
 #include "scratch.hpp"
 
@@ -317,6 +318,67 @@ TEST_CASE("AtomicOutput: without commit or on failure the old file stays", "[cli
                     StartsWith("cannot create ") && Contains("No such file or directory"));
 }
 
+TEST_CASE("remove_temporary_files_from_signal removes the live temporaries only", "[cli]") {
+  Scratch scratch;
+  const std::string kept = (scratch.dir / "kept.csv").string();
+  const std::string open = (scratch.dir / "open.csv").string();
+  { std::ofstream(open) << "old\n"; }
+  cdmp::io::write_file_atomically(kept, "done\n");  // committed: its slot is free again
+  {
+    cdmp::io::AtomicOutput output(open);
+    output.stream() << "half";
+    output.stream().flush();
+    REQUIRE(scratch.entries().size() == 3);  // kept.csv, open.csv and the temporary
+    cdmp::io::remove_temporary_files_from_signal();
+    CHECK(scratch.entries() == std::vector<std::string>{"kept.csv", "open.csv"});
+  }  // its destructor finds the file gone, and frees the slot
+  CHECK(slurp(open) == "old\n");
+  CHECK(slurp(kept) == "done\n");
+  // Every slot is free again: more outputs than there are slots, one after the other, all work.
+  for (int k = 0; k < 40; ++k) cdmp::io::write_file_atomically(kept, std::to_string(k));
+  CHECK(slurp(kept) == "39");
+  cdmp::io::remove_temporary_files_from_signal();  // nothing live: removes nothing
+  CHECK(scratch.entries() == std::vector<std::string>{"kept.csv", "open.csv"});
+}
+
+TEST_CASE("check_outputs: an output that is an input or another output is refused", "[cli]") {
+  using cdmp::cli::check_outputs;
+  Scratch scratch;
+  const std::string in = (scratch.dir / "in.csv").string();
+  { std::ofstream(in) << "data\n"; }
+  const std::string hard = (scratch.dir / "hard.csv").string();
+  const std::string soft = (scratch.dir / "soft.csv").string();
+  REQUIRE(::link(in.c_str(), hard.c_str()) == 0);
+  REQUIRE(::symlink("in.csv", soft.c_str()) == 0);
+  const std::string dotted = (scratch.dir / "." / "in.csv").string();
+  const std::string fresh = (scratch.dir / "new.json").string();
+  const std::string fresh_dotted = (scratch.dir / "." / "new.json").string();
+
+  CHECK_THROWS_WITH(
+      check_outputs({{"", in}}, {{"-o", in}}),
+      "output '" + in + "' (-o) is the input '" + in + "'; choose another output name");
+  for (const std::string& other : {dotted, hard, soft}) {
+    INFO(other);
+    CHECK_THROWS_AS(check_outputs({{"", in}}, {{"-o", other}}), cdmp::UsageError);
+    CHECK_THROWS_AS(check_outputs({{"--queries", other}}, {{"-o", "-"}, {"--trajectory", in}}),
+                    cdmp::UsageError);
+  }
+  CHECK_THROWS_WITH(
+      check_outputs({{"A", soft}}, {{"--per-sample", hard}}),
+      Contains("output '" + hard + "' (--per-sample) is the input '" + soft + "' (A)"));
+  // Two outputs, neither existing yet, that are one entry of one folder.
+  CHECK_THROWS_WITH(
+      check_outputs({}, {{"-o", fresh}, {"--query-table", fresh_dotted}}),
+      Contains("output '" + fresh_dotted + "' (--query-table) is the output '" + fresh + "' (-o)"));
+  CHECK(scratch.entries().size() == 3);  // nothing was created
+
+  // Allowed: "-" and options not given, distinct files, a new file, devices written in place.
+  CHECK_NOTHROW(check_outputs({{"", "-"}, {"--queries", ""}}, {{"-o", "-"}, {"--trajectory", ""}}));
+  CHECK_NOTHROW(check_outputs({{"", in}}, {{"-o", fresh}, {"--residuals-file", "-"}}));
+  CHECK_NOTHROW(check_outputs({{"", in}}, {{"-o", "/dev/null"}, {"--trajectory", "/dev/null"}}));
+  CHECK_NOTHROW(check_outputs({{"", in}, {"--queries", in}}, {}));  // one file read twice
+}
+
 TEST_CASE("AtomicOutput writes a FIFO in place instead of renaming over it", "[cli]") {
   Scratch scratch;
   const std::string fifo = (scratch.dir / "pipe").string();
@@ -404,6 +466,12 @@ TEST_CASE("Text from hostile files is quoted on one short line") {
   CHECK(printable("px") == "px");
   CHECK(printable("Bewegung \xc3\xbc") == "Bewegung \xc3\xbc");  // valid UTF-8 stays
   CHECK(printable(std::string("a\0b\n\xff", 5)) == "a\\x00b\\x0a\\xff");
+  // Invisible code points, valid UTF-8 or not: a byte-order mark, a zero-width space, a C1 control.
+  CHECK(printable("\xef\xbb\xbfpx") == "\\xef\\xbb\\xbfpx");
+  CHECK(printable("a\xe2\x80\x8b"
+                  "b") == "a\\xe2\\x80\\x8bb");
+  CHECK(printable("\xc2\x85") == "\\xc2\\x85");
+  CHECK(printable("\xc2\xa0\xe2\x82\xac") == "\xc2\xa0\xe2\x82\xac");  // no-break space, euro
   const std::string megabyte(1 << 20, '1');
   const std::string quoted = printable(megabyte);
   CHECK(quoted.size() < 100);

@@ -20,9 +20,11 @@
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::cdmp_fit {
 
@@ -79,7 +81,8 @@ CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, F
     if (!e.where().empty() && what.rfind(e.where() + ": ", 0) == 0) {
       what = what.substr(e.where().size() + 2);
     }
-    const std::string demo_part = demo.name.empty() ? "" : fmt::format("demo '{}': ", demo.name);
+    const std::string demo_part =
+        demo.name.empty() ? "" : fmt::format("demo '{}': ", detail::printable(demo.name));
     throw DataError(io::display_name(input), demo_part + what);
   }
 }
@@ -454,6 +457,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   if (a.residuals_file == "-" && a.output == "-") {
     throw UsageError("--residuals-file - and the DMP file cannot both go to stdout; use -o");
   }
+  cli::check_outputs({{"", a.input}}, {{"-o", a.output}, {"--residuals-file", a.residuals_file}});
   // --demo: each name once; its place in the list is the DMP's place in the output.
   std::map<std::string, std::size_t> wanted;
   for (const std::string& name : a.demos) {

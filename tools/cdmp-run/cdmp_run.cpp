@@ -5,9 +5,11 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/dmp_json.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "common/fit_options.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::cdmp_run {
 
@@ -88,6 +90,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   CLI::Option* tau = nullptr;
   add_options(app, a, g, dt, duration, tau);
   cli::parse_command_line(app, argc, argv);
+  cli::check_outputs({{"", a.input}}, {{"-o", a.output}});
   // Every option is read before any work, so a usage error never follows a long run.
   Overrides& o = a.overrides;
   if (!g.goal_position.empty()) o.goal_p = parse_position(g.goal_position, "--goal-position");
@@ -125,8 +128,10 @@ int run(const Args& a, cli::Streams& streams) {
     try {
       db.push_back(rollout(*dmp, a.run, a.overrides));
     } catch (const UsageError& e) {
-      if (a.timing_given) throw UsageError(fmt::format("DMP '{}': {}", dmp->name, e.what()));
-      throw DataError(fmt::format("{}: DMP '{}'", input_name, dmp->name), e.what());
+      if (a.timing_given)
+        throw UsageError(fmt::format("DMP '{}': {}", detail::printable(dmp->name), e.what()));
+      throw DataError(fmt::format("{}: DMP '{}'", input_name, detail::printable(dmp->name)),
+                      e.what());
     }
     if (a.position_scale != 1.0) cli::scale_positions(db.back(), a.position_scale);
   }

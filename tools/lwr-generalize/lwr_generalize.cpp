@@ -11,11 +11,12 @@
 #include "cdmp/evaluate.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/io/dmp_json.hpp"
-#include "cdmp/io/printable.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/version.hpp"
 #include "common/numbers.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::lwr_generalize {
 
@@ -143,6 +144,11 @@ void check_usage(const Args& a) {
   if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
     throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
   }
+  cli::check_outputs(
+      {{"", a.database}, {"--queries", a.queries_file}, {"--query-table", a.query_table}},
+      {{"-o", a.output},
+       {"--trajectory", a.trajectory},
+       {"--difference-vectors", a.difference_vectors}});
 }
 
 // The database with its queries (from --query-table when given), in metres.
@@ -156,8 +162,9 @@ Database read_database(const Args& a) {
     for (Trajectory& demo : db) {
       const io::QueryRow* row = table.find(demo.name);
       if (row == nullptr) {
-        throw DataError(io::display_name(a.query_table),
-                        fmt::format("no row for demo '{}' of {}", demo.name, where));
+        throw DataError(
+            io::display_name(a.query_table),
+            fmt::format("no row for demo '{}' of {}", detail::printable(demo.name), where));
       }
       demo.query = row->query;
     }

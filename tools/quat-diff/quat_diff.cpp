@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cdmp/error.hpp"
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "common/output_safety.hpp"
 
 namespace cdmp::tools::quat_diff {
 
@@ -58,9 +60,9 @@ Database select(Database db, const std::string& demo, const std::string& where) 
     if (traj.name == demo) return {std::move(traj)};
   }
   std::vector<std::string> names;
-  for (const Trajectory& traj : db) names.push_back(traj.name);
-  throw DataError(where,
-                  fmt::format("no demo '{}'; the file holds {}", demo, fmt::join(names, ", ")));
+  for (const Trajectory& traj : db) names.push_back(detail::printable(traj.name));
+  throw DataError(where, fmt::format("no demo '{}'; the file holds {}", detail::printable(demo),
+                                     fmt::join(names, ", ")));
 }
 
 std::string per_sample_csv(const std::vector<Comparison>& cs,
@@ -163,6 +165,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   add_options(app, d);
   cli::parse_command_line(app, argc, argv);
   if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
+  cli::check_outputs({{"A", d.a}, {"B", d.b}}, {{"--per-sample", d.per_sample}});
   return d;
 }
 
@@ -182,7 +185,7 @@ int run(const Args& d, cli::Streams& streams) {
     const bool many_a = a.size() > 1;
     const Database& many = many_a ? a : b;
     std::vector<std::string> names;
-    for (const Trajectory& traj : many) names.push_back(traj.name);
+    for (const Trajectory& traj : many) names.push_back(detail::printable(traj.name));
     throw DataError(many_a ? name_a : name_b,
                     fmt::format("holds {} demos and {} one: pick the demo to compare with --demo "
                                 "NAME (one of {})",

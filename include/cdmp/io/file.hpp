@@ -7,6 +7,7 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cdmp::io {
@@ -19,6 +20,13 @@ std::string write_failure(const std::string& what, int err);
 
 /// The whole content of a file, or of stdin when `path` is "-". Throws IoError naming the file.
 std::string read_all(const std::string& path);
+
+/// `text` without the UTF-8 byte-order mark (EF BB BF) it may start with: spreadsheets write
+/// one before a CSV's header, and the readers accept it (man/cdmp-formats.5).
+inline std::string_view without_utf8_bom(std::string_view text) {
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text;
+}
 
 /// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path itself.
 std::string display_name(const std::string& path, bool output = false);
@@ -35,7 +43,8 @@ std::string name_list(const std::vector<std::string>& names, std::size_t shown =
 /// device") for the error commit() throws. A target
 /// that exists and is not a regular file (a device such as /dev/null, a FIFO) is written in
 /// place: renaming over it would replace the device. The temporary file gets the permissions a
-/// newly created file would get (0666 & ~umask).
+/// newly created file would get (0666 & ~umask). While it exists, the temporary file is also
+/// known to remove_temporary_files_from_signal.
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string path);
@@ -62,7 +71,15 @@ class AtomicOutput {
   std::unique_ptr<FdBuffer> buffer_;
   std::unique_ptr<std::ostream> stream_;
   bool committed_ = false;
+  int temp_slot_ = -1;  // its place among the temporary files a signal removes, or -1
 };
+
+/// Removes the temporary file of every AtomicOutput not yet committed or destroyed, using only
+/// async-signal-safe calls (unlink(2)): for a handler of SIGINT, SIGTERM or SIGHUP that a program
+/// installs (the library installs none; the tools' run_main does, tools/common/output_safety.hpp),
+/// so that an interrupted program leaves no temporary file and its targets as they were. The
+/// process is expected to end after it: the outputs it removed stay unusable.
+void remove_temporary_files_from_signal() noexcept;
 
 /// Write `data` to `path` ("-" = stdout) atomically.
 void write_file_atomically(const std::string& path, const std::string& data);
