@@ -78,6 +78,7 @@ target_link_libraries(cdmp_io
 # process-wide matter (the HDF5 deadline's signal handlers, the allocator's tuning). Not installed.
 add_library(cdmp_tools_common STATIC
   tools/common/allocator.cpp tools/common/cli.cpp tools/common/fit_options.cpp
+  tools/common/read_options.cpp
   tools/common/hdf5_deadline.cpp tools/common/numbers.cpp tools/common/output_safety.cpp)
 target_include_directories(cdmp_tools_common PUBLIC ${PROJECT_SOURCE_DIR}/tools
                            ${PROJECT_BINARY_DIR}/include)

@@ -36,9 +36,10 @@ _lwr_generalize() {
     --smooth-degree) COMPREPLY=(); return ;;
     --position-scale) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
+    --norm-tolerance) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --difference-vectors --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --output --position-scale --quat-order --queries --query --query-table --quiet --ridge --scale --servo-dt --smooth --smooth-degree --trajectory --version --weighting -N -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --difference-vectors --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --ridge --scale --servo-dt --smooth --smooth-degree --trajectory --version --weighting -N -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -17,9 +17,10 @@ _quat_diff() {
     --time-tolerance) COMPREPLY=(); return ;;
     --demo) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
+    --norm-tolerance) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--demo --help --json --no-provenance --overlap --per-sample --quat-order --time-tolerance --tolerance-m --tolerance-rad --version -h" -- "$cur"))
+    COMPREPLY=($(compgen -W "--demo --help --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --time-tolerance --tolerance-m --tolerance-rad --version -h" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -10,3 +10,4 @@ complete -c quat-diff -l overlap -d 'compare only at A\'s time stamps that B cov
 complete -c quat-diff -l time-tolerance -x -d 'seconds by which B may fall short of A\'s time span and still cover it'
 complete -c quat-diff -l demo -x -d 'compare only the demo of this name (a file holding one demo uses it whatever its name)'
 complete -c quat-diff -l quat-order -x -a 'wxyz xyzw' -d 'order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw (never guessed; columns qw,qx,qy,qz need no order)'
+complete -c quat-diff -l norm-tolerance -x -d 'quaternions of input trajectories within this of unit norm (| |q| - 1 | <= TOL) are normalized, with a note on stderr; beyond it they are an error'

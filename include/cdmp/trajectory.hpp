@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,15 +34,26 @@ struct Trajectory {
 /// A database of demonstrations (Eqs. 12, 13): each with a name and a query vector.
 using Database = std::vector<Trajectory>;
 
-/// What validate() accepts.
-struct ValidationOptions {
-  /// Quaternions with | |q| - 1 | <= this are renormalized; beyond it they are an error.
-  double norm_tolerance = 1e-6;
-  /// A trajectory needs at least this many samples.
-  Eigen::Index min_samples = 2;
+/// What validate() did to the quaternions it accepted, for a caller that wants to say so (the
+/// tools print a note; the library never prints).
+struct NormalizationReport {
+  std::size_t count = 0;  ///< quaternions normalized: off unit norm by more than rounding
+  double largest = 0.0;   ///< the largest | |q| - 1 | among them
 };
 
-/// Check one trajectory and renormalize its quaternions: equal lengths of all members, at least
+/// What validate() accepts.
+struct ValidationOptions {
+  /// Quaternions with | |q| - 1 | <= this are normalized; beyond it they are an error. 1e-2
+  /// takes recordings as they come (float32 sensors round to 1e-7, a downsampled recording is
+  /// off by 1e-6; man/cdmp-formats.5) and still refuses what is not an orientation.
+  double norm_tolerance = 1e-2;
+  /// A trajectory needs at least this many samples.
+  Eigen::Index min_samples = 2;
+  /// When set, validate() adds every quaternion it normalizes to it.
+  NormalizationReport* normalized = nullptr;
+};
+
+/// Check one trajectory and normalize its quaternions: equal lengths of all members, at least
 /// min_samples, finite numbers, strictly increasing time, unit quaternions within the tolerance.
 /// Throws DataError whose place is `where` (a file name, optionally with the demo).
 void validate(Trajectory& traj, const ValidationOptions& options, const std::string& where);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -128,14 +129,22 @@ void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& optio
                  [&](std::size_t d, Member m, Eigen::Index) { return locate(d, m, j); });
     const double norm = q.norm();
     if (norm == 0.0) throw DataError(locate(demo, Member::qs, j), "quaternion is zero");
-    if (std::abs(norm - 1.0) > options.norm_tolerance) {
+    const double off = std::abs(norm - 1.0);
+    if (!(off <= options.norm_tolerance)) {
       // stableNorm: components near 1e155 and beyond square to inf, but their norm is finite.
-      throw DataError(
-          locate(demo, Member::qs, j),
-          fmt::format("quaternion norm {} is not 1 (tolerance {})",
-                      format_norm(q.coeffs().stableNorm()), format_short(options.norm_tolerance)));
+      throw DataError(locate(demo, Member::qs, j),
+                      fmt::format("quaternion norm {} is not 1 (tolerance {}; a larger "
+                                  "--norm-tolerance normalizes it)",
+                                  format_norm(q.coeffs().stableNorm()),
+                                  format_short(options.norm_tolerance)));
     }
-    if (std::abs(norm - 1.0) > kUnitAsIs) q.coeffs() /= norm;
+    if (off > kUnitAsIs) {
+      q.coeffs() /= norm;
+      if (options.normalized != nullptr) {
+        ++options.normalized->count;
+        options.normalized->largest = std::max(options.normalized->largest, off);
+      }
+    }
   }
 }
 

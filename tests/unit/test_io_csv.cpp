@@ -199,7 +199,7 @@ TEST_CASE("CSV row errors name the line and the column", "[io_csv]") {
 TEST_CASE("CSV validation errors found after parsing still name the line", "[io_csv]") {
   const std::string head = std::string(kHeader) + "0,0,0,0,1,0,0,0\n";  // lines 1-2
   CHECK_THAT(error_of(head + "1,0,0,0,1,0,0,0\n# gap\n2,0,0,0,0.62,0,0,0\n"),
-             Equals("demo.csv:5: quaternion norm 0.62 is not 1 (tolerance 1e-6)"));
+             Equals("demo.csv:5: quaternion norm 0.62 is not 1 (tolerance 0.01; a larger --norm-tolerance normalizes it)"));
   CHECK_THAT(error_of(head + "1,0,0,0,0,0,0,0\n"), Equals("demo.csv:3: quaternion is zero"));
   CHECK_THAT(error_of(head + "1,0,0,0,1,0,0,0\n1,0,0,0,1,0,0,0\n"),
              Equals("demo.csv:4: time 1 does not increase (previous sample 1)"));
@@ -208,6 +208,26 @@ TEST_CASE("CSV validation errors found after parsing still name the line", "[io_
                       "a,0,0,0,0,1,0,0,0\na,1,0,0,0,1,0,0,0\n"
                       "b,0,0,0,0,1,0,0,0\n"),
              Equals("demo.csv:4: demo 'b': 1 sample, at least 2 needed"));
+}
+
+TEST_CASE("CSV quaternions near unit norm are read normalized and reported", "[io_csv]") {
+  // Line 3 is off unit norm by 1.5e-6 (a downsampled recording, issue 13); line 4 by 0.02.
+  const std::string text = std::string(kHeader) +
+                           "0,0,0,0,1,0,0,0\n1,0,0,0,0,0,1.0000015,0\n2,0,0,0,0,1.02,0,0\n";
+  CHECK_THAT(error_of(text), Equals("demo.csv:4: quaternion norm 1.02 is not 1 (tolerance 0.01; a "
+                                    "larger --norm-tolerance normalizes it)"));
+  cdmp::NormalizationReport report;
+  ReadOptions loose;
+  loose.validation.norm_tolerance = 0.05;
+  loose.validation.normalized = &report;
+  const cdmp::Database db = read(text, loose);
+  REQUIRE(db.size() == 1);
+  CHECK(std::abs(db[0].qs[1].norm() - 1.0) <= 1e-15);
+  CHECK(std::abs(db[0].qs[1].y() - 1.0) <= 1e-15);
+  CHECK(std::abs(db[0].qs[2].norm() - 1.0) <= 1e-15);
+  CHECK(db[0].qs[0].w() == 1.0);
+  CHECK(report.count == 2);
+  CHECK(report.largest == Approx(0.02).epsilon(1e-9));
 }
 
 TEST_CASE("CSV demo and query errors", "[io_csv]") {

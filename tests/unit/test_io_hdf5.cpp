@@ -358,7 +358,8 @@ TEST_CASE("HDF5 wrong layouts name the object", "[io_hdf5]") {
     file.dataset("d/orientation", 5, 4,
                  [](hsize_t r, hsize_t c) { return c == 0 ? (r == 3 ? 2.0 : 1.0) : 0.0; });
     CHECK_THAT(error_of(file.image()),
-               Equals("db.h5:/d/orientation, row 3: quaternion norm 2 is not 1 (tolerance 1e-6)"));
+               Equals("db.h5:/d/orientation, row 3: quaternion norm 2 is not 1 (tolerance 0.01; "
+                      "a larger --norm-tolerance normalizes it)"));
   }
   {
     MemoryFile file;

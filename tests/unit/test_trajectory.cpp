@@ -115,34 +115,71 @@ TEST_CASE("validate rejects zero and non-unit quaternions", "[trajectory]") {
   Trajectory two = rotation_about_z(3);
   two.qs[2] = quat_wxyz(2.0, 0.0, 0.0, 0.0);
   CHECK_THAT(message_of(two),
-             Equals("x.csv, sample 2: quaternion norm 2 is not 1 (tolerance 1e-6)"));
+             Equals("x.csv, sample 2: quaternion norm 2 is not 1 (tolerance 0.01; a larger "
+                    "--norm-tolerance normalizes it)"));
   Trajectory short_norm = rotation_about_z(3);
   short_norm.qs[0] = quat_wxyz(0.62, 0.0, 0.0, 0.0);
   CHECK_THAT(message_of(short_norm),
-             Equals("x.csv, sample 0: quaternion norm 0.62 is not 1 (tolerance 1e-6)"));
+             StartsWith("x.csv, sample 0: quaternion norm 0.62 is not 1 (tolerance 0.01;"));
   // Just beyond the tolerance: the message shows enough digits to see why.
   Trajectory just_beyond = rotation_about_z(3);
   just_beyond.qs[0] = quat_wxyz(1.0 + 1.5e-6, 0.0, 0.0, 0.0);
-  CHECK_THAT(message_of(just_beyond), Contains("quaternion norm 1.0000015 is not 1"));
+  cdmp::ValidationOptions tight;
+  tight.norm_tolerance = 1e-6;
+  CHECK_THAT(message_of(just_beyond, tight), Contains("quaternion norm 1.0000015 is not 1"));
   // Finite components whose squares overflow (found by fuzz-hdf5: the message's digit count was
   // computed from an infinite norm, undefined behaviour).
   Trajectory huge = rotation_about_z(3);
   huge.qs[1] = quat_wxyz(1e200, 0.0, 0.0, -1e200);
   CHECK_THAT(message_of(huge),
-             Equals("x.csv, sample 1: quaternion norm 1.41e+200 is not 1 (tolerance 1e-6)"));
+             StartsWith("x.csv, sample 1: quaternion norm 1.41e+200 is not 1 (tolerance 0.01;"));
   cdmp::ValidationOptions loose;
   loose.norm_tolerance = 0.5;
-  CHECK_THAT(message_of(two, loose), Contains("(tolerance 0.5)"));
+  CHECK_THAT(message_of(two, loose), Contains("(tolerance 0.5;"));
 }
 
 TEST_CASE("validate renormalizes quaternions within the tolerance", "[trajectory]") {
   Trajectory traj = rotation_about_z(3);
   const cdmp::Quat unit = traj.qs[1];
-  const double scale = 1.0 + 8e-7;  // inside the default tolerance 1e-6
+  const double scale = 1.0 + 8e-7;  // inside the default tolerance 1e-2
   traj.qs[1].coeffs() *= scale;
   REQUIRE_NOTHROW(cdmp::validate(traj, {}, "x.csv"));
   CHECK(std::abs(traj.qs[1].norm() - 1.0) <= 2.0 * std::numeric_limits<double>::epsilon());
   CHECK(traj.qs[1].coeffs().isApprox(unit.coeffs(), 1e-15));
+}
+
+TEST_CASE("validate reports what it normalized, and only that", "[trajectory]") {
+  Trajectory traj = rotation_about_z(4);
+  traj.qs[1] = quat_wxyz(1.0 + 1.5e-6, 0.0, 0.0, 0.0);  // a downsampled recording (issue 13)
+  traj.qs[3] = quat_wxyz(0.0, 0.0, 0.6, 0.8 * (1.0 - 2e-7));  // float32 rounding
+  cdmp::NormalizationReport report;
+  cdmp::ValidationOptions options;
+  options.normalized = &report;
+  REQUIRE_NOTHROW(cdmp::validate(traj, options, "x.csv"));
+  CHECK(report.count == 2);
+  CHECK(report.largest == Approx(1.5e-6).epsilon(1e-6));
+  CHECK(std::abs(traj.qs[1].norm() - 1.0) <= 1e-15);
+  CHECK(traj.qs[1].w() == Approx(1.0).margin(1e-15));
+  CHECK(std::abs(traj.qs[3].norm() - 1.0) <= 1e-15);
+  // Unit quaternions (to rounding) are neither changed nor counted.
+  Trajectory unit = rotation_about_z(5);
+  cdmp::NormalizationReport none;
+  options.normalized = &none;
+  REQUIRE_NOTHROW(cdmp::validate(unit, options, "x.csv"));
+  CHECK(none.count == 0);
+  CHECK(none.largest == 0.0);
+}
+
+TEST_CASE("a quaternion off by 0.02 needs a larger --norm-tolerance", "[trajectory]") {
+  Trajectory traj = rotation_about_z(3);
+  traj.qs[2] = quat_wxyz(0.0, 1.02, 0.0, 0.0);
+  CHECK_THAT(message_of(traj),
+             Equals("x.csv, sample 2: quaternion norm 1.02 is not 1 (tolerance 0.01; a larger "
+                    "--norm-tolerance normalizes it)"));
+  cdmp::ValidationOptions loose;
+  loose.norm_tolerance = 0.05;
+  REQUIRE_NOTHROW(cdmp::validate(traj, loose, "x.csv"));
+  CHECK(traj.qs[2].x() == Approx(1.0).margin(1e-15));
 }
 
 TEST_CASE("validate of a database checks names and query dimensions", "[trajectory]") {

@@ -100,7 +100,7 @@ void add_options(CLI::App& app, Args& a) {
       ->allow_extra_args(false)
       ->type_name("NAME");
   cli::add_input_scale_option(app, a.position_scale);
-  cli::add_quat_order_option(app, a.quat_order);
+  cli::add_read_options(app, a.read);
   app.add_flag("--residuals", a.residuals,
                "Report per-demo fit residuals on stderr: the fitted DMP run from the recorded "
                "start (RK4, steps <= 1 ms) against the recording, and the forcing-term "
@@ -164,6 +164,8 @@ class FitBatch {
   void residuals(std::string& csv, std::vector<std::string>& lines) const;
   /// Writes the DMP file and the residuals file.
   void write(const std::string& residuals_csv);
+  /// What the reading normalized.
+  const NormalizationReport& normalized() const { return normalized_; }
 
  private:
   struct Job {
@@ -196,6 +198,7 @@ class FitBatch {
   std::optional<cli::Progress> progress_;
   std::size_t queued_ = 0;                        // demos handed to fitting
   std::atomic<std::size_t> first_failed_{kNone};  // the smallest output place whose fit failed
+  NormalizationReport normalized_;                 // filled by the reading thread
 
   // Writing (write_ready).
   io::DmpJsonWriter writer_;
@@ -364,8 +367,7 @@ void FitBatch::drain() {
 }
 
 void FitBatch::read_and_fit() {
-  io::ReadOptions read;
-  read.quat_order = a_.quat_order;
+  const io::ReadOptions read = a_.read.options(&normalized_);
   try {
     io::for_each_trajectory(a_.input, read,
                             [this](std::size_t, std::size_t count, Trajectory&& demo) {
@@ -479,6 +481,8 @@ int run(const Args& a, cli::Streams& streams) {
   if (a.residuals && a.residuals_file.empty()) {
     for (const std::string& line : lines) streams.err << line << '\n';
   }
+  // After the work, so that a failure stays one line on stderr.
+  cli::note_normalized(streams.err, kTool.name, a.input, batch.normalized());
   return cli::kExitOk;
 }
 

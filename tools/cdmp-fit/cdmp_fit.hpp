@@ -7,6 +7,7 @@
 
 #include "common/cli.hpp"
 #include "common/fit_options.hpp"
+#include "common/read_options.hpp"
 
 namespace cdmp::tools::cdmp_fit {
 
@@ -16,7 +17,7 @@ struct Args {
   cli::FitArgs fit;
   std::vector<std::string> demos;  ///< --demo, each once, in the order given
   double position_scale = 1.0;
-  io::QuatOrder quat_order = io::QuatOrder::unstated;
+  cli::ReadArgs read;  ///< --quat-order, --norm-tolerance
   bool residuals = false;
   std::string residuals_file;
   int jobs = 1;

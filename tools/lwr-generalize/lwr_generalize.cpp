@@ -152,10 +152,8 @@ void check_usage(const Args& a) {
 }
 
 // The database with its queries (from --query-table when given), in metres.
-Database read_database(const Args& a) {
-  io::ReadOptions read;
-  read.quat_order = a.quat_order;
-  Database db = io::read_trajectories(a.database, read);
+Database read_database(const Args& a, NormalizationReport& normalized) {
+  Database db = io::read_trajectories(a.database, a.read.options(&normalized));
   const std::string where = io::display_name(a.database);
   if (!a.query_table.empty()) {
     const io::QueryTable table = io::read_query_table(a.query_table);
@@ -326,11 +324,13 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   add_method_options(app, a, scale);
   cli::add_fit_options(app, a.fit);
   cli::add_input_scale_option(app, a.position_scale);
-  cli::add_quat_order_option(app, a.quat_order);
+  cli::add_read_options(app, a.read);
   app.add_flag("--leave-one-out", a.leave_one_out,
                "Instead of generalizing queries, report for every demo the error of "
                "generalizing it from the others (CSV)");
-  app.add_flag("-q,--quiet", a.quiet, "Do not print the bandwidth used on stderr");
+  app.add_flag("-q,--quiet", a.quiet,
+               "Do not print the bandwidth used, nor the note of normalized quaternions, on "
+               "stderr");
   cli::parse_command_line(app, argc, argv);
   check_usage(a);
   if (!scale.empty()) a.query_scale = cli::parse_numbers(scale, "--scale");
@@ -342,7 +342,8 @@ int run(const Args& a, cli::Streams& streams) {
   prep.fit = a.fit.resolve();
   prep.weighting = a.weighting;
   prep.query_scale = a.query_scale;
-  Database db = read_database(a);
+  NormalizationReport normalized;
+  Database db = read_database(a, normalized);
   const PreparedDatabase prepared(db, prep, io::display_name(a.database));
   // The prepared database holds what queries need; the demos themselves are needed again only
   // to compare with them (leave-one-out, the automatic bandwidth). Freed now, the raw and the
@@ -353,14 +354,15 @@ int run(const Args& a, cli::Streams& streams) {
   GeneralizeOptions options = generalize_options(a);
   const std::string how = choose(a, prepared, db, options);
   // Printed once the work succeeded, so that a failure is a single line on stderr.
-  const auto print_bandwidth = [&] {
+  const auto print_notes = [&] {
     if (!a.quiet) {
+      cli::note_normalized(streams.err, kTool.name, a.database, normalized);
       streams.err << fmt::format("{}: bandwidth {:g} ({})\n", kTool.name, options.bandwidth, how);
     }
   };
   if (a.leave_one_out) {
     const std::string csv = leave_one_out_table(prepared, db, options);
-    print_bandwidth();
+    print_notes();
     io::write_file_atomically(a.output, csv);
     return cli::kExitOk;
   }
@@ -376,7 +378,7 @@ int run(const Args& a, cli::Streams& streams) {
   if (streams.invocation.provenance) {
     answers.file.provenance = provenance_of(a, streams.invocation, options);
   }
-  print_bandwidth();
+  print_notes();
   if (!a.difference_vectors.empty()) {
     io::write_file_atomically(a.difference_vectors, answers.differences);
   }

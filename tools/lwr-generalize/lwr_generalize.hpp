@@ -9,6 +9,7 @@
 #include "cdmp/generalize.hpp"
 #include "common/cli.hpp"
 #include "common/fit_options.hpp"
+#include "common/read_options.hpp"
 
 namespace cdmp::tools::lwr_generalize {
 
@@ -32,7 +33,7 @@ struct Args {
   double blend = GeneralizeOptions{}.blend_fraction;
   cli::FitArgs fit;
   double position_scale = 1.0;
-  io::QuatOrder quat_order = io::QuatOrder::unstated;
+  cli::ReadArgs read;  ///< --quat-order, --norm-tolerance
   bool leave_one_out = false;
   bool quiet = false;
 };

@@ -50,7 +50,7 @@ void add_options(CLI::App& app, Args& d) {
                  "compare only the demo of this name (a file holding one demo uses it whatever "
                  "its name)")
       ->type_name("NAME");
-  cli::add_quat_order_option(app, d.quat_order);
+  cli::add_read_options(app, d.read);
 }
 
 // The demos to compare from `db`: all, or the one named `demo` (a single demo always).
@@ -170,17 +170,18 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
 }
 
 int run(const Args& d, cli::Streams& streams) {
-  io::ReadOptions read;
-  read.quat_order = d.quat_order;
+  NormalizationReport normalized_a, normalized_b;
+  const io::ReadOptions read_a = d.read.options(&normalized_a);
+  const io::ReadOptions read_b = d.read.options(&normalized_b);
   const std::string name_a = io::display_name(d.a);
   const std::string name_b = io::display_name(d.b);
   // A file is read before stdin: in `producer | quat-diff - file` it is parsed while the
   // producer still works.
   const bool b_first = d.a == "-";
   Database b;
-  if (b_first) b = select(io::read_trajectories(d.b, read), d.demo, name_b);
-  const Database a = select(io::read_trajectories(d.a, read), d.demo, name_a);
-  if (!b_first) b = select(io::read_trajectories(d.b, read), d.demo, name_b);
+  if (b_first) b = select(io::read_trajectories(d.b, read_b), d.demo, name_b);
+  const Database a = select(io::read_trajectories(d.a, read_a), d.demo, name_a);
+  if (!b_first) b = select(io::read_trajectories(d.b, read_b), d.demo, name_b);
   if ((a.size() == 1) != (b.size() == 1)) {
     const bool many_a = a.size() > 1;
     const Database& many = many_a ? a : b;
@@ -212,6 +213,9 @@ int run(const Args& d, cli::Streams& streams) {
     streams.out << (d.json ? json_summary(d, cs, pooled, within)
                            : text_summary(d, cs, pooled, within));
   }
+  // After the work, so that trouble stays one line on stderr.
+  cli::note_normalized(streams.err, kTool.name, d.a, normalized_a);
+  cli::note_normalized(streams.err, kTool.name, d.b, normalized_b);
   return within.value_or(true) ? cli::kExitOk : cli::kExitFailure;
 }
 

@@ -8,6 +8,7 @@
 
 #include "cdmp/compare.hpp"
 #include "common/cli.hpp"
+#include "common/read_options.hpp"
 
 namespace cdmp::tools::quat_diff {
 
@@ -21,7 +22,7 @@ struct Args {
   bool overlap = false;
   double time_tolerance = CompareOptions{}.time_tolerance;
   std::string demo;
-  io::QuatOrder quat_order = io::QuatOrder::unstated;
+  cli::ReadArgs read;  ///< --quat-order, --norm-tolerance
 };
 
 /// quat-diff's options put into `app` and argv parsed with them (UsageError for A and B both

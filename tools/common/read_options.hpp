@@ -1,0 +1,33 @@
+// The options of the tools that read trajectory files (cdmp-fit, lwr-generalize, quat-diff),
+// declared once so that each spells, describes and defaults them alike (man/cdmp-formats.5,
+// "QUATERNIONS"), and the note a tool prints about what the reading changed.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <ostream>
+#include <string>
+
+#include "cdmp/io/trajectory_io.hpp"
+#include "cdmp/trajectory.hpp"
+
+namespace cdmp::cli {
+
+/// The command-line form of io::ReadOptions, as add_read_options fills it.
+struct ReadArgs {
+  io::QuatOrder quat_order = io::QuatOrder::unstated;            ///< --quat-order
+  double norm_tolerance = ValidationOptions{}.norm_tolerance;  ///< --norm-tolerance
+
+  /// The ReadOptions these stand for; the reading adds what it normalizes to `normalized`
+  /// (may be null).
+  io::ReadOptions options(NormalizationReport* normalized) const;
+};
+
+/// --quat-order and --norm-tolerance.
+void add_read_options(CLI::App& app, ReadArgs& args);
+
+/// The note "<tool>: note: <input>: N quaternions normalized (largest | |q| - 1 | D)" on `err`,
+/// when the reading of `input` normalized any; nothing for files of unit quaternions.
+void note_normalized(std::ostream& err, const std::string& tool, const std::string& input,
+                     const NormalizationReport& report);
+
+}  // namespace cdmp::cli
