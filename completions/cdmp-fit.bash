@@ -23,11 +23,13 @@ _cdmp_fit() {
     --position-scale) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
     --norm-tolerance) COMPREPLY=(); return ;;
+    --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
+    --rate) COMPREPLY=(); return ;;
     --residuals-file) COMPREPLY=($(compgen -f -- "$cur")); return ;;
     -j|--jobs) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --basis --beta-z --demo --help --jobs --no-provenance --no-recorded-derivatives --no-smooth --norm-tolerance --output --position-scale --quat-order --residuals --residuals-file --ridge --smooth --smooth-degree --version -N -h -j -o" -- "$cur"))
+    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --basis --beta-z --demo --help --jobs --no-provenance --no-recorded-derivatives --no-smooth --norm-tolerance --output --position-scale --quat-order --rate --residuals --residuals-file --ridge --smooth --smooth-degree --time-unit --version -N -h -j -o" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

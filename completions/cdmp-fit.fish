@@ -16,6 +16,8 @@ complete -c cdmp-fit -l demo -x -d 'Fit only this demo (repeatable; default: eve
 complete -c cdmp-fit -l position-scale -x -d 'Multiply positions (and recorded linear velocities and accelerations) by this on input, e.g. 0.01 for a file in centimetres; DMPs are in metres'
 complete -c cdmp-fit -l quat-order -x -a 'wxyz xyzw' -d 'order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw (never guessed; columns qw,qx,qy,qz need no order)'
 complete -c cdmp-fit -l norm-tolerance -x -d 'quaternions of input trajectories within this of unit norm (| |q| - 1 | <= TOL) are normalized, with a note on stderr; beyond it they are an error'
+complete -c cdmp-fit -l time-unit -x -a 's ms us ns' -d 'unit of the time stamps of input trajectories: s, ms, us or ns; they are divided accordingly. Without it, stamps that do not look like seconds (over an hour, or a median step under 10 us or over 10 s) are an error'
+complete -c cdmp-fit -l rate -x -d 'sample rate of input trajectories without time stamps (a CSV without column t): sample j is at j / HZ s'
 complete -c cdmp-fit -l residuals -d 'Report per-demo fit residuals on stderr: the fitted DMP run from the recorded start (RK4, steps <= 1 ms) against the recording, and the forcing-term residuals'
 complete -c cdmp-fit -l residuals-file -r -F -d 'Write the per-demo residuals as CSV to this file instead of stderr'
 complete -c cdmp-fit -s j -l jobs -x -d 'Fit this many demos at the same time (threads); the output does not depend on it'

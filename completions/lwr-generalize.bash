@@ -37,9 +37,11 @@ _lwr_generalize() {
     --position-scale) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
     --norm-tolerance) COMPREPLY=(); return ;;
+    --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
+    --rate) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --difference-vectors --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --ridge --scale --servo-dt --smooth --smooth-degree --trajectory --version --weighting -N -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --difference-vectors --dt --format --help --leave-one-out --local-model --mean --method --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --rate --ridge --scale --servo-dt --smooth --smooth-degree --time-unit --trajectory --version --weighting -N -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

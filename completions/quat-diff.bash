@@ -18,9 +18,11 @@ _quat_diff() {
     --demo) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
     --norm-tolerance) COMPREPLY=(); return ;;
+    --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
+    --rate) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--demo --help --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --time-tolerance --tolerance-m --tolerance-rad --version -h" -- "$cur"))
+    COMPREPLY=($(compgen -W "--absolute-time --demo --help --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -51,10 +51,15 @@ struct ValidationOptions {
   Eigen::Index min_samples = 2;
   /// When set, validate() adds every quaternion it normalizes to it.
   NormalizationReport* normalized = nullptr;
+  /// Time stamps that do not look like seconds are an error that suggests their unit: a
+  /// movement longer than an hour, or a median step under 10 us or over 10 s (nanoseconds read
+  /// as seconds make a 2e9 s movement; man/cdmp-formats.5). Off when the caller knows the unit.
+  bool check_time_unit = true;
 };
 
 /// Check one trajectory and normalize its quaternions: equal lengths of all members, at least
-/// min_samples, finite numbers, strictly increasing time, unit quaternions within the tolerance.
+/// min_samples, finite numbers, strictly increasing time (in seconds, see check_time_unit), unit
+/// quaternions within the tolerance.
 /// Throws DataError whose place is `where` (a file name, optionally with the demo).
 void validate(Trajectory& traj, const ValidationOptions& options, const std::string& where);
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
@@ -40,6 +42,56 @@ std::string format_norm(double norm) {
                          ? std::max(3, static_cast<int>(std::ceil(-std::log10(off))) + 2)
                          : 3;
   return fmt::format("{:.{}g}", norm, std::min(digits, 17));
+}
+
+// What a recording in seconds looks like (issue 13): at most an hour long, and sampled at
+// least every 10 s and at most every 10 us.
+constexpr double kMaxDuration = 3600.0;
+constexpr double kMinMedianStep = 1e-5;
+constexpr double kMaxMedianStep = 10.0;
+
+double median_step(const Eigen::VectorXd& ts) {
+  std::vector<double> steps(static_cast<std::size_t>(ts.size() - 1));
+  for (std::size_t j = 0; j < steps.size(); ++j) {
+    steps[j] = ts(static_cast<Eigen::Index>(j) + 1) - ts(static_cast<Eigen::Index>(j));
+  }
+  const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), middle, steps.end());
+  return *middle;
+}
+
+bool looks_like_seconds(double duration, double step) {
+  return duration <= kMaxDuration && step >= kMinMedianStep && step <= kMaxMedianStep;
+}
+
+// Time stamps (at least two, increasing) whose duration or median step is not that of a
+// recording in seconds are an error suggesting the unit under which they would be one.
+void check_time_unit(const Eigen::VectorXd& ts, const std::string& where) {
+  const double duration = ts(ts.size() - 1) - ts(0);
+  const double step = median_step(ts);
+  if (looks_like_seconds(duration, step)) return;
+  const std::pair<const char*, double> units[] = {{"ms", 1e3}, {"us", 1e6}, {"ns", 1e9}};
+  std::string hint;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [unit, per_second] : units) {
+    // Of the units that fit, the one whose step is nearest a typical 10 ms, in orders of
+    // magnitude.
+    const double distance = std::abs(std::log10(step / per_second / 1e-2));
+    if (looks_like_seconds(duration / per_second, step / per_second) && distance < best) {
+      best = distance;
+      hint = fmt::format("--time-unit {}", unit);
+    }
+  }
+  if (hint.empty()) hint = "--time-unit ms|us|ns";
+  const std::string what =
+      duration > kMaxDuration
+          ? fmt::format("the time stamps span {:g} s, more than an hour", duration)
+          : fmt::format("the median time step is {:g} s, {}", step,
+                        step < kMinMedianStep ? "under 10 us" : "over 10 s");
+  throw DataError(where, fmt::format("{}; if they are not seconds, give their unit: {} "
+                                     "(--time-unit s takes them as seconds; --rate HZ is for "
+                                     "files without time stamps)",
+                                     what, hint));
 }
 
 void check_rows(Eigen::Index rows, Eigen::Index t, detail::Member member, std::size_t demo,
@@ -118,6 +170,7 @@ void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& optio
                                   traj.ts(j - 1)));
     }
   }
+  if (options.check_time_unit) check_time_unit(traj.ts, locate(demo, Member::ts, -1));
   check_finite(traj.ps, Member::ps, demo, locate);
   for (const auto& [values, member] : derivatives) {
     if (*values) check_finite(**values, member, demo, locate);

@@ -306,7 +306,8 @@ void record_column(const ColumnName& column, int field, std::size_t count, const
 
 // The generic columns q0..q3 in the orientation slots (w, x, y, z) by the stated order, and every
 // fixed column present.
-void resolve_fixed_columns(HeaderFields& at, QuatOrder quat_order, const std::string& where) {
+void resolve_fixed_columns(HeaderFields& at, QuatOrder quat_order, bool rate,
+                           const std::string& where) {
   if (at.any_named_quat && at.any_generic_quat) {
     throw DataError(where, "both qw, qx, qy, qz and q0, q1, q2, q3 columns; give one quaternion");
   }
@@ -324,9 +325,14 @@ void resolve_fixed_columns(HeaderFields& at, QuatOrder quat_order, const std::st
       at.named_at[kSlotOrientation + component] = at.generic_at[k];
     }
   }
+  if (rate && at.named_at[kSlotTime] >= 0) {
+    throw UsageError(fmt::format("--rate is for files without time stamps; {} has a time column "
+                                 "'t' (leave --rate out, or give --time-unit)",
+                                 where));
+  }
   std::vector<std::string> missing;
   const char* fixed_names[kSlotsFixed] = {"t", "px", "py", "pz", "qw", "qx", "qy", "qz"};
-  for (int s = 0; s < kSlotsFixed; ++s) {
+  for (int s = rate ? kSlotPosition : 0; s < kSlotsFixed; ++s) {
     if (at.named_at[s] < 0) missing.emplace_back(fixed_names[s]);
   }
   if (!missing.empty()) {
@@ -340,7 +346,9 @@ void resolve_fixed_columns(HeaderFields& at, QuatOrder quat_order, const std::st
 void assign_slots(const HeaderFields& at, std::size_t count, const std::string& where,
                   Layout& layout) {
   layout.slot.assign(count, -1);
-  for (int s = 0; s < kSlotsFixed; ++s) layout.slot[at.named_at[s]] = s;
+  for (int s = 0; s < kSlotsFixed; ++s) {
+    if (at.named_at[s] >= 0) layout.slot[at.named_at[s]] = s;  // t is absent under --rate
+  }
   for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
     const int* group = &at.named_at[kSlotsFixed + 3 * g];
     const int present = (group[0] >= 0) + (group[1] >= 0) + (group[2] >= 0);
@@ -375,7 +383,7 @@ void assign_slots(const HeaderFields& at, std::size_t count, const std::string& 
 }
 
 Layout parse_header(const std::vector<Field>& fields, const std::string& where,
-                    QuatOrder quat_order) {
+                    const ReadOptions& options) {
   Layout layout;
   HeaderFields at;
   for (std::size_t f = 0; f < fields.size(); ++f) {
@@ -394,7 +402,7 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     layout.names.push_back(name);
     record_column(*column, static_cast<int>(f), fields.size(), where, layout, at);
   }
-  resolve_fixed_columns(at, quat_order, where);
+  resolve_fixed_columns(at, options.quat_order, options.rate > 0.0, where);
   assign_slots(at, fields.size(), where, layout);
   return layout;
 }
@@ -406,7 +414,8 @@ struct DemoRows {
   std::vector<std::size_t> lines;
 };
 
-Trajectory make_trajectory(const DemoRows& rows, const Layout& layout) {
+Trajectory make_trajectory(const DemoRows& rows, const Layout& layout,
+                           const ReadOptions& options) {
   const auto t = static_cast<Eigen::Index>(rows.lines.size());
   const std::size_t w = static_cast<std::size_t>(layout.width);
   auto at = [&](Eigen::Index j, int slot) {
@@ -422,7 +431,11 @@ Trajectory make_trajectory(const DemoRows& rows, const Layout& layout) {
   Trajectory traj;
   traj.name = rows.name;
   traj.ts.resize(t);
-  for (Eigen::Index j = 0; j < t; ++j) traj.ts(j) = at(j, kSlotTime);
+  // Division, not a product with 1 / units: exact for seconds, and correctly rounded else.
+  for (Eigen::Index j = 0; j < t; ++j) {
+    traj.ts(j) = options.rate > 0.0 ? static_cast<double>(j) / options.rate
+                                    : at(j, kSlotTime) / options.time_units_per_second;
+  }
   traj.ps = block3(kSlotPosition);
   traj.qs.reserve(static_cast<std::size_t>(t));
   for (Eigen::Index j = 0; j < t; ++j) {
@@ -529,7 +542,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
   }
   const std::size_t header_line = lines.line();
   split_fields(line, fields, LinePlace{name, header_line});
-  const Layout layout = parse_header(fields, LinePlace{name, header_line}, options.quat_order);
+  const Layout layout = parse_header(fields, LinePlace{name, header_line}, options);
   const std::size_t field_count = layout.names.size();
 
   // Reserve for all lines of the text at once: one pass of memchr is cheap next to parsing.
@@ -546,7 +559,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
   bool started = false;
   auto finish_demo = [&] {
     finished.insert(rows.name);
-    db.push_back(make_trajectory(rows, layout));
+    db.push_back(make_trajectory(rows, layout, options));
     demo_lines.push_back(rows.lines);
     rows.values.clear();
     rows.lines.clear();

@@ -399,6 +399,11 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
     return read_root_attributes(root, name);
   });
   if (group_names.empty()) throw DataError(name, "no demonstrations (no groups under /)");
+  if (options.rate > 0.0) {
+    throw UsageError(fmt::format("--rate is for files without time stamps; the demos of {} have "
+                                 "them (dataset time)",
+                                 name));
+  }
   detail::DatabaseCheck check(
       options.validation, [&](std::size_t demo, Member member, Eigen::Index row) -> std::string {
         const std::string& group = group_names[demo];
@@ -413,6 +418,7 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
     Trajectory traj = at(where, [&] {
       return read_demo(open_member<H5::Group>(file, demo, where), demo, name, xyzw);
     });
+    traj.ts /= options.time_units_per_second;  // exact for seconds
     check.add(traj, i);
     const Hdf5WatchPause pause;  // the sink's work is not the library's
     sink(i, group_names.size(), std::move(traj));

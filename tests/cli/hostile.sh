@@ -248,11 +248,14 @@ trajectory_cases=(
 for case in "${trajectory_cases[@]}"; do
   name=${case//./\\.}
   if [ "$case" = time_huge.csv ]; then
-    # Two samples 1e308 s apart cover good.csv's time span: a valid comparison, and the error
-    # the other way round names good.csv, the file that does not cover.
-    run_ok quat-diff good.csv "$C/$case" --per-sample per-sample.csv
-    run_case 2 "good\\.csv" quat-diff "$C/$case" ../good.csv
-    run_case 1 "$name" cdmp-fit "$C/$case" -o fit.json
+    # A movement of 1e308 s is not in seconds (issue 13: over an hour) unless --time-unit s
+    # says so. Then two samples 1e308 s apart cover good.csv's time span: a valid comparison,
+    # and the error the other way round names good.csv, the file that does not cover.
+    run_case 2 "$name.*more than an hour" quat-diff ../good.csv "$C/$case"
+    run_ok quat-diff --time-unit s good.csv "$C/$case" --per-sample per-sample.csv
+    run_case 2 "good\\.csv" quat-diff --time-unit s "$C/$case" ../good.csv
+    run_case 1 "$name.*more than an hour" cdmp-fit "$C/$case" -o fit.json
+    run_case 1 "$name" cdmp-fit --time-unit s "$C/$case" -o fit.json
     continue
   fi
   case $case in

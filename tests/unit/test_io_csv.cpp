@@ -230,6 +230,39 @@ TEST_CASE("CSV quaternions near unit norm are read normalized and reported", "[i
   CHECK(report.largest == Approx(0.02).epsilon(1e-9));
 }
 
+TEST_CASE("CSV time units, --rate, and time stamps that are not seconds", "[io_csv]") {
+  // Nanoseconds as ROS writes them: a 20 ms movement that reads as 2e7 s.
+  const std::string ns = std::string(kHeader) +
+                         "1702000000000000000,0,0,0,1,0,0,0\n1702000000010000000,0,0,0,1,0,0,0\n"
+                         "1702000000020000000,0,0,0,1,0,0,0\n";
+  CHECK_THAT(error_of(ns),
+             Equals("demo.csv: the time stamps span 2e+07 s, more than an hour; if they are not "
+                    "seconds, give their unit: --time-unit ns (--time-unit s takes them as "
+                    "seconds; --rate HZ is for files without time stamps)"));
+  ReadOptions in_ns;
+  in_ns.time_units_per_second = 1e9;
+  in_ns.validation.check_time_unit = false;
+  const cdmp::Database db = read(ns, in_ns);
+  CHECK(db[0].ts(0) == 1702000000.0);
+  CHECK(db[0].ts(2) == 1702000000.02);
+  // A median step under 10 us: no unit makes it seconds.
+  CHECK_THAT(error_of(std::string(kHeader) + "0,0,0,0,1,0,0,0\n1e-6,0,0,0,1,0,0,0\n"),
+             StartsWith("demo.csv: the median time step is 1e-06 s, under 10 us; if they are not "
+                        "seconds, give their unit: --time-unit ms|us|ns"));
+  // Without time stamps, --rate places sample j at j / rate; with them, it is a usage error.
+  const std::string timeless = "px,py,pz,qw,qx,qy,qz\n0,0,0,1,0,0,0\n1,0,0,1,0,0,0\n2,0,0,1,0,0,0\n";
+  CHECK_THAT(error_of(timeless), Equals("demo.csv:1: missing column t"));
+  ReadOptions at_4_hz;
+  at_4_hz.rate = 4.0;
+  const cdmp::Database sampled = read(timeless, at_4_hz);
+  CHECK(sampled[0].ts == Eigen::Vector3d(0.0, 0.25, 0.5));
+  CHECK(sampled[0].ps(2, 0) == 2.0);
+  CHECK_THROWS_MATCHES(read(ns, at_4_hz), cdmp::UsageError,
+                       Catch::Matchers::Message("--rate is for files without time stamps; "
+                                                "demo.csv:1 has a time column 't' (leave --rate "
+                                                "out, or give --time-unit)"));
+}
+
 TEST_CASE("CSV demo and query errors", "[io_csv]") {
   const std::string header = "demo,t,px,py,pz,qw,qx,qy,qz,s0\n";
   CHECK_THAT(error_of(header + "a,0,0,0,0,1,0,0,0,1\na,1,0,0,0,1,0,0,0,1\n"

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <utility>
+#include <vector>
+
 #include "cdmp/io/file.hpp"
 #include "common/cli.hpp"
 
@@ -12,6 +15,10 @@ io::ReadOptions ReadArgs::options(NormalizationReport* normalized) const {
   read.quat_order = quat_order;
   read.validation.norm_tolerance = norm_tolerance;
   read.validation.normalized = normalized;
+  read.time_units_per_second = time_unit.value_or(1.0);
+  read.rate = rate;
+  // A unit or a rate given is known: only stamps taken as seconds by default are checked.
+  read.validation.check_time_unit = !time_unit && rate == 0.0;
   return read;
 }
 
@@ -21,6 +28,22 @@ void add_read_options(CLI::App& app, ReadArgs& args) {
                     "quaternions of input trajectories within this of unit norm (| |q| - 1 | <= "
                     "TOL) are normalized, with a note on stderr; beyond it they are an error",
                     "TOL", CLI::NonNegativeNumber);
+  const std::vector<std::pair<std::string, std::optional<double>>> units = {
+      {"s", 1.0}, {"ms", 1e3}, {"us", 1e6}, {"ns", 1e9}};
+  CLI::Option* unit =
+      add_choice_option(app, "--time-unit", args.time_unit, units,
+                        "unit of the time stamps of input trajectories: s, ms, us or ns; they "
+                        "are divided accordingly. Without it, stamps that do not look like "
+                        "seconds (over an hour, or a median step under 10 us or over 10 s) are "
+                        "an error")
+          ->type_name("UNIT")
+          ->default_str("s");
+  app.add_option("--rate", args.rate,
+                 "sample rate of input trajectories without time stamps (a CSV without column "
+                 "t): sample j is at j / HZ s")
+      ->type_name("HZ")
+      ->check(CLI::PositiveNumber)
+      ->excludes(unit);
 }
 
 void note_normalized(std::ostream& err, const std::string& tool, const std::string& input,

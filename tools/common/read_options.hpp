@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <ostream>
 #include <string>
 
@@ -16,13 +17,17 @@ namespace cdmp::cli {
 struct ReadArgs {
   io::QuatOrder quat_order = io::QuatOrder::unstated;            ///< --quat-order
   double norm_tolerance = ValidationOptions{}.norm_tolerance;  ///< --norm-tolerance
+  /// --time-unit, as units in a second; unset: seconds, and stamps that do not look like
+  /// seconds are an error (ValidationOptions::check_time_unit).
+  std::optional<double> time_unit;
+  double rate = 0.0;  ///< --rate HZ; 0: the files have time stamps
 
   /// The ReadOptions these stand for; the reading adds what it normalizes to `normalized`
   /// (may be null).
   io::ReadOptions options(NormalizationReport* normalized) const;
 };
 
-/// --quat-order and --norm-tolerance.
+/// --quat-order, --norm-tolerance, --time-unit and --rate.
 void add_read_options(CLI::App& app, ReadArgs& args);
 
 /// The note "<tool>: note: <input>: N quaternions normalized (largest | |q| - 1 | D)" on `err`,

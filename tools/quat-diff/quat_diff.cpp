@@ -46,6 +46,9 @@ void add_options(CLI::App& app, Args& d) {
   cli::add_number_option(app, "--time-tolerance", d.time_tolerance,
                          "seconds by which B may fall short of A's time span and still cover it",
                          "SECONDS", CLI::NonNegativeNumber);
+  app.add_flag("--absolute-time", d.absolute_time,
+               "compare at the time stamps as they are, instead of on time measured from each "
+               "demo's first sample");
   app.add_option("--demo", d.demo,
                  "compare only the demo of this name (a file holding one demo uses it whatever "
                  "its name)")
@@ -63,6 +66,15 @@ Database select(Database db, const std::string& demo, const std::string& where) 
   for (const Trajectory& traj : db) names.push_back(detail::printable(traj.name));
   throw DataError(where, fmt::format("no demo '{}'; the file holds {}", detail::printable(demo),
                                      fmt::join(names, ", ")));
+}
+
+// Time measured from each demo's first sample: a recording that starts at t0 != 0 compares with
+// its reproduction by cdmp-run, which starts at 0 (man/quat-diff.1).
+void from_first_sample(Database& db) {
+  for (Trajectory& traj : db) {
+    const double t0 = traj.ts(0);
+    traj.ts.array() -= t0;
+  }
 }
 
 std::string per_sample_csv(const std::vector<Comparison>& cs,
@@ -180,7 +192,7 @@ int run(const Args& d, cli::Streams& streams) {
   const bool b_first = d.a == "-";
   Database b;
   if (b_first) b = select(io::read_trajectories(d.b, read_b), d.demo, name_b);
-  const Database a = select(io::read_trajectories(d.a, read_a), d.demo, name_a);
+  Database a = select(io::read_trajectories(d.a, read_a), d.demo, name_a);
   if (!b_first) b = select(io::read_trajectories(d.b, read_b), d.demo, name_b);
   if ((a.size() == 1) != (b.size() == 1)) {
     const bool many_a = a.size() > 1;
@@ -191,6 +203,10 @@ int run(const Args& d, cli::Streams& streams) {
                     fmt::format("holds {} demos and {} one: pick the demo to compare with --demo "
                                 "NAME (one of {})",
                                 many.size(), many_a ? name_b : name_a, fmt::join(names, ", ")));
+  }
+  if (!d.absolute_time) {
+    from_first_sample(a);
+    from_first_sample(b);
   }
   CompareOptions options;
   options.overlap_only = d.overlap;

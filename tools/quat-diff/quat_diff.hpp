@@ -22,6 +22,7 @@ struct Args {
   bool overlap = false;
   double time_tolerance = CompareOptions{}.time_tolerance;
   std::string demo;
+  bool absolute_time = false;
   cli::ReadArgs read;  ///< --quat-order, --norm-tolerance
 };
 

@@ -27,6 +27,13 @@ enum class QuatOrder { unstated, wxyz, xyzw };
 
 struct ReadOptions {
   QuatOrder quat_order = QuatOrder::unstated;
+  /// Units of the file's time stamps in a second (1 for s, 1e3 ms, 1e6 us, 1e9 ns): the stamps
+  /// are divided by it as they are read.
+  double time_units_per_second = 1.0;
+  /// Samples per second of a file without time stamps (a CSV without column t): sample j is at
+  /// j / rate s. 0: the file must have time stamps. A rate for a file with time stamps (a t
+  /// column, any HDF5 demo) is a UsageError.
+  double rate = 0.0;
   ValidationOptions validation;
 };
 
