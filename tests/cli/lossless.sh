@@ -68,7 +68,10 @@ command -v strace >/dev/null 2>&1 || fail "strace(1) is not installed (Debian: s
 one_write() {  # one_write REGEX CMD...: CMD writes stderr once, a line matching REGEX
   local regex=$1
   shift
-  strace -f -qq -e trace=write -e signal=none -s 400 -o trace.txt "$@" >/dev/null 2>&1 || true
+  # LeakSanitizer cannot run under ptrace and says so on stderr: off for the traced run (a
+  # sanitized build; elsewhere the variable is unused).
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    strace -f -qq -e trace=write -e signal=none -s 400 -o trace.txt "$@" >/dev/null 2>&1 || true
   [ "$(grep -c 'write(2, ' trace.txt)" -eq 1 ] || { cat trace.txt >&2; fail "'$*': not one write"; }
   grep -Eq "write\(2, \"$regex\\\\n\", [0-9]+\) = [0-9]+$" trace.txt ||
     { cat trace.txt >&2; fail "'$*': the write is not the whole line"; }
