@@ -57,7 +57,7 @@ class QueryIndex {
   double median_spacing() const;
 
  private:
-  struct Tree;  // the scaled queries (D x M) and nanoflann's tree over them (lwr.cpp)
+  struct Tree;             // the scaled queries (D x M) and nanoflann's tree over them (lwr.cpp)
   Eigen::VectorXd scale_;  ///< (D)
   std::shared_ptr<const Tree> tree_;
 };

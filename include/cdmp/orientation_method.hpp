@@ -84,5 +84,4 @@ OrientationSamples paper_orientation(const OrientationQuery& q,
 OrientationSamples naive_orientation(const OrientationQuery& q,
                                      const Eigen::Ref<const Eigen::MatrixXd>& fitted);
 
-
 }  // namespace cdmp

@@ -21,8 +21,8 @@ struct KernelWindows {
   Eigen::Index walk(const Eigen::VectorXd& centers, double x, Eigen::Index hint) const;
   /// The kernels [first, first + count) that can be within the cutoff of the largest for a phase
   /// x with c_{k-1} > x >= c_k: every kernel unless the centers are decreasing and x is finite.
-  Basis::KernelRange around(const Eigen::VectorXd& centers, const Eigen::VectorXd& widths,
-                            double x, Eigen::Index k) const;
+  Basis::KernelRange around(const Eigen::VectorXd& centers, const Eigen::VectorXd& widths, double x,
+                            Eigen::Index k) const;
 
   bool decreasing = false;    // centers strictly decreasing: x can be located by bisection
   Eigen::VectorXd min_below;  // (N) min_{j <= i} h_j: bounds the exponents of kernels 0..i

@@ -37,7 +37,6 @@ Eigen::VectorXd servo_grid(double tau, double servo_dt) {
   return Eigen::VectorXd::LinSpaced(steps + 1, 0.0, tau);
 }
 
-
 // The stages of one query, in the order generalize() runs them.
 
 using detail::format_vector;

@@ -1,12 +1,12 @@
 #include "cdmp/lwr.hpp"
 
 #include <fmt/format.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <nanoflann.hpp>
 #include <utility>
 
 #include "cdmp/detail/printable.hpp"
