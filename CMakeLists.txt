@@ -83,7 +83,8 @@ target_link_libraries(cdmp_io
 add_library(cdmp_tools_common STATIC
   tools/common/allocator.cpp tools/common/cli.cpp tools/common/fit_options.cpp
   tools/common/input_notes.cpp tools/common/read_options.cpp
-  tools/common/hdf5_deadline.cpp tools/common/numbers.cpp tools/common/output_safety.cpp)
+  tools/common/hdf5_deadline.cpp tools/common/numbers.cpp tools/common/output_safety.cpp
+  tools/common/process_end.cpp)
 target_include_directories(cdmp_tools_common PUBLIC ${PROJECT_SOURCE_DIR}/tools
                            ${PROJECT_BINARY_DIR}/include)
 target_link_libraries(cdmp_tools_common
