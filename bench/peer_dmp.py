@@ -12,7 +12,8 @@ rollout as CSV (t,px,py,pz,qw,qx,qy,qz) to stdout.
   python3 bench/peer_dmp.py DEMO.csv [-N 50] [--repeat K] [--report]
 
 --repeat K runs the fit and rollout K times in the same process; --report prints on stderr the
-median in-process time of one fit and rollout (reading and writing the CSV excluded), in ms.
+median in-process time of one fit and rollout (reading and writing the CSV excluded), wall and
+CPU, in ms.
 """
 import argparse
 import statistics
@@ -122,15 +123,17 @@ def main():
     parser.add_argument("--report", action="store_true")
     args = parser.parse_args()
     t, p, q = read_demo(args.demo)
-    times = []
+    times, cpu = [], []
     for _ in range(args.repeat):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         out = rollout(fit(t, p, q, args.N))
         times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
     np.savetxt(sys.stdout, out, delimiter=",", header="t,px,py,pz,qw,qx,qy,qz", comments="",
                fmt="%.17g")
     if args.report:
-        print(f"{1e3 * statistics.median(times):.3f}", file=sys.stderr)
+        print(f"{1e3 * statistics.median(times):.3f} {1e3 * statistics.median(cpu):.3f}",
+              file=sys.stderr)
 
 
 if __name__ == "__main__":

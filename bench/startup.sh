@@ -11,9 +11,10 @@
 # one interpreter) as a process. Each command runs N times (default 200), in R rounds (default 5)
 # that interleave the commands, so that a burst of load on the shared machine hits all of them; the
 # table gives the median wall time of all runs. Page faults and peak memory: the median of 11 runs
-# under /usr/bin/time -v. The peer's in-process time (fit and rollout only, reading and writing
+# under /usr/bin/time -v; instructions by valgrind --tool=callgrind when installed. The peer's in-process time (fit and rollout only, reading and writing
 # the CSV excluded, warm: the median of 21 repetitions in one interpreter) is its own line; the
-# pipeline's ratio is taken against it. Needs hyperfine, jq, GNU time, python3 with NumPy.
+# pipeline's ratio is taken against it. CPU time (hyperfine's user + system, mean) is given beside
+# the wall time: on a loaded machine the wall time is mostly waiting for a core. Needs hyperfine, jq, GNU time, python3 with NumPy.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 runs=200
@@ -76,7 +77,8 @@ hyperfine_round() {
   local cmds=()
   while IFS=$'\t' read -r label cmd; do cmds+=(-n "$label" "$cmd"); done <"$set.tsv"
   hyperfine "${shell[@]}" --style none --warmup 3 --runs "$per_round" \
-    --export-json "$set-$round.json" "${cmds[@]}" >/dev/null
+    --export-json "$set-$round.json" "${cmds[@]}" >/dev/null 2>hyperfine.err ||
+    { cat hyperfine.err >&2; exit 1; }  # (its warnings about outliers are expected here)
 }
 for round in $(seq "$rounds"); do
   hyperfine_round simple "$round"
@@ -92,9 +94,16 @@ faults() {
     awk -F': ' '/Minor .*page faults/ { f = $2 } /Maximum resident/ { r = $2 } END { print f, r }' time.txt
   done | sort -n | sed -n 6p
 }
+# instructions CMD...: the instructions the process ran (valgrind --tool=callgrind, with the dynamic
+# loader's; the same from run to run, unlike the times), or - without valgrind.
+instructions() {
+  command -v valgrind >/dev/null || { echo -; return; }
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 >/dev/null |
+    awk '/Collected :/ { print $NF }'
+}
 while IFS=$'\t' read -r label cmd; do
   # shellcheck disable=SC2086  # the command line is split into its words on purpose
-  printf '%s\t%s\n' "$label" "$(faults $cmd)"
+  printf '%s\t%s %s\n' "$label" "$(faults $cmd)" "$(instructions $cmd)"
 done <simple.tsv >faults.tsv
 for b in "${builds[@]}"; do
   printf '%s\t%s\t%s\n' "$b" "$(stat -c %s "$b/cdmp-fit")" "$(stat -c %s "$b/cdmp-run")"
@@ -102,36 +111,41 @@ done >sizes.tsv
 
 "$python" - "$per_round" "$rounds" "$(cat peer-ms.txt)" "${builds[@]}" <<'EOF'
 import glob, json, statistics, sys
-per_round, rounds, peer_ms = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+per_round, rounds = int(sys.argv[1]), int(sys.argv[2])
+peer_ms, peer_cpu = map(float, sys.argv[3].split())
 builds = sys.argv[4:]
-times = {}
+times, cpu = {}, {}
 for path in sorted(glob.glob("simple-*.json")) + sorted(glob.glob("piped-*.json")):
     for r in json.load(open(path))["results"]:
         times.setdefault(r["command"], []).extend(r["times"])
+        cpu.setdefault(r["command"], []).append(r["user"] + r["system"])  # a round's mean
 med = {k: 1e3 * statistics.median(v) for k, v in times.items()}
+cpu = {k: 1e3 * statistics.mean(v) for k, v in cpu.items()}
 faults = dict(line.rstrip("\n").split("\t") for line in open("faults.tsv"))
 print(f"Start-up, {rounds} rounds x {per_round} runs per command, median wall time:\n")
 for k, b in enumerate(builds):
     print(f"[{k}] {b}")
-print("\n| command | median (ms) | / jq --version | minor page faults | max RSS (kB) |")
-print("|---|---|---|---|---|")
-jq = med["jq --version"]
+print("\n| command | median (ms) | / jq --version | CPU, user + sys (ms) | / jq's | minor page faults | max RSS (kB) | instructions |")
+print("|---|---|---|---|---|---|---|---|")
+jq, jq_cpu = med["jq --version"], cpu["jq --version"]
 for label, ms in med.items():
     if label in faults:
-        f, rss = faults[label].split()
-        print(f"| `{label}` | {ms:.2f} | {ms / jq:.2f}x | {f} | {rss} |")
-print("\n| pipeline (1000-sample demo, through sh) | median (ms) |")
-print("|---|---|")
+        f, rss, ir = faults[label].split()
+        c = cpu[label]
+        print(f"| `{label}` | {ms:.2f} | {ms / jq:.2f}x | {c:.2f} | {c / jq_cpu:.2f}x | {f} | {rss} | {ir} |")
+print("\n| pipeline (1000-sample demo, through sh) | median (ms) | CPU, user + sys (ms) |")
+print("|---|---|---|")
 for label, ms in med.items():
     if label not in faults:
-        print(f"| `{label}` | {ms:.2f} |")
-print(f"| peer in-process (fit + rollout, warm, median of 21) | {peer_ms:.2f} |")
-print("\n| pipeline | peer in-process / pipeline | peer process / pipeline | issue's 405 ms / pipeline |")
-print("|---|---|---|---|")
+        print(f"| `{label}` | {ms:.2f} | {cpu[label]:.2f} |")
+print(f"| peer in-process (fit + rollout, warm, median of 21) | {peer_ms:.2f} | {peer_cpu:.2f} |")
+print("\n| pipeline | peer in-process / pipeline | the same, CPU | peer process / pipeline | issue's 405 ms / pipeline |")
+print("|---|---|---|---|---|")
 peer_process = med["python3 bench/peer_dmp.py (process)"]
 for label, ms in med.items():
     if "|" in label:
-        print(f"| `{label}` | {peer_ms / ms:.1f}x | {peer_process / ms:.1f}x | {405 / ms:.1f}x |")
+        print(f"| `{label}` | {peer_ms / ms:.1f}x | {peer_cpu / cpu[label]:.1f}x | "
+              f"{peer_process / ms:.1f}x | {405 / ms:.1f}x |")
 print("\n| build | cdmp-fit (bytes) | cdmp-run (bytes) |")
 print("|---|---|---|")
 for line in open("sizes.tsv"):
