@@ -2,7 +2,7 @@
 complete -c cdmp-fit -s h -l help -d 'Print this help message and exit'
 complete -c cdmp-fit -l version -d 'Display program version information and exit'
 complete -c cdmp-fit -l no-provenance -d 'write outputs without the tool, version and command line that made them'
-complete -c cdmp-fit -l name -x -d 'name of the demo of the one input file (a file of one unnamed demo among several takes its file name\'s stem)'
+complete -c cdmp-fit -l name -x -d 'name of the demo of the one input file (a file of one unnamed demo takes its file name\'s stem; stdin none)'
 complete -c cdmp-fit -l manifest -r -F -d 'CSV listing input files (file, and optionally name and query columns s0, s1, ...; paths relative to its folder): a database from separate recordings'
 complete -c cdmp-fit -s o -l output -r -F -d 'DMP parameter file (JSON) (\'-\' is stdout)'
 complete -c cdmp-fit -s N -l basis -x -d 'Number of Gaussian basis functions per DMP (Eq. 5), >= 2, or auto: per demo the smallest N from 50 up (at most 2000) whose fit reproduces the demo within --fit-tolerance; a database takes the largest its demos need'

@@ -2,7 +2,7 @@
 complete -c lwr-generalize -s h -l help -d 'Print this help message and exit'
 complete -c lwr-generalize -l version -d 'Display program version information and exit'
 complete -c lwr-generalize -l no-provenance -d 'write outputs without the tool, version and command line that made them'
-complete -c lwr-generalize -l name -x -d 'name of the demo of the one input file (a file of one unnamed demo among several takes its file name\'s stem)'
+complete -c lwr-generalize -l name -x -d 'name of the demo of the one input file (a file of one unnamed demo takes its file name\'s stem; stdin none)'
 complete -c lwr-generalize -l manifest -r -F -d 'CSV listing input files (file, and optionally name and query columns s0, s1, ...; paths relative to its folder): a database from separate recordings'
 complete -c lwr-generalize -l query -x -d 'One query: its values separated by commas, e.g. 0.35 or 35,10'
 complete -c lwr-generalize -l queries -r -F -d 'Query table of queries (cdmp-formats(5)): a header naming the query dimensions and optionally a \'name\' column; one DMP per row'

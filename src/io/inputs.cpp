@@ -39,7 +39,7 @@ void apply(const InputFile& input, bool several, Database& db) {
                                                  file, db.size(), what));
   }
   if (names) db.front().name = input.name;
-  if (!names && several && db.size() == 1 && db.front().name.empty()) {
+  if (!names && (several || input.path != "-") && db.size() == 1 && db.front().name.empty()) {
     db.front().name = stem_of(input.path);
   }
   if (queries) {
@@ -94,7 +94,14 @@ void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions
   if (inputs.empty()) throw UsageError("no input files");
   const InputFile& first = inputs.front();
   if (inputs.size() == 1 && first.name.empty() && first.query.size() == 0) {
-    for_each_trajectory(first.path, options, sink);  // streamed as the file is read
+    // Streamed as the file is read; a file (not stdin) of one unnamed demo names it by its stem.
+    for_each_trajectory(first.path, options,
+                        [&](std::size_t index, std::size_t count, Trajectory&& demo) {
+                          if (count == 1 && demo.name.empty() && first.path != "-") {
+                            demo.name = stem_of(first.path);
+                          }
+                          sink(index, count, std::move(demo));
+                        });
     return;
   }
   Merged merged;

@@ -40,9 +40,17 @@ expect_status 0 cdmp-fit --no-provenance rec/demo_02.csv rec/demo_00.csv -o two.
   fail "files of one unnamed demo are not named by their stems"
 jq -e --slurpfile ref ref.json '.dmps[0].weights_p == $ref[0].dmps[2].weights_p' two.json \
   >/dev/null || fail "demo_02.csv fits other weights than the database's demo_02"
-# A single file keeps its unnamed demo unnamed; --name names it.
+# A single file of one unnamed demo is named by its stem too; stdin has none and stays unnamed;
+# --name names it. Recordings fitted one by one then merge (the issue's merge-dmps.jq refusal).
 cdmp-fit --no-provenance rec/demo_00.csv -o one.json
-[ "$(jq -r '.dmps[0].name' one.json)" = "" ] || fail "a single file's demo was named"
+[ "$(jq -r '.dmps[0].name' one.json)" = "demo_00" ] || fail "a single file's demo was not named"
+cdmp-fit --no-provenance - <rec/demo_00.csv -o stdin.json
+[ "$(jq -r '.dmps[0].name' stdin.json)" = "" ] || fail "a demo read from stdin was named"
+cdmp-fit --no-provenance rec/demo_01.csv -o one1.json
+jq -s -f "$CDMP_SOURCE_DIR/experiments/sharding/merge-dmps.jq" one.json one1.json >merged.json ||
+  fail "DMP files fitted one recording at a time do not merge"
+[ "$(jq -r '[.dmps[].name] | join(" ")' merged.json)" = "demo_00 demo_01" ] ||
+  fail "the merged DMP file lost the recordings' names"
 cdmp-fit --no-provenance --name left rec/demo_00.csv -o left.json
 [ "$(jq -r '.dmps[0].name' left.json)" = "left" ] || fail "--name did not name the demo"
 expect_status 2 cdmp-fit --name left rec/demo_00.csv rec/demo_01.csv -o /dev/null

@@ -111,8 +111,8 @@ void add_input_options(CLI::App& app, InputArgs& args, const std::string& positi
   app.add_option(positional, args.files, what)->type_name("FILE...");
   args.required = required;
   app.add_option("--name", args.name,
-                 "name of the demo of the one input file (a file of one unnamed demo among "
-                 "several takes its file name's stem)")
+                 "name of the demo of the one input file (a file of one unnamed demo takes its "
+                 "file name's stem; stdin none)")
       ->type_name("NAME");
   if (!manifest) return;
   app.add_option("--manifest", args.manifest,

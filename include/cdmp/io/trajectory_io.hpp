@@ -231,9 +231,9 @@ struct InputFile {
 /// query columns s0, s1, ... Throws DataError naming the manifest and the line.
 std::vector<InputFile> read_manifest(const std::string& path);
 
-/// The demos of several files as one database, in the order of the files: a file of one unnamed
-/// demo among several takes its file name's stem as name, an input's name and query are given
-/// to its file's one demo, names must be unique and queries of one dimension (DataError naming
+/// The demos of several files as one database, in the order of the files: a file (a single one
+/// too) of one unnamed demo takes its file name's stem as name (stdin alone none), an input's
+/// name and query are given to its file's one demo, names must be unique and queries of one dimension (DataError naming
 /// both files). One file with nothing said of it is for_each_trajectory(path), read as it
 /// streams; else every file is read whole before the first demo goes to the sink.
 void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
