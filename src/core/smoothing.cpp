@@ -332,11 +332,9 @@ MatrixX3 smooth_reflected(const Eigen::VectorXd& ts, const MatrixX3& ps, double 
   for (Eigen::Index j = 0; j < count; ++j) {
     const double* row = smoother.row(m + j, lo, hi);
     diagonal += row[m + j - lo];
-    double sum[3] = {0.0, 0.0, 0.0};
-    for (Eigen::Index k = lo; k <= hi; ++k) {
-      for (int c = 0; c < 3; ++c) sum[c] += row[k - lo] * ext(k, c);
-    }
-    out.row(j) << sum[0], sum[1], sum[2];
+    // Three dot products of the row with the window's columns, by Eigen's vectorized kernels.
+    const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
+    for (int c = 0; c < 3; ++c) out(j, c) = weights.dot(ext.col(c).segment(lo, hi - lo + 1));
   }
   if (trace != nullptr) *trace = diagonal;
   return out;
