@@ -34,7 +34,11 @@ struct GeneralizeOptions {
   double servo_dt = 0.001;
   /// Fraction of the generalized tau over which the sampled orientation is blended into the
   /// generalized start (first part) and goal (last part) before the re-fit; in (0, 0.5].
-  double blend_fraction = 0.1;
+  /// Within the end's window the blend replaces r(x) by its end value r_end, which a movement
+  /// still approaching its goal has not reached: on the simulation experiment 0.05 has the worst
+  /// interior error 2.0e-5 rad, 0.1 has 7.4e-5, 0.2 3.9e-4 (README, "The paper's simulation
+  /// experiment"); below 0.05 the Eq. 21 fit error near the end grows back (0.03: 2.1e-5).
+  double blend_fraction = 0.05;
 
   /// Start adaptation (issue 15): the actual start pose, when known. The offset from the
   /// generalized start (Eqs. 28-31's weighted mean of the starts) fades out over the movement in

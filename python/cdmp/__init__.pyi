@@ -235,7 +235,7 @@ class Database:
         local_model: LocalModel = "constant",
         mean: Mean = "karcher",
         servo_dt: float = 0.001,
-        blend: float = 0.1,
+        blend: float = 0.05,
     ) -> float: ...
     def generalize(
         self,
@@ -247,7 +247,7 @@ class Database:
         mean: Mean = "karcher",
         bandwidth: float | Literal["auto"] | None = None,
         servo_dt: float = 0.001,
-        blend: float = 0.1,
+        blend: float = 0.05,
     ) -> CartesianDmp: ...
     def leave_one_out(
         self,
@@ -257,5 +257,5 @@ class Database:
         mean: Mean = "karcher",
         bandwidth: float | Literal["auto"] | None = None,
         servo_dt: float = 0.001,
-        blend: float = 0.1,
+        blend: float = 0.05,
     ) -> list[dict[str, object]]: ...

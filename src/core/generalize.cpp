@@ -22,10 +22,11 @@ namespace {
 // that integer, so tau = 2 s at 1 ms gives 2000 steps and not 2001 from rounding.
 constexpr double kStepCountSlack = 1e-9;
 
-// The window at the end in which the re-fit's data is brought to rest at the goal, as a share of
-// the blend window: 0.3 of the default 10 % of tau. A minimum-jerk movement has 1e-4 of its
-// travel left in its last 3 %, so the pull ahead costs far less than the fit errors.
-constexpr double kRestShareOfBlend = 0.3;
+// The window at the end in which the re-fit's data is brought to rest at the goal: 3 % of tau
+// (within the blend window). A minimum-jerk movement has 1e-4 of its travel left in its last
+// 3 %, so the pull ahead costs far less than the fit errors; a shorter pull is steeper, and the
+// re-fitted DMP then strays further from its goal after tau (test_generalize.cpp).
+constexpr double kRestFraction = 0.03;
 
 // Length of the stretch at rest appended to the re-fit's data, as a fraction of tau: phases down
 // to exp(-1.5 alpha_x), well past the last kernel's center exp(-alpha_x).
@@ -248,7 +249,7 @@ void blend_start_and_rest(const CartesianDmp& out, const Eigen::VectorXd& ts, do
   // the target exactly at the goal with zero velocity and acceleration at tau, as a recorded
   // demonstration ends. The window is short because it pulls the trajectory ahead of where it
   // would be by the motion still left in it. (A weight of 0 leaves a sample as it is, exactly.)
-  const double rest = kRestShareOfBlend * window;
+  const double rest = std::min(kRestFraction * out.tau, window);
   for (Eigen::Index j = 0; j < ts.size(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
     const double pull = min_jerk((ts(j) - (out.tau - rest)) / rest);

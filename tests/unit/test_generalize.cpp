@@ -201,9 +201,11 @@ TEST_CASE("a generalized DMP run past tau comes to rest at its goal like a fitte
       f1.rate_hz = 1000.0;
       const auto base = after_tau(fit(synthetic::slerp_trajectory(f1, q1(s)), paper_prepare().fit));
       INFO("query " << s << " generalized " << gen.first << " fitted to truth " << base.first);
-      // 5e-5 rad allows for the generalization error itself; a re-fit on [0, tau] only
-      // wandered 3.5e-4 to 6e-4 rad from the goal here.
-      CHECK(gen.first <= 2.0 * base.first + 5e-5);
+      // 8.5e-5 rad allows for the generalization error itself (the most, 7.8e-5, at the edge
+      // query 4.5 of the locally constant model with the default 5 % blend; 3.5e-5 with 10 %,
+      // whose end blend is less steep but costs 7.4e-5 rad inside the movement); a re-fit on
+      // [0, tau] only wandered 3.5e-4 to 6e-4 rad from the goal here.
+      CHECK(gen.first <= 2.0 * base.first + 8.5e-5);
       CHECK(gen.second <= 1e-5);
     }
   }
