@@ -35,6 +35,8 @@ _lwr_generalize() {
     --start-orientation) COMPREPLY=(); return ;;
     --start-fade) COMPREPLY=(); return ;;
     --loo-start) COMPREPLY=($(compgen -W "generalized recorded" -- "$cur")); return ;;
+    --align) COMPREPLY=($(compgen -W "none dtw" -- "$cur")); return ;;
+    --align-scale) COMPREPLY=(); return ;;
     -N|--basis) COMPREPLY=(); return ;;
     --fit-tolerance) COMPREPLY=(); return ;;
     --alpha-z) COMPREPLY=(); return ;;
@@ -54,7 +56,7 @@ _lwr_generalize() {
     --ignore-columns) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --bandwidth --basis --beta-z --blend --columns --difference-vectors --dt --fit-tolerance --format --formulation --help --ignore-columns --input-layout --integrator --leave-one-out --local-model --loo-start --loo-timed --manifest --max-spread --mean --method --name --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --rate --ridge --scale --servo-dt --smooth --smooth-degree --start-fade --start-orientation --start-position --time-unit --trajectory --version --weighting -N -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--align --align-scale --alpha-x --alpha-z --bandwidth --basis --beta-z --blend --columns --difference-vectors --dt --fit-tolerance --format --formulation --help --ignore-columns --input-layout --integrator --leave-one-out --local-model --loo-shape --loo-start --loo-timed --manifest --max-spread --mean --method --name --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --rate --ridge --scale --servo-dt --smooth --smooth-degree --start-fade --start-orientation --start-position --time-unit --trajectory --version --weighting -N -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

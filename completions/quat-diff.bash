@@ -18,6 +18,8 @@ _quat_diff() {
     --tolerance-m) COMPREPLY=(); return ;;
     --time-tolerance) COMPREPLY=(); return ;;
     --demo) COMPREPLY=(); return ;;
+    --align) COMPREPLY=($(compgen -W "none dtw" -- "$cur")); return ;;
+    --align-scale) COMPREPLY=(); return ;;
     --quat-order) COMPREPLY=($(compgen -W "wxyz xyzw" -- "$cur")); return ;;
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
@@ -27,7 +29,7 @@ _quat_diff() {
     --ignore-columns) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--absolute-time --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--absolute-time --align --align-scale --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -13,6 +13,8 @@ complete -c quat-diff -l overlap -d 'compare only at A\'s time stamps that B cov
 complete -c quat-diff -l time-tolerance -x -d 'seconds by which B may fall short of A\'s time span and still cover it'
 complete -c quat-diff -l absolute-time -d 'compare at the time stamps as they are, instead of on time measured from each demo\'s first sample'
 complete -c quat-diff -l demo -x -d 'compare only the demo of this name (a file holding one demo uses it whatever its name)'
+complete -c quat-diff -l align -x -a 'none dtw' -d 'Align B to A (shape only: each sample of A is compared with B at the time of B it matches, so that timing alone costs nothing) by dynamic time warping (Sakoe and Chiba 1978, slope constraint P = 1) on the rotation angle (Eq. 9) plus the position distance over --align-scale; none: do not'
+complete -c quat-diff -l align-scale -x -d 'With --align dtw: the length (m) that counts as much as 1 rad of rotation in the distance of the dynamic time warping'
 complete -c quat-diff -l quat-order -x -a 'wxyz xyzw' -d 'order of generic quaternion columns q0,q1,q2,q3 in CSV input: wxyz or xyzw (never guessed; columns qw,qx,qy,qz need no order)'
 complete -c quat-diff -l norm-tolerance -x -d 'quaternions of input trajectories within this of unit norm (| |q| - 1 | <= TOL) are normalized, with a note on stderr; beyond it they are an error'
 complete -c quat-diff -l time-unit -x -a 's ms us ns' -d 'unit of the time stamps of input trajectories: s, ms, us or ns; they are divided accordingly. Without it, stamps that do not look like seconds (over an hour, or a median step under 10 us or over 10 s) are an error'

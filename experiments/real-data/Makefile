@@ -2,8 +2,9 @@
 # of nine kinesthetic demos on a Franka Panda) with two task queries in turn, and on the synthetic
 # valve stand-in of make-synthetic valve with its timing variation. Every method and option of
 # lwr-generalize against three baselines built from the other demos: the nearest demo, the
-# kernel-weighted mean and the plain mean. Errors are timed: against the left-out demo on its own
-# time stamps (lwr-generalize --leave-one-out --loo-timed).
+# kernel-weighted mean and the plain mean. Every error twice: timed, against the left-out demo on
+# its own time stamps (lwr-generalize --leave-one-out --loo-timed), and shape only, the left-out
+# demo aligned to each prediction by dynamic time warping (--loo-shape, ALIGN_SCALE).
 # Usage: make [-j2] [BIN=folder-of-tools] [OUT=build-folder] [variables below]
 #   make table    results.csv and table.txt (the default)
 # Everything is written under OUT, never into the source tree.
@@ -27,14 +28,22 @@ SEED ?= 20160101
 VALVE_RATE ?= 200
 # BASIS: empty for the tools' default number of basis functions
 BASIS ?=
+# ALIGN_SCALE: m, the length that counts as 1 rad in the shape errors' time warping (--align-scale)
+ALIGN_SCALE ?= 0.1
 # CONFIGS: the methods and options compared (see config_flags)
-CONFIGS ?= paper linear gpr naive paper-start linear-start gpr-start
+CONFIGS ?= paper linear gpr naive paper-start linear-start gpr-start \
+  paper-dtw linear-dtw gpr-dtw naive-dtw paper-start-dtw linear-start-dtw gpr-start-dtw
 
 # paper = the paper's method (constant local model, generalized start); -start = each left-out
-# demo generalized for its own recorded start pose (start adaptation, --loo-start recorded).
+# demo generalized for its own recorded start pose (start adaptation, --loo-start recorded);
+# -dtw = the demos' phases aligned by dynamic time warping and their warp generalized
+# (--align dtw --align-scale ALIGN_SCALE).
 base_flags = $(if $(filter paper%,$(1)),--local-model constant,$(if $(filter linear%,$(1)),--local-model linear,$(if $(filter gpr%,$(1)),--local-model gpr,--method naive)))
-config_flags = $(call base_flags,$(1)) $(if $(filter %-start,$(1)),--loo-start recorded) $(if $(BASIS),-N $(BASIS))
-DATASETS := $(foreach t,$(TASKS),$(foreach k,$(KINDS),$(t)-$(k))) valve-angle
+config_flags = $(call base_flags,$(1)) $(if $(findstring -start,$(1)),--loo-start recorded) \
+  $(if $(filter %-dtw,$(1)),--align dtw) $(if $(BASIS),-N $(BASIS))
+# VALVES: the valve stand-in with its human variation (valve-angle) and without (valve-flat)
+VALVES ?= valve-angle valve-flat
+DATASETS := $(foreach t,$(TASKS),$(foreach k,$(KINDS),$(t)-$(k))) $(VALVES)
 task_of = $(firstword $(subst -, ,$(1)))
 kind_of = $(lastword $(subst -, ,$(1)))
 
@@ -48,19 +57,25 @@ $(OUT)/queries/%.csv: $(DATA)/endpoints.csv $(HERE)/queries.awk
 	@mkdir -p $(@D)
 	awk -v task=$(call task_of,$*) -v kind=$(call kind_of,$*) -f $(HERE)/queries.awk $< > $@.tmp && mv $@.tmp $@
 
-# The valve stand-in with its human variation (own durations, uneven speed, tremor, noise).
+# The valve stand-in with its human variation (own durations, uneven speed, tremor, noise), and
+# without it (--no-variation: one duration and speed profile, no tremor or noise).
 $(OUT)/valve/db.h5:
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) valve --angles=$(VALVE_ANGLES) --rate $(VALVE_RATE) --seed $(SEED) \
 	  --query-table $(OUT)/valve/db-queries.csv -o $@
+$(OUT)/valve/flat.h5:
+	@mkdir -p $(@D)
+	$(MAKE_SYNTHETIC) valve --angles=$(VALVE_ANGLES) --rate $(VALVE_RATE) --seed $(SEED) \
+	  --no-variation --query-table $(OUT)/valve/flat-queries.csv -o $@
+valve_db = $(OUT)/valve/$(if $(filter valve-flat,$(1)),flat,db).h5
 
 # One leave-one-out report per dataset and configuration.
 define loo_rules
-$(OUT)/loo/$(1)/$(2).csv: $(if $(filter valve-angle,$(1)),$(OUT)/valve/db.h5,$(OUT)/queries/$(1).csv)
+$(OUT)/loo/$(1)/$(2).csv: $(if $(filter valve-%,$(1)),$(call valve_db,$(1)),$(OUT)/queries/$(1).csv)
 	@mkdir -p $$(@D)
-	$(LWR_GENERALIZE) $(if $(filter valve-angle,$(1)),$(OUT)/valve/db.h5,$(DATA)/$(call task_of,$(1)).csv \
+	$(LWR_GENERALIZE) $(if $(filter valve-%,$(1)),$(call valve_db,$(1)),$(DATA)/$(call task_of,$(1)).csv \
 	  --query-table $(OUT)/queries/$(1).csv --position-scale 0.01) \
-	  --leave-one-out --loo-timed $(call config_flags,$(2)) -q -o $$@
+	  --leave-one-out --loo-timed --loo-shape --align-scale $(ALIGN_SCALE) $(call config_flags,$(2)) -q -o $$@
 endef
 $(foreach d,$(DATASETS),$(foreach c,$(CONFIGS),$(eval $(call loo_rules,$(d),$(c)))))
 
@@ -68,7 +83,8 @@ LOO_FILES := $(foreach d,$(DATASETS),$(foreach c,$(CONFIGS),$(OUT)/loo/$(d)/$(c)
 $(OUT)/results.csv: $(LOO_FILES) $(HERE)/rows.awk
 	awk -F, -f $(HERE)/rows.awk $(LOO_FILES) > $@.tmp && mv $@.tmp $@
 $(OUT)/table.txt: $(OUT)/results.csv $(HERE)/table.awk
-	awk -F, -v configs="$(CONFIGS)" -f $(HERE)/table.awk $< > $@.tmp && mv $@.tmp $@
+	{ awk -F, -v configs="$(CONFIGS)" -v kind=timed -f $(HERE)/table.awk $< && echo && \
+	  awk -F, -v configs="$(CONFIGS)" -v kind=shape -f $(HERE)/table.awk $<; } > $@.tmp && mv $@.tmp $@
 
 clean:
 	rm -rf $(OUT)

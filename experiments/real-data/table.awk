@@ -4,16 +4,20 @@
 # configuration is averaged over the demos it generalized, and so are the baselines beside it
 # (failed: how many it could not); a task where it generalized none is left out of its mean over
 # the tasks (tasks: how many count).
-# Variable configs: the configurations in the order of the table.
-BEGIN { FS = ","; nc = split(configs, cs, " ") }
+# Variables: configs, the configurations in the order of the table; kind, timed (the columns
+# from 5) or shape (from 13).
+BEGIN { FS = ","; nc = split(configs, cs, " "); o0 = kind == "shape" ? 8 : 0 }
 NR == 1 { next }
 {
   key = $1 SUBSEP $2 SUBSEP $3
   if (!($1 in dseen)) { dseen[$1]; ds[++nd] = $1 }
   if ($4 != 1) bad[key] = 1
-  for (c = 5; c <= 12; c++) v[$1, $2, $3, c] = $c
+  for (c = 5; c <= 12; c++) v[$1, $2, $3, c] = $(c + o0)
   if (!(($1, $3) in kseen)) { kseen[$1, $3]; dn[$1]++; dd[$1, dn[$1]] = $3 }
   if ($4 != 1) failed[$1, $2]++
+  # the valve target: the largest max orientation error over the demos (whole movement)
+  mc = kind == "shape" ? 22 : 21
+  if ($1 ~ /^valve-/ && $4 == 1 && $mc + 0 > vmax[$1, $2]) vmax[$1, $2] = $mc + 0
 }
 function mean(d, cfg, c,   i, s, m) {
   s = 0; m = 0
@@ -28,7 +32,11 @@ function line(label, d, cfg, o, p, no, np, ko, kp, mo, mp, f, extra) {
     o, no, ko, mo, o / no, p, np, kp, mp, p / np, f, extra
 }
 END {
-  print "Leave-one-out, timed RMS error against the left-out demo on its own time stamps (mean over demos)"
+  if (kind == "shape") {
+    print "Leave-one-out, shape-only RMS error: the left-out demo aligned to each prediction by DTW (mean over demos)"
+  } else {
+    print "Leave-one-out, timed RMS error against the left-out demo on its own time stamps (mean over demos)"
+  }
   print "near = the nearest other demo, kmean = kernel-weighted mean of the others, mean = their plain mean"
   printf "%-28s %-13s %7s %7s %7s %7s %6s | %7s %7s %7s %7s %6s | %s\n", "dataset", "config", \
     "ori_deg", "near", "kmean", "mean", "x_near", "pos_mm", "near", "kmean", "mean", "x_near", "failed"
@@ -38,7 +46,7 @@ END {
       c = cs[j]
       line(d, d, c, mean(d, c, 5), mean(d, c, 6), mean(d, c, 7), mean(d, c, 8), mean(d, c, 9), \
         mean(d, c, 10), mean(d, c, 11), mean(d, c, 12), failed[d, c] + 0)
-      if (d != "valve-angle") {
+      if (d !~ /^valve-/) {
         k = d; sub(/^.*-/, "", k)
         if (!(k in kindseen)) { kindseen[k]; kinds[++nk] = k }
         tf[k, c] += failed[d, c]
@@ -46,6 +54,16 @@ END {
         for (col = 5; col <= 12; col++) tot[k, c, col] += mean(d, c, col)
         nt[k, c]++
       }
+    }
+  }
+  if (("valve-angle" in dseen) && ("valve-flat" in dseen)) {
+    print ""
+    print "valve, largest max orientation error over the left-out demos, rad (the target: angle <= 2 x flat)"
+    printf "%-13s %9s %9s %7s\n", "config", "angle", "flat", "ratio"
+    for (j = 1; j <= nc; j++) {
+      c = cs[j]
+      printf "%-13s %9.4f %9.4f %7.2f\n", c, vmax["valve-angle", c], vmax["valve-flat", c], \
+        vmax["valve-flat", c] > 0 ? vmax["valve-angle", c] / vmax["valve-flat", c] : 0
     }
   }
   print ""

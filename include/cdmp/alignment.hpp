@@ -15,6 +15,10 @@
 
 namespace cdmp {
 
+/// Whether the demos' (or two trajectories') time axes are aligned before they are compared or
+/// averaged: not at all (equal time, or equal phase), or by dtw_align.
+enum class TimeAlignment { none, dtw };
+
 /// How dtw_align matches two trajectories.
 struct DtwOptions {
   /// Length (m) that counts as much as 1 rad of rotation in the local distance
@@ -49,6 +53,22 @@ struct Alignment {
 /// length_scale.
 double pose_distance(const Quat& qa, const Eigen::Vector3d& pa, const Quat& qb,
                      const Eigen::Vector3d& pb, double length_scale);
+
+/// The pose of `t` at `time` (s, clamped to its span): SLERP between the neighbouring
+/// orientations, linear between the positions.
+void pose_at(const Trajectory& t, double time, Quat& q, Eigen::Vector3d& p);
+
+/// Every k-th sample of `t` (time stamps, positions, orientations; k >= 1), its last sample
+/// kept: a trajectory short enough for dtw_align's n m table.
+Trajectory every_kth_sample(const Trajectory& t, Eigen::Index k);
+
+/// For each sample of a, the time of b it matches (Alignment::time_map) when both are first
+/// reduced to about the same number of samples, at most max_samples (every k-th sample, see
+/// every_kth_sample) and aligned by dtw_align: the time map of the reduced a, interpolated
+/// linearly over a's time stamps. Keeps the n m table of dtw_align small whatever the sample
+/// rates of the two. Throws like dtw_align.
+Eigen::VectorXd matched_times(const Trajectory& a, const Trajectory& b, const DtwOptions& options,
+                              Eigen::Index max_samples = 1000);
 
 /// The dynamic time warping of b onto a on pose_distance, under the slope constraint and window
 /// of `options`. Cost O(n m) time and 9 n m bytes of memory. Throws

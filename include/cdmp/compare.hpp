@@ -4,9 +4,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "cdmp/alignment.hpp"
 #include "cdmp/trajectory.hpp"
 
 namespace cdmp {
@@ -22,6 +24,13 @@ struct CompareOptions {
   /// Ends the message of a refused comparison, telling how to ask for overlap_only (a tool
   /// names its option here).
   std::string overlap_hint = "compare over the overlap only to accept this";
+  /// Shape only: b is aligned to a by dynamic time warping (dtw_align, cdmp/alignment.hpp) and
+  /// each sample of a is compared with b at the time of b it matches (Alignment::time_map), so
+  /// that a difference in timing alone costs nothing. b then needs to cover nothing (both are
+  /// matched end to end; time_tolerance and overlap_only do not apply). The two are matched on
+  /// about as many samples each, at most 1000 (matched_times), and b is evaluated between all
+  /// of its samples.
+  std::optional<DtwOptions> align;
 };
 
 /// Summary of a series of non-negative distances d_j.
@@ -47,7 +56,8 @@ struct Comparison {
 /// The statistics of distances `ds` at time stamps `ts` (same size >= 1).
 DistanceStats distance_stats(const Eigen::VectorXd& ts, const Eigen::VectorXd& ds);
 
-/// Compare `b` with `a` at a's time stamps. When the stamps are not identical, b is evaluated
+/// Compare `b` with `a` at a's time stamps (or, with options.align, at the times of b that a's
+/// samples match). When the stamps are not identical, b is evaluated
 /// at them by SLERP between its neighbouring orientations and linear interpolation of its
 /// positions. Throws DataError, placed at `where_b`, when b does not cover a's time span
 /// (beyond options.time_tolerance) unless options.overlap_only, and when the two do not overlap

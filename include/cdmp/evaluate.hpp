@@ -5,9 +5,11 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "cdmp/alignment.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/prepared_database.hpp"
 #include "cdmp/rollout.hpp"
@@ -48,17 +50,23 @@ struct LeaveOneOutResult {
   /// at the bandwidth used; positions and durations averaged, orientations by the Karcher mean,
   /// at equal phase); and the plain mean of all the other demos likewise.
   TimedError timed, nearest_timed, kernel_mean_timed, mean_timed;
+  /// The same four shape only, when leave_one_out is given DTW options: the left-out demo
+  /// aligned to each prediction by dynamic time warping (CompareOptions::align), each of its
+  /// samples compared with the prediction at the time it matches.
+  TimedError shape, nearest_shape, kernel_mean_shape, mean_shape;
 };
 
 /// For every demo of `db` (the same database `prepared` was built from): generalize its query
 /// from the others, integrate the result at options.servo_dt with `integrator` and compare with
 /// the recording at equal phase (the recording's time stamps scaled by tau / tau_i); and, as the
 /// baseline, compare it with the recording of the nearest other demo (Eq. 15) at equal phase.
-/// With start = recorded, each demo is generalized for its own recorded start pose.
+/// With start = recorded, each demo is generalized for its own recorded start pose. With
+/// `shape`, the shape-only errors are computed too, by DTW with these options.
 std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, const Database& db,
                                              const GeneralizeOptions& options,
                                              LooStart start = LooStart::generalized,
-                                             Integrator integrator = Integrator::euler);
+                                             Integrator integrator = Integrator::euler,
+                                             const std::optional<DtwOptions>& shape = {});
 
 /// The bandwidth chosen by leave-one-out: among candidate multiples of the median spacing, the
 /// one with the smallest RMS over demos of the max orientation error, considering only

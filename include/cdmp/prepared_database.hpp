@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cdmp/alignment.hpp"
 #include "cdmp/dmp.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/lwr.hpp"
@@ -39,6 +40,14 @@ struct PrepareOptions {
   /// DMPs it reads (the nearest demo's; every neighbour's for the naive method), so that a large
   /// database is held in memory of the order of its samples. The results are the same.
   std::size_t max_dense_bytes = std::size_t{64} << 20;
+  /// Time alignment of the demos before the regression (issue 15). none: the paper's equal
+  /// phase. dtw: each demo is matched to the reference demo (reference()) by dynamic time warping
+  /// (dtw_align, Sakoe and Chiba 1978) with the options `dtw`, and replaced by its poses at the
+  /// reference's aligned samples (re-stamped to its own duration), so that equal phase is
+  /// aligned phase; its time warp is kept (Demo::warp), and generalize() regresses the warps
+  /// over the query like the shapes and re-times the generalized shape by the result.
+  TimeAlignment align = TimeAlignment::none;
+  DtwOptions dtw;  ///< of align = dtw; length_scale is --align-scale
 };
 
 /// A database prepared for generalization. Every demo needs a query of the same dimension.
@@ -70,7 +79,14 @@ class PreparedDatabase {
     /// same regressors as the orientation's right-hand side.
     Eigen::MatrixXd rhs_p;
     Rollout rollout;  ///< empty unless keeps_rollouts()
+    /// With align = dtw: (kWarpSamples) the demo's time warp, u_k = k / (kWarpSamples - 1) of
+    /// the reference's duration -> the share of the demo's own duration at which the pose it
+    /// matches there was recorded; from 0 to 1, non-decreasing. Empty without alignment.
+    Eigen::VectorXd warp;
   };
+
+  /// Samples of Demo::warp.
+  static constexpr Eigen::Index kWarpSamples = 101;
 
   /// Prepare `db` (fits every demo, integrates its DMP, phases, sample weights, position
   /// right-hand side); `db` may be released afterwards. `where` names the database in messages.
@@ -96,12 +112,18 @@ class PreparedDatabase {
   /// kDefaultBandwidthFactor times the median query spacing (scaled units). Throws DataError
   /// for a database with fewer than two distinct queries.
   double default_bandwidth() const;
+  /// The demo the others were aligned to (PrepareOptions::align = dtw), -1 without alignment:
+  /// the one whose query is nearest the mean of the (scaled) queries, the lowest index among
+  /// equals.
+  Eigen::Index reference() const { return reference_; }
   /// True when the demos' DMP rollouts were kept when preparing (see max_dense_bytes).
   bool keeps_rollouts() const { return keeps_rollouts_; }
   /// Demo i's DMP rollout: the kept one, or integrated into `scratch` and returned.
   const Rollout& rollout_of(Eigen::Index i, Rollout& scratch) const;
 
  private:
+  /// The demos aligned to the reference (PrepareOptions::align); sets reference_ and warps_.
+  Database align_demos(const Database& db);
   /// Integrate `dmp` from 0 to tau at dt as rollout() does, into `out`.
   static void integrate(const CartesianDmp& dmp, double dt, Rollout& out);
 
@@ -112,6 +134,8 @@ class PreparedDatabase {
   lwr::QueryIndex index_;
   double median_spacing_ = 0.0;
   bool keeps_rollouts_ = false;
+  Eigen::Index reference_ = -1;
+  std::vector<Eigen::VectorXd> warps_;  ///< align_demos' warps until the demos hold them
 };
 
 }  // namespace cdmp

@@ -184,6 +184,60 @@ double pose_distance(const Quat& qa, const Eigen::Vector3d& pa, const Quat& qb,
   return distance(qa, qb) + (pa - pb).norm() / length_scale;  // Eq. 9 + position
 }
 
+void pose_at(const Trajectory& t, double time, Quat& q, Eigen::Vector3d& p) {
+  const Eigen::Index n = t.size();
+  if (n == 1) {
+    q = t.qs.front();
+    p = t.ps.row(0).transpose();
+    return;
+  }
+  const auto* it = std::upper_bound(t.ts.data(), t.ts.data() + n, time);
+  const Eigen::Index hi = std::clamp<Eigen::Index>(it - t.ts.data(), 1, n - 1);
+  const Eigen::Index lo = hi - 1;
+  const double f = std::clamp((time - t.ts(lo)) / (t.ts(hi) - t.ts(lo)), 0.0, 1.0);
+  q = slerp(t.qs[static_cast<std::size_t>(lo)], t.qs[static_cast<std::size_t>(hi)], f);
+  p = ((1.0 - f) * t.ps.row(lo) + f * t.ps.row(hi)).transpose();
+}
+
+Trajectory every_kth_sample(const Trajectory& t, Eigen::Index k) {
+  if (k < 1) throw UsageError(fmt::format("every_kth_sample: k must be >= 1, got {}", k));
+  const Eigen::Index n = t.size();
+  const Eigen::Index m = n == 0 ? 0 : (n - 1) / k + 1 + ((n - 1) % k != 0 ? 1 : 0);
+  Trajectory out;
+  out.name = t.name;
+  out.query = t.query;
+  out.ts.resize(m);
+  out.ps.resize(m, 3);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const Eigen::Index from = std::min(j * k, n - 1);
+    out.ts(j) = t.ts(from);
+    out.ps.row(j) = t.ps.row(from);
+    out.qs.push_back(t.qs[static_cast<std::size_t>(from)]);
+  }
+  return out;
+}
+
+Eigen::VectorXd matched_times(const Trajectory& a, const Trajectory& b, const DtwOptions& options,
+                              Eigen::Index max_samples) {
+  check_inputs(a, b, options);
+  const Eigen::Index count = std::max<Eigen::Index>(2, std::min({a.size(), b.size(), max_samples}));
+  const auto every = [count](const Trajectory& t) {
+    return every_kth_sample(t, std::max<Eigen::Index>(1, (t.size() + count - 3) / (count - 1)));
+  };
+  const Trajectory ca = every(a);
+  const Alignment al = dtw_align(ca, every(b), options);
+  Eigen::VectorXd out(a.size());
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    const double t = a.ts(i);
+    while (k + 2 < ca.size() && ca.ts(k + 1) <= t) ++k;
+    const Eigen::Index hi = std::min<Eigen::Index>(k + 1, ca.size() - 1);
+    const double f = hi == k ? 0.0 : std::clamp((t - ca.ts(k)) / (ca.ts(hi) - ca.ts(k)), 0.0, 1.0);
+    out(i) = (1.0 - f) * al.time_map(k) + f * al.time_map(hi);
+  }
+  return out;
+}
+
 Alignment dtw_align(const Trajectory& a, const Trajectory& b, const DtwOptions& options) {
   const Pattern& pattern = pattern_of(options.slope);
   check_inputs(a, b, options);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
@@ -59,6 +60,42 @@ void check_names(const Database& x, const Database& y, const std::string& where_
                               x.size(), y.size()));
 }
 
+// The rows of a compared with b (those b covers; throws when b does not cover a unless
+// overlap_only, and when none is covered), with the time of b each is compared with: its own.
+std::vector<std::pair<Eigen::Index, double>> timed_rows(const Trajectory& a, const Trajectory& b,
+                                                        const CompareOptions& options,
+                                                        const std::string& where_b) {
+  const double tol = options.time_tolerance;
+  const double a0 = a.ts(0), a1 = a.ts(a.size() - 1);
+  const double b0 = b.ts(0), b1 = b.ts(b.size() - 1);
+  const bool covers = b0 <= a0 + tol && b1 >= a1 - tol;
+  if (!covers && !options.overlap_only) {
+    throw DataError(where_b, fmt::format("{} spans t = [{}, {}] s and does not cover the first "
+                                         "trajectory's [{}, {}] s (tolerance {} s); {}",
+                                         demo_label(b), b0, b1, a0, a1, tol, options.overlap_hint));
+  }
+  std::vector<std::pair<Eigen::Index, double>> rows;
+  rows.reserve(static_cast<std::size_t>(a.size()));
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (a.ts(i) >= b0 - tol && a.ts(i) <= b1 + tol) rows.emplace_back(i, a.ts(i));
+  }
+  if (rows.empty()) {
+    throw DataError(where_b, fmt::format("{} spans t = [{}, {}] s, which holds no time stamp of "
+                                         "the first trajectory's [{}, {}] s: they do not overlap",
+                                         demo_label(b), b0, b1, a0, a1));
+  }
+  return rows;
+}
+
+// Every row of a with the time of b it matches by DTW (CompareOptions::align).
+std::vector<std::pair<Eigen::Index, double>> aligned_rows(const Trajectory& a, const Trajectory& b,
+                                                          const DtwOptions& dtw) {
+  const Eigen::VectorXd times = matched_times(a, b, dtw);
+  std::vector<std::pair<Eigen::Index, double>> rows;
+  for (Eigen::Index i = 0; i < a.size(); ++i) rows.emplace_back(i, times(i));
+  return rows;
+}
+
 }  // namespace
 
 DistanceStats distance_stats(const Eigen::VectorXd& ts, const Eigen::VectorXd& ds) {
@@ -83,28 +120,9 @@ Comparison compare_trajectories(const Trajectory& a, const Trajectory& b,
   if (a.size() < 1 || b.size() < 1) {
     throw DataError(a.size() < 1 ? "" : where_b, "an empty trajectory cannot be compared");
   }
-  const double tol = options.time_tolerance;
-  const double a0 = a.ts(0), a1 = a.ts(a.size() - 1);
-  const double b0 = b.ts(0), b1 = b.ts(b.size() - 1);
-  const bool covers = b0 <= a0 + tol && b1 >= a1 - tol;
-  if (!covers && !options.overlap_only) {
-    throw DataError(where_b, fmt::format("{} spans t = [{}, {}] s and does not cover the first "
-                                         "trajectory's [{}, {}] s (tolerance {} s); {}",
-                                         demo_label(b), b0, b1, a0, a1, tol, options.overlap_hint));
-  }
-
-  std::vector<Eigen::Index> rows;
-  rows.reserve(static_cast<std::size_t>(a.size()));
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    if (a.ts(i) >= b0 - tol && a.ts(i) <= b1 + tol) rows.push_back(i);
-  }
-  if (rows.empty()) {
-    throw DataError(where_b, fmt::format("{} spans t = [{}, {}] s, which holds no time stamp of "
-                                         "the first trajectory's [{}, {}] s: they do not overlap",
-                                         demo_label(b), b0, b1, a0, a1));
-  }
-
-  const bool same_stamps = a.size() == b.size() && a.ts == b.ts;
+  const std::vector<std::pair<Eigen::Index, double>> rows =
+      options.align ? aligned_rows(a, b, *options.align) : timed_rows(a, b, options, where_b);
+  const bool same_stamps = !options.align && a.size() == b.size() && a.ts == b.ts;
   const auto n = static_cast<Eigen::Index>(rows.size());
   Comparison result;
   result.name = a.name;
@@ -114,8 +132,7 @@ Comparison compare_trajectories(const Trajectory& a, const Trajectory& b,
   result.d_ms.resize(n);
   Eigen::Index k = 0;
   for (Eigen::Index r = 0; r < n; ++r) {
-    const Eigen::Index i = rows[static_cast<std::size_t>(r)];
-    const double t = a.ts(i);
+    const auto [i, t] = rows[static_cast<std::size_t>(r)];
     Quat qb;
     Eigen::Vector3d pb;
     if (same_stamps) {
@@ -124,7 +141,7 @@ Comparison compare_trajectories(const Trajectory& a, const Trajectory& b,
     } else {
       evaluate_at(b, t, k, qb, pb);
     }
-    result.ts(r) = t;
+    result.ts(r) = a.ts(i);
     result.d_rads(r) = distance(a.qs[static_cast<std::size_t>(i)], qb);  // Eq. 9
     result.d_ms(r) = (a.ps.row(i).transpose() - pb).stableNorm();
   }

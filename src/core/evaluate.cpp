@@ -35,11 +35,26 @@ Trajectory poses_from_zero(const Trajectory& t, double until) {
   return out;
 }
 
+TimedError error_of(const Comparison& cmp) {
+  return TimedError{cmp.orientation.rms, cmp.position.rms, cmp.orientation.max, cmp.position.max};
+}
+
 // The prediction compared with the demo on the demo's own time stamps from its start.
 TimedError timed_error(const Trajectory& demo, const Trajectory& prediction) {
-  const Comparison cmp = compare_trajectories(poses_from_zero(demo, 0.0),
-                                              poses_from_zero(prediction, demo.duration()));
-  return TimedError{cmp.orientation.rms, cmp.position.rms, cmp.orientation.max, cmp.position.max};
+  return error_of(compare_trajectories(poses_from_zero(demo, 0.0),
+                                       poses_from_zero(prediction, demo.duration())));
+}
+
+// The timed error of `prediction` into `timed` and, with DTW options, its shape-only error
+// (CompareOptions::align) into `shaped`.
+void errors(const Trajectory& demo, const Trajectory& prediction,
+            const std::optional<DtwOptions>& shape, TimedError& timed, TimedError& shaped) {
+  timed = timed_error(demo, prediction);
+  if (!shape) return;
+  CompareOptions aligned;
+  aligned.align = shape;
+  shaped = error_of(
+      compare_trajectories(poses_from_zero(demo, 0.0), poses_from_zero(prediction, 0.0), aligned));
 }
 
 // The pose of `t` at time u * duration from its start (u in [0, 1]): linear in position, SLERP in
@@ -93,7 +108,7 @@ Trajectory mean_of_demos(const Database& db, const std::vector<std::size_t>& whi
 // and timed; unless h < 0, the plain mean of the others and (for h > 0) their kernel-weighted
 // mean at bandwidth h, timed.
 void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t i, double h,
-               LeaveOneOutResult& res) {
+               const std::optional<DtwOptions>& shape, LeaveOneOutResult& res) {
   const Trajectory& demo = db[i];
   Eigen::Index nearest = -1;
   double best = std::numeric_limits<double>::infinity();
@@ -118,12 +133,13 @@ void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t
   res.nearest_max_orientation_rad = cmp.orientation.max;
   res.nearest_max_position_m = cmp.position.max;
   if (h < 0.0) return;
-  res.nearest_timed = timed_error(demo, other);
+  errors(demo, other, shape, res.nearest_timed, res.nearest_shape);
   const Eigen::Index samples = demo.size();
   const auto n = static_cast<Eigen::Index>(others.size());
-  res.mean_timed = timed_error(
-      demo, mean_of_demos(db, others, Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n)),
-                          samples));
+  errors(demo,
+         mean_of_demos(db, others, Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n)),
+                       samples),
+         shape, res.mean_timed, res.mean_shape);
   if (!(h > 0.0)) return;
   const auto nb = prepared.index().kernel_weights(demo.query, h, static_cast<Eigen::Index>(i));
   if (nb.empty()) return;
@@ -133,14 +149,33 @@ void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t
     inside.push_back(static_cast<std::size_t>(nb[k].index));
     ks(static_cast<Eigen::Index>(k)) = nb[k].weight;  // Eq. 17
   }
-  res.kernel_mean_timed = timed_error(demo, mean_of_demos(db, inside, ks / ks.sum(), samples));
+  errors(demo, mean_of_demos(db, inside, ks / ks.sum(), samples), shape, res.kernel_mean_timed,
+         res.kernel_mean_shape);
+}
+
+// Demo i generalized from the others. With alignment (PreparedDatabase::reference() >= 0) the
+// preparation depends on every demo (the reference, each demo's warp to it), so the others are
+// prepared again without demo i, which then takes no part in its own alignment; without, each
+// demo is prepared on its own and demo i is simply excluded.
+CartesianDmp generalize_left_out(const PreparedDatabase& prepared, const Database& db,
+                                 std::size_t i, const GeneralizeOptions& options) {
+  const Trajectory& demo = db[i];
+  if (prepared.reference() < 0) {
+    return generalize(prepared, demo.query, options, demo.name, static_cast<Eigen::Index>(i));
+  }
+  Database others;
+  for (std::size_t k = 0; k < db.size(); ++k) {
+    if (k != i) others.push_back(db[k]);
+  }
+  const PreparedDatabase without(others, prepared.options(), prepared.where());
+  return generalize(without, demo.query, options, demo.name);
 }
 
 // Demo i generalized from the others and compared with its recording, at equal phase (the
 // recording's time stamps scaled to the generalized tau) and timed.
 void generalized_error(const PreparedDatabase& prepared, const Database& db, std::size_t i,
                        const GeneralizeOptions& options, LooStart start, Integrator integrator,
-                       LeaveOneOutResult& res) {
+                       const std::optional<DtwOptions>& shape, LeaveOneOutResult& res) {
   const Trajectory& demo = db[i];
   GeneralizeOptions own = options;
   if (start == LooStart::recorded) {
@@ -148,8 +183,7 @@ void generalized_error(const PreparedDatabase& prepared, const Database& db, std
     own.start_orientation = demo.qs.front();
   }
   try {
-    const CartesianDmp dmp =
-        generalize(prepared, demo.query, own, demo.name, static_cast<Eigen::Index>(i));
+    const CartesianDmp dmp = generalize_left_out(prepared, db, i, own);
     RunOptions run;
     run.dt = options.servo_dt;
     run.integrator = integrator;
@@ -161,7 +195,7 @@ void generalized_error(const PreparedDatabase& prepared, const Database& db, std
     res.max_orientation_rad = cmp.orientation.max;
     res.max_position_m = cmp.position.max;
     run.end_time = std::max(dmp.tau, demo.duration());
-    res.timed = timed_error(demo, rollout(dmp, run));
+    errors(demo, rollout(dmp, run), shape, res.timed, res.shape);
   } catch (const DataError& e) {
     res.error = e.what();
   } catch (const NumericalError& e) {
@@ -175,7 +209,8 @@ void generalized_error(const PreparedDatabase& prepared, const Database& db, std
 std::vector<LeaveOneOutResult> leave_one_out_of(const PreparedDatabase& prepared,
                                                 const Database& db,
                                                 const GeneralizeOptions& options, LooStart start,
-                                                Integrator integrator, bool timed_baselines) {
+                                                Integrator integrator, bool timed_baselines,
+                                                const std::optional<DtwOptions>& shape) {
   if (static_cast<Eigen::Index>(db.size()) != prepared.size()) {
     throw UsageError("leave_one_out: the database is not the one that was prepared");
   }
@@ -183,13 +218,16 @@ std::vector<LeaveOneOutResult> leave_one_out_of(const PreparedDatabase& prepared
   // that baseline is left out and generalize() says why it cannot answer.
   double h = options.bandwidth;
   if (!(h > 0.0) && prepared.median_spacing() > 0.0) h = prepared.default_bandwidth();
+  // The database prepared without a demo has its own spacing: the bandwidth stays the whole one's.
+  GeneralizeOptions fixed = options;
+  if (prepared.reference() >= 0 && h > 0.0) fixed.bandwidth = h;
   std::vector<LeaveOneOutResult> out;
   for (std::size_t i = 0; i < db.size(); ++i) {
     LeaveOneOutResult res;
     res.name = db[i].name;
     res.query = db[i].query;
-    baselines(prepared, db, i, timed_baselines ? h : -1.0, res);
-    generalized_error(prepared, db, i, options, start, integrator, res);
+    baselines(prepared, db, i, timed_baselines ? h : -1.0, shape, res);
+    generalized_error(prepared, db, i, fixed, start, integrator, shape, res);
     out.push_back(std::move(res));
   }
   return out;
@@ -197,8 +235,9 @@ std::vector<LeaveOneOutResult> leave_one_out_of(const PreparedDatabase& prepared
 
 std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, const Database& db,
                                              const GeneralizeOptions& options, LooStart start,
-                                             Integrator integrator) {
-  return leave_one_out_of(prepared, db, options, start, integrator, true);
+                                             Integrator integrator,
+                                             const std::optional<DtwOptions>& shape) {
+  return leave_one_out_of(prepared, db, options, start, integrator, true, shape);
 }
 
 double choose_bandwidth(const PreparedDatabase& prepared, const Database& db,
@@ -209,7 +248,7 @@ double choose_bandwidth(const PreparedDatabase& prepared, const Database& db,
   for (const double factor : factors) {
     GeneralizeOptions trial = options;
     trial.bandwidth = factor * spacing;
-    const auto results = leave_one_out_of(prepared, db, trial, start, Integrator::euler, false);
+    const auto results = leave_one_out_of(prepared, db, trial, start, Integrator::euler, false, {});
     double sum2 = 0.0;
     bool all = true;
     for (const auto& r : results) {

@@ -8,6 +8,8 @@
 #include <memory>
 #include <utility>
 
+#include "cdmp/alignment.hpp"
+#include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/min_jerk.hpp"
@@ -307,24 +309,105 @@ void adapt_start_orientation(const Quat& start, const StartFade& fade, const Eig
   make_sign_continuous(blended);
 }
 
-// The position offset between the actual start and the generalized one, fading out: the
-// generalized DMP's position is run (to the end of the re-fit's stretch at rest), the offset
-// w(t) (p_start - p0) and its derivatives are added, and the position weights are re-fitted to the
-// forcing targets of the result (cdmp/fit.hpp) as fit() fits a demonstration.
-void adapt_start_position(const PreparedDatabase& db, const Eigen::Vector3d& start,
-                          const StartFade& fade, double servo_dt, CartesianDmp& out) {
+// The re-timing of the generalized shape by the generalized warp (PrepareOptions::align = dtw):
+// the neighbours' warps (Demo::warp, aligned share u -> own share w_i(u)) combined with the
+// coefficients of the shapes and tau (the same linear combination as Eqs. 28-29), w(u) =
+// sum_i c_i w_i(u). The generalized shape is at aligned time tau u; the generalized movement
+// reaches it at time tau w(u), so that a sample at time t shows the shape at tau w^-1(t / tau).
+// Regressing the whole warp is the project's own construction: the methods it builds on (Ude et
+// al. 2010; Forte et al. 2012) regress only the duration tau and compare the demos at equal phase.
+class Retiming {
+ public:
+  Retiming(const PreparedDatabase& db, const std::vector<lwr::Neighbour>& nb,
+           const Eigen::VectorXd& cs, double tau)
+      : tau_(tau), ws_(Eigen::VectorXd::Zero(PreparedDatabase::kWarpSamples)) {
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+      ws_ += cs(static_cast<Eigen::Index>(i)) * db.demo(nb[i].index).warp;
+    }
+    // Increasing: a running maximum (a model that extrapolates, with negative coefficients, may
+    // bend it back), ends 0 and 1, and 1e-3 of the identity mixed in, so that it can be inverted.
+    const Eigen::Index last = ws_.size() - 1;
+    const Eigen::VectorXd us = Eigen::VectorXd::LinSpaced(last + 1, 0.0, 1.0);
+    for (Eigen::Index k = 1; k <= last; ++k) ws_(k) = std::max(ws_(k), ws_(k - 1));
+    ws_ = ws_.cwiseMax(0.0).cwiseMin(1.0);
+    ws_(0) = 0.0;
+    ws_(last) = 1.0;
+    ws_ = (1.0 - kIdentityShare) * ws_ + kIdentityShare * us;
+  }
+  /// The aligned time tau w^-1(t / tau) of time t (s); t itself from tau on (the stretch at rest).
+  double aligned(double t) const {
+    const double v = t / tau_;
+    if (!(v > 0.0)) return 0.0;
+    if (v >= 1.0) return t;
+    const Eigen::Index last = ws_.size() - 1;
+    const auto* it = std::upper_bound(ws_.data(), ws_.data() + last + 1, v);
+    const Eigen::Index hi = std::clamp<Eigen::Index>(it - ws_.data(), 1, last), lo = hi - 1;
+    const double f = (v - ws_(lo)) / (ws_(hi) - ws_(lo));
+    return tau_ * (static_cast<double>(lo) + f) / static_cast<double>(last);
+  }
+
+ private:
+  static constexpr double kIdentityShare = 1e-3;
+  double tau_;
+  Eigen::VectorXd ws_;  // w(u_k), u_k = k / (kWarpSamples - 1)
+};
+
+// The re-fit's orientation data (at the servo grid ts, step tau / (T - 1)) re-timed: sample j
+// becomes the data at aligned time r.aligned(ts(j)), by SLERP between its neighbours.
+void retime_orientation(const Retiming& r, const Eigen::VectorXd& ts, std::vector<Quat>& qs) {
+  const Eigen::Index last = ts.size() - 1;
+  const double h = ts(last) / static_cast<double>(last);
+  std::vector<Quat> out(qs.size());
+  for (Eigen::Index j = 0; j <= last; ++j) {
+    const double x = r.aligned(ts(j)) / h;
+    const Eigen::Index lo = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(x), 0, last - 1);
+    const auto l = static_cast<std::size_t>(lo);
+    out[static_cast<std::size_t>(j)] =
+        slerp(qs[l], qs[l + 1], std::clamp(x - static_cast<double>(lo), 0.0, 1.0));
+  }
+  out.front() = qs.front();
+  out.back() = qs.back();
+  qs = std::move(out);
+  make_sign_continuous(qs);
+}
+
+// The generalized position run and re-timed (Retiming) with its derivatives estimated again.
+void retime_position(const Retiming& r, Trajectory& moved) {
+  Trajectory timed = moved;
+  for (Eigen::Index j = 0; j < moved.size(); ++j) {
+    Quat q;
+    Eigen::Vector3d p;
+    pose_at(moved, r.aligned(moved.ts(j)), q, p);
+    timed.ps.row(j) = p.transpose();
+  }
+  timed.vs = first_derivative(timed.ts, timed.ps);
+  timed.as = second_derivative(timed.ts, timed.ps);
+  moved = std::move(timed);
+}
+
+// The position re-fitted to a changed trajectory: the generalized DMP's position is run (to the
+// end of the re-fit's stretch at rest), re-timed when `retiming` is given, the start offset
+// w(t) (p_start - p0) and its derivatives added when `start` is given (the offset fading out),
+// and the position weights re-fitted to the forcing targets of the result (cdmp/fit.hpp) as
+// fit() fits a demonstration.
+void refit_position(const PreparedDatabase& db, const std::optional<Eigen::Vector3d>& start,
+                    const StartFade& fade, const Retiming* retiming, double servo_dt,
+                    CartesianDmp& out) {
   RunOptions run;
   run.dt = servo_dt;
   run.end_time = (1.0 + kRestExtension) * out.tau;
   Trajectory moved = rollout(out, run);
-  const Eigen::Vector3d offset = start - out.p0;
-  for (Eigen::Index j = 0; j < moved.ts.size(); ++j) {
-    const double t = moved.ts(j);
-    moved.ps.row(j) += fade.w(t) * offset.transpose();
-    moved.vs->row(j) += fade.dw(t) * offset.transpose();
-    moved.as->row(j) += fade.ddw(t) * offset.transpose();
+  if (retiming) retime_position(*retiming, moved);
+  if (start) {
+    const Eigen::Vector3d offset = *start - out.p0;
+    for (Eigen::Index j = 0; j < moved.ts.size(); ++j) {
+      const double t = moved.ts(j);
+      moved.ps.row(j) += fade.w(t) * offset.transpose();
+      moved.vs->row(j) += fade.dw(t) * offset.transpose();
+      moved.as->row(j) += fade.ddw(t) * offset.transpose();
+    }
+    out.p0 = *start;
   }
-  out.p0 = start;
   const FitOptions& fit = db.options().fit;
   const MatrixX3 targets =
       position_forcing_targets(moved, out.tau, out.goal_p, out.constants, out.formulation);
@@ -366,9 +449,15 @@ CartesianDmp generalize(const PreparedDatabase& db, const Eigen::VectorXd& query
   if (options.start_orientation) {
     adapt_start_orientation(*options.start_orientation, fade, ts, out, blended);
   }
+  std::optional<Retiming> retiming;
+  if (db.options().align == TimeAlignment::dtw) {
+    retiming.emplace(db, sel.nb, cs, out.tau);
+    retime_orientation(*retiming, ts, blended);
+  }
   refit(db, ts, blended, out);
-  if (options.start_position) {
-    adapt_start_position(db, *options.start_position, fade, options.servo_dt, out);
+  if (options.start_position || retiming) {
+    refit_position(db, options.start_position, fade, retiming ? &*retiming : nullptr,
+                   options.servo_dt, out);
   }
 
   if (diagnostics) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
@@ -40,7 +41,102 @@ Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
   return rhs;
 }
 
+// The reference of the alignment: the demo whose scaled query is nearest the mean of the scaled
+// queries (the lowest index among equals). Chosen from the queries alone, before any alignment,
+// and central in the space the regression weighs the demos in; M - 1 alignments in all.
+Eigen::Index central_demo(const Database& db, const Eigen::VectorXd& scale) {
+  const Eigen::Index dims = db.front().query.size();
+  const Eigen::VectorXd s = scale.size() == dims ? scale : Eigen::VectorXd::Ones(dims);
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(dims);
+  for (const Trajectory& demo : db) mean += demo.query.cwiseQuotient(s);
+  mean /= static_cast<double>(db.size());
+  Eigen::Index best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    const double d = (db[i].query.cwiseQuotient(s) - mean).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<Eigen::Index>(i);
+    }
+  }
+  return best;
+}
+
+// A piecewise-linear function through (xs, ys), xs increasing, at x (clamped to [xs(0), xs(n-1)]).
+double interpolate(const Eigen::VectorXd& xs, const Eigen::VectorXd& ys, double x) {
+  const Eigen::Index n = xs.size();
+  if (n == 1 || !(x > xs(0))) return ys(0);
+  if (x >= xs(n - 1)) return ys(n - 1);
+  const auto* it = std::upper_bound(xs.data(), xs.data() + n, x);
+  const Eigen::Index hi = it - xs.data(), lo = hi - 1;
+  const double f = (x - xs(lo)) / (xs(hi) - xs(lo));
+  return (1.0 - f) * ys(lo) + f * ys(hi);
+}
+
+// The warp of Demo::warp from the time map of a demo (times from its start, over its duration
+// d) at the reference's stamps ref_ts (from its start, over duration r): sampled at u_k, then
+// smoothed by a centred 5-point mean (ends kept at 0 and 1), which keeps it non-decreasing and
+// takes out the steps of DTW's sample-wise matching.
+Eigen::VectorXd warp_of(const Eigen::VectorXd& ref_ts, const Eigen::VectorXd& map, double r,
+                        double d) {
+  constexpr Eigen::Index kK = PreparedDatabase::kWarpSamples;
+  Eigen::VectorXd w(kK);
+  for (Eigen::Index k = 0; k < kK; ++k) {
+    const double u = static_cast<double>(k) / static_cast<double>(kK - 1);
+    w(k) = std::clamp(interpolate(ref_ts, map, u * r) / d, 0.0, 1.0);
+  }
+  Eigen::VectorXd smooth = w;
+  for (Eigen::Index k = 1; k + 1 < kK; ++k) {
+    const Eigen::Index lo = std::max<Eigen::Index>(0, k - 2), hi = std::min(kK - 1, k + 2);
+    smooth(k) = w.segment(lo, hi - lo + 1).mean();
+  }
+  smooth(0) = 0.0;
+  smooth(kK - 1) = 1.0;
+  return smooth;
+}
+
+// `demo` aligned to `ref` by DTW (PrepareOptions::align): its poses at the times it matches the
+// reference's samples, stamped with the reference's normalized times over its own duration;
+// and its warp (Demo::warp).
+Trajectory aligned_demo(const Trajectory& ref, const Trajectory& demo, const DtwOptions& dtw,
+                        Eigen::VectorXd& warp) {
+  const Eigen::VectorXd ref_ts = ref.ts.array() - ref.ts(0);
+  const Eigen::VectorXd map = matched_times(ref, demo, dtw).array() - demo.ts(0);
+  const double r = ref.duration(), d = demo.duration();
+  Trajectory out;
+  out.name = demo.name;
+  out.query = demo.query;
+  out.ts.resize(ref.size());
+  out.ps.resize(ref.size(), 3);
+  out.qs.resize(static_cast<std::size_t>(ref.size()));
+  for (Eigen::Index j = 0; j < ref.size(); ++j) {
+    Eigen::Vector3d p;
+    pose_at(demo, demo.ts(0) + map(j), out.qs[static_cast<std::size_t>(j)], p);
+    out.ps.row(j) = p.transpose();
+    out.ts(j) = ref_ts(j) / r * d;
+  }
+  make_sign_continuous(out.qs);
+  warp = warp_of(ref_ts, map, r, d);
+  return out;
+}
+
 }  // namespace
+
+Database PreparedDatabase::align_demos(const Database& db) {
+  reference_ = central_demo(db, options_.query_scale);
+  const Trajectory& ref = db[static_cast<std::size_t>(reference_)];
+  Database out;
+  out.reserve(db.size());
+  warps_.resize(db.size());
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    try {
+      out.push_back(aligned_demo(ref, db[i], options_.dtw, warps_[i]));
+    } catch (const DataError& e) {
+      throw DataError(where_, e.what());
+    }
+  }
+  return out;
+}
 
 PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& options,
                                    const std::string& where)
@@ -71,11 +167,15 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
                    (sizeof(Quat) + sizeof(Eigen::Vector3d) + sizeof(double));
   }
   keeps_rollouts_ = dense_bytes <= static_cast<double>(options.max_dense_bytes);
+  // With alignment, the demos at aligned phase take the recorded ones' place from here on.
+  Database aligned;
+  if (options.align == TimeAlignment::dtw) aligned = align_demos(db);
+  const Database& demos = options.align == TimeAlignment::dtw ? aligned : db;
   // Eq. 22 pools the demos' weights: with a basis search, one N for all, the largest any of them
   // needs (issue 14); options() then holds that N.
   if (options_.fit.basis_search) {
     int n_basis = 2;
-    for (const Trajectory& demo : db) {
+    for (const Trajectory& demo : demos) {
       try {
         n_basis = std::max(n_basis, choose_basis(demo, options_.fit));
       } catch (const DataError& e) {
@@ -89,9 +189,10 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
   demos_.reserve(db.size());
   const DmpConstants& constants = options.fit.constants;
   for (std::size_t i = 0; i < db.size(); ++i) {
-    const Trajectory& raw = db[i];
+    const Trajectory& raw = demos[i];
     queries_.col(static_cast<Eigen::Index>(i)) = raw.query;
     Demo d;
+    if (!warps_.empty()) d.warp = std::move(warps_[i]);
     // Smoothing and derivative estimation once: the prepared demo records every derivative, so
     // fitting it with them kept gives the DMP that fit(raw) would give. A demo that cannot be
     // fitted is named with the database it is in.
@@ -123,6 +224,7 @@ PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& opt
     if (keeps_rollouts_) integrate(d.dmp, options.dense_dt, d.rollout);
     demos_.push_back(std::move(d));
   }
+  warps_.clear();
   index_ = lwr::QueryIndex(queries_, options.query_scale);
   median_spacing_ = index_.median_spacing();
 }

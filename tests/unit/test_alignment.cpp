@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cdmp/alignment.hpp"
+#include "cdmp/compare.hpp"
 #include "cdmp/error.hpp"
 #include "dmp_test_support.hpp"
 
@@ -193,4 +194,43 @@ TEST_CASE("DTW refuses what it cannot align, naming the trajectories", "[alignme
   options.window = 0.0;
   CHECK_THROWS_AS(cdmp::dtw_align(a, a, options), cdmp::UsageError);
   CHECK_THROWS_AS(cdmp::dtw_align(Trajectory{}, a), cdmp::UsageError);
+}
+
+TEST_CASE("compare_trajectories with align: a re-timed copy differs in timing only",
+          "[alignment][compare]") {
+  // b plays the movement at w(t) = t + 0.15 sin(pi t), densely (5x a's samples, so that both
+  // are matched on about a's count, matched_times): at equal time the two differ by tenths of a
+  // radian, aligned by DTW by about what the movement travels in one of a's 10 ms steps.
+  const auto w = [](double t) { return t + 0.15 * std::sin(kPi * t); };
+  const Trajectory a = plain(201);
+  const Trajectory b = warped(1001, w);
+  const cdmp::Comparison timed = cdmp::compare_trajectories(a, b);
+  cdmp::CompareOptions options;
+  options.align = DtwOptions{};
+  const cdmp::Comparison shaped = cdmp::compare_trajectories(a, b, options);
+  REQUIRE(shaped.ts.size() == a.size());
+  CHECK(shaped.ts == a.ts);
+  CHECK(shaped.interpolated);
+  INFO("timed max " << timed.orientation.max << " rad, aligned max " << shaped.orientation.max);
+  CHECK(timed.orientation.max > 0.1);
+  CHECK(shaped.orientation.max < 0.1 * timed.orientation.max);
+  CHECK(shaped.position.max < 0.1 * timed.position.max);
+  // Identical trajectories: the diagonal, 0 up to the rounding of Eq. 9 (acos near 1).
+  const cdmp::Comparison self = cdmp::compare_trajectories(a, a, options);
+  CHECK(self.orientation.max < 1e-7);
+  CHECK(self.position.max == 0.0);
+}
+
+TEST_CASE("compare_trajectories with align ignores the time spans", "[alignment][compare]") {
+  // b is a played twice as slowly over [0, 4]: it does not fit a's [0, 2] in time, yet has the
+  // same shape; without align it would be compared on a's stamps (its first half only).
+  const Trajectory a = plain(101);
+  Trajectory b = plain(101);
+  b.ts *= 2.0;
+  cdmp::CompareOptions options;
+  options.align = DtwOptions{};
+  const cdmp::Comparison shaped = cdmp::compare_trajectories(a, b, options);
+  CHECK(shaped.orientation.max < 1e-6);
+  CHECK(shaped.position.max < 1e-9);
+  CHECK(cdmp::compare_trajectories(a, b).orientation.max > 0.1);
 }

@@ -122,3 +122,30 @@ TEST_CASE("leave-one-out and the bandwidth choice work on start orientations 1.6
   CHECK_FALSE(all_ok(refused));
   CHECK(refused[5].error.find("--max-spread") != std::string::npos);
 }
+
+TEST_CASE("leave-one-out's shape-only errors: none without DTW options, at most the timed ones",
+          "[evaluate][alignment]") {
+  GeneralizeOptions options;
+  options.bandwidth = 27.0;
+  const auto plain = leave_one_out(paper_prepared(), paper_demos(), options);
+  CHECK(std::isnan(plain[5].shape.rms_orientation_rad));
+  CHECK(std::isnan(plain[5].nearest_shape.rms_orientation_rad));
+  const auto results = leave_one_out(paper_prepared(), paper_demos(), options,
+                                     LooStart::generalized, Integrator::euler, DtwOptions{});
+  REQUIRE(results.size() == 11);
+  for (std::size_t i = 1; i + 1 < results.size(); ++i) {
+    const LeaveOneOutResult& r = results[i];
+    INFO(r.name);
+    REQUIRE(r.ok);
+    // The timed errors are those without DTW options.
+    CHECK(r.timed.rms_orientation_rad == plain[i].timed.rms_orientation_rad);
+    // The slerp family's demos share one timing: aligned, the generalization is about as close
+    // as timed, up to the resolution of the matching (a few 1e-4 rad); the nearest demo (9
+    // degrees away in its rotation) is not brought closer by any re-timing of its shape, which
+    // reaches a different goal.
+    CHECK(r.shape.rms_orientation_rad <= 1.1 * r.timed.rms_orientation_rad + 5e-4);
+    CHECK(r.nearest_shape.max_orientation_rad > 0.1);
+    CHECK(std::isfinite(r.kernel_mean_shape.rms_position_m));
+    CHECK(std::isfinite(r.mean_shape.rms_orientation_rad));
+  }
+}

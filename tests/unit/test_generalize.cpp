@@ -5,13 +5,18 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
+#include "cdmp/alignment.hpp"
+#include "cdmp/compare.hpp"
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/generalize.hpp"
 #include "cdmp/rollout.hpp"
 #include "cdmp/synthetic.hpp"
+#include "dmp_test_support.hpp"
 
 using namespace cdmp;
 
@@ -614,4 +619,101 @@ TEST_CASE("gpr: the Gaussian process over all demos generalizes the paper simula
   GeneralizeDiagnostics constant;
   generalize(db, q1(40.5), GeneralizeOptions{}, "q", -1, &constant);
   CHECK_FALSE(constant.goal_std_orientation_rad);
+}
+
+// --- time alignment (PrepareOptions::align = dtw) ---------------------------------------------
+
+namespace {
+
+// One shape re-timed by known warps: the analytic movement (cdmp::test) along the minimum-jerk
+// path sigma(u) = 2 mj(u), u in [0, 1], recorded at the times 2 w_s(u) s of the warp
+// w_s(u) = u + a(s) sin(pi u) / pi, a(s) = 0.3 s (w_s' = 1 + a cos(pi u) in [0.7, 1.3]): the
+// pose of aligned share u is reached at share w_s(u) of the 2 s. Written out here, not taken
+// from the code under test.
+double warp_truth(double s, double u) { return u + 0.3 * s * std::sin(M_PI * u) / M_PI; }
+
+Trajectory retimed_shape(double s, Eigen::Index count) {
+  const Eigen::VectorXd us = Eigen::VectorXd::LinSpaced(count, 0.0, 1.0);
+  Trajectory t = test::analytic_movement(us.unaryExpr([](double u) { return 2.0 * mj(u); }));
+  for (Eigen::Index j = 0; j < count; ++j) t.ts(j) = 2.0 * warp_truth(s, us(j));
+  t.vs.reset();
+  t.as.reset();
+  t.omegas_world.reset();
+  t.domegas_world.reset();
+  t.query = Eigen::VectorXd::Constant(1, s);
+  return t;
+}
+
+Database retimed_family() {
+  Database db;
+  for (const double s : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+    db.push_back(retimed_shape(s, 201));
+    db.back().name = "s" + std::to_string(db.size());
+  }
+  return db;
+}
+
+PreparedDatabase prepared_family(TimeAlignment align) {
+  PrepareOptions p;
+  p.fit.n_basis = 40;
+  p.align = align;
+  return PreparedDatabase(retimed_family(), p, "retimed");
+}
+
+// The generalized movement at query s run at 1 ms against the truth (the shape re-timed by
+// w_s), max errors: timed (on the truth's stamps) and shape only (aligned by DTW).
+std::pair<Comparison, Comparison> retimed_errors(const PreparedDatabase& db, double s) {
+  GeneralizeOptions options;
+  const CartesianDmp dmp = generalize(db, Eigen::VectorXd::Constant(1, s), options);
+  RunOptions run;
+  run.dt = 0.001;
+  const Trajectory rolled = rollout(dmp, run);
+  const Trajectory truth = retimed_shape(s, 401);
+  CompareOptions shape;
+  shape.align = DtwOptions{};
+  return {compare_trajectories(truth, rolled), compare_trajectories(truth, rolled, shape)};
+}
+
+}  // namespace
+
+TEST_CASE("alignment: the demos' warps to the central demo are recovered",
+          "[generalize][alignment]") {
+  const PreparedDatabase db = prepared_family(TimeAlignment::dtw);
+  REQUIRE(db.reference() == 2);  // s = 0, the mean of the queries
+  for (Eigen::Index i = 0; i < db.size(); ++i) {
+    const Eigen::VectorXd& w = db.demo(i).warp;
+    REQUIRE(w.size() == PreparedDatabase::kWarpSamples);
+    CHECK(w(0) == 0.0);
+    CHECK(w(w.size() - 1) == 1.0);
+    double worst = 0.0;
+    for (Eigen::Index k = 0; k < w.size(); ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(w.size() - 1);
+      worst = std::max(worst, std::abs(w(k) - warp_truth(db.queries()(0, i), u)));
+      if (k > 0) CHECK(w(k) >= w(k - 1));
+    }
+    INFO("demo " << i << ": largest warp error " << worst);
+    CHECK(worst < 0.01);  // 1 % of the duration, 2 of the 201 samples
+  }
+  CHECK(prepared_family(TimeAlignment::none).reference() == -1);
+  CHECK(prepared_family(TimeAlignment::none).demo(0).warp.size() == 0);
+}
+
+TEST_CASE("alignment: the generalized movement has the shape and the interpolated timing",
+          "[generalize][alignment]") {
+  // At s = 0.25 the kernel's demos (-0.5 .. 1) lie symmetric about the query, so the weighted
+  // mean of their warps is w_0.25 exactly; the shape is the same in every demo.
+  const auto [timed_dtw, shape_dtw] = retimed_errors(prepared_family(TimeAlignment::dtw), 0.25);
+  const auto [timed_none, shape_none] = retimed_errors(prepared_family(TimeAlignment::none), 0.25);
+  INFO("timed max: dtw " << timed_dtw.orientation.max << " rad " << timed_dtw.position.max
+                         << " m, none " << timed_none.orientation.max << " rad "
+                         << timed_none.position.max << " m");
+  INFO("shape max: dtw " << shape_dtw.orientation.max << " rad, none " << shape_none.orientation.max
+                         << " rad");
+  // Measured: dtw 5.4e-4 rad and 1.9 mm, none 1.4e-2 rad and 35 mm.
+  CHECK(timed_dtw.orientation.max < 2e-3);
+  CHECK(timed_dtw.position.max < 5e-3);
+  CHECK(timed_dtw.orientation.max < 0.3 * timed_none.orientation.max);
+  CHECK(timed_dtw.position.max < 0.3 * timed_none.position.max);
+  // Shape only, both are near the floor of the matching's resolution (6e-3 rad and 7e-3 rad).
+  CHECK(shape_dtw.orientation.max < shape_none.orientation.max);
 }

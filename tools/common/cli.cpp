@@ -373,6 +373,24 @@ void Progress::update(std::size_t done) {
   *out_ << fmt::format("\r{}: {} {}/{}\033[K", tool_, what_, done, total_) << std::flush;
 }
 
+void add_align_options(CLI::App& app, TimeAlignment& align, double& scale,
+                       const std::string& what) {
+  add_choice_option<TimeAlignment>(
+      app, "--align", align, {{"none", TimeAlignment::none}, {"dtw", TimeAlignment::dtw}},
+      "Align " + what +
+          " by dynamic time warping (Sakoe and Chiba 1978, slope constraint P = 1) on the "
+          "rotation angle (Eq. 9) plus the position distance over --align-scale; none: do not");
+  add_align_scale_option(app, scale, "With --align dtw");
+}
+
+CLI::Option* add_align_scale_option(CLI::App& app, double& scale, const std::string& used) {
+  return add_number_option(app, "--align-scale", scale,
+                           used +
+                               ": the length (m) that counts as much as 1 rad of rotation in the "
+                               "distance of the dynamic time warping",
+                           "LENGTH", CLI::PositiveNumber);
+}
+
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what) {
   if (path.empty()) path = "-";
   return app.add_option("-o,--output", path, what + " ('-' is stdout)")

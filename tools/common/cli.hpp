@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "cdmp/alignment.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
@@ -220,6 +221,14 @@ CLI::Option* add_number_option(CLI::App& app, const std::string& name, Number& v
       ->capture_default_str()
       ->check(check);
 }
+
+/// --align none|dtw (`what` completes "Align ... by dynamic time warping") and
+/// add_align_scale_option.
+void add_align_options(CLI::App& app, TimeAlignment& align, double& scale, const std::string& what);
+
+/// --align-scale LENGTH: the length (m) that counts as much as 1 rad of rotation in the distance
+/// of dynamic time warping (cdmp/alignment.hpp), > 0; `used` says where it applies.
+CLI::Option* add_align_scale_option(CLI::App& app, double& scale, const std::string& used);
 
 /// -o/--output FILE, default "-" (stdout).
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <optional>
 #include <tuple>
 #include <utility>
@@ -224,6 +225,10 @@ void add_start_options(CLI::App& app, Args& a) {
                "With --leave-one-out: add the timed errors (RMS and max on the demo's own time "
                "stamps) of the generalization, the nearest demo, the kernel-weighted mean and "
                "the plain mean of the other demos");
+  app.add_flag("--loo-shape", a.loo_shape,
+               "With --leave-one-out: add the shape-only errors of the same four: the left-out "
+               "demo aligned to each by dynamic time warping (see --align-scale), each of its "
+               "samples compared with the prediction at the time it matches");
 }
 
 // The mean on S^3 (issue 15, item 1): no limit on the spread unless asked for.
@@ -264,8 +269,11 @@ void check_usage(const Args& a) {
         "--start-position and --start-orientation are for --query or --queries; with "
         "--leave-one-out use --loo-start recorded");
   }
-  if (!a.leave_one_out && (a.loo_full || a.loo_start != LooStart::generalized)) {
-    throw UsageError("--loo-start and --loo-timed need --leave-one-out");
+  if (!a.leave_one_out && (a.loo_full || a.loo_shape || a.loo_start != LooStart::generalized)) {
+    throw UsageError("--loo-start, --loo-timed and --loo-shape need --leave-one-out");
+  }
+  if (!a.loo_shape && a.align != TimeAlignment::dtw && a.align_scale != DtwOptions{}.length_scale) {
+    throw UsageError("--align-scale needs --align dtw or --loo-shape");
   }
   if (!a.difference_vectors.empty() && a.method != GeneralizeMethod::paper) {
     throw UsageError("--difference-vectors needs --method paper (the naive method has none)");
@@ -369,14 +377,34 @@ std::string choose(const Args& a, const PreparedDatabase& prepared, const Databa
   return "given";
 }
 
-// The --loo-timed columns of one row: RMS and max of each timed error.
-std::string timed_columns(const LeaveOneOutResult& r) {
+// The --loo-timed or --loo-shape columns of one row: RMS and max of each error.
+std::string error_columns(std::initializer_list<const TimedError*> errors) {
   std::string out;
-  for (const TimedError* e : {&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed}) {
+  for (const TimedError* e : errors) {
     out += fmt::format(",{},{},{},{}", e->rms_orientation_rad, e->rms_position_m,
                        e->max_orientation_rad, e->max_position_m);
   }
   return out;
+}
+
+// Their header: the four errors' columns, named after `kind` (timed or shape).
+std::string error_header(const char* kind) {
+  std::string out;
+  for (const char* who : {"", "nearest_", "kernel_mean_", "mean_"}) {
+    out += fmt::format(
+        ",{0}{1}_rms_orientation_rad,{0}{1}_rms_position_m,{0}{1}_max_orientation_rad,"
+        "{0}{1}_max_position_m",
+        who, kind);
+  }
+  return out;
+}
+
+// The DTW options of --loo-shape, if given.
+std::optional<DtwOptions> shape_options(const Args& a) {
+  if (!a.loo_shape) return std::nullopt;
+  DtwOptions dtw;
+  dtw.length_scale = a.align_scale;
+  return dtw;
 }
 
 // The --leave-one-out report (CSV): one row per demo generalized from the others.
@@ -387,23 +415,22 @@ std::string leave_one_out_table(const Args& a, const PreparedDatabase& prepared,
   csv +=
       ",ok,max_orientation_rad,max_position_m,nearest,nearest_max_orientation_rad,"
       "nearest_max_position_m";
-  if (a.loo_full) {
-    for (const char* who : {"timed", "nearest_timed", "kernel_mean_timed", "mean_timed"}) {
-      csv += fmt::format(
-          ",{0}_rms_orientation_rad,{0}_rms_position_m,{0}_max_orientation_rad,"
-          "{0}_max_position_m",
-          who);
-    }
-  }
+  if (a.loo_full) csv += error_header("timed");
+  if (a.loo_shape) csv += error_header("shape");
   csv += ",error\n";
   for (const LeaveOneOutResult& r :
-       leave_one_out(prepared, db, options, a.loo_start, a.integrator)) {
+       leave_one_out(prepared, db, options, a.loo_start, a.integrator, shape_options(a))) {
     csv += io::csv_field(r.name);
     for (Eigen::Index d = 0; d < r.query.size(); ++d) csv += fmt::format(",{}", r.query(d));
     csv += fmt::format(",{},{},{},{},{},{}", r.ok ? 1 : 0, r.max_orientation_rad, r.max_position_m,
                        io::csv_field(r.nearest), r.nearest_max_orientation_rad,
                        r.nearest_max_position_m);
-    if (a.loo_full) csv += timed_columns(r);
+    if (a.loo_full) {
+      csv += error_columns({&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed});
+    }
+    if (a.loo_shape) {
+      csv += error_columns({&r.shape, &r.nearest_shape, &r.kernel_mean_shape, &r.mean_shape});
+    }
     csv += fmt::format(",{}\n", r.ok ? "" : io::csv_field(r.error));
   }
   return csv;
@@ -460,6 +487,10 @@ io::DmpProvenance provenance_of(const Args& a, const cli::Invocation& inv,
   p.settings["local_model"] = std::string(local_model_name(a.model));
   p.settings["mean"] = std::string(a.mean == lwr::SphereMean::karcher ? "karcher" : "median");
   if (a.max_spread < lwr::MeanOptions{}.max_spread) p.settings["max_spread_rad"] = a.max_spread;
+  if (a.align == TimeAlignment::dtw) {
+    p.settings["align"] = std::string("dtw");
+    p.settings["align_scale_m"] = a.align_scale;
+  }
   p.settings["weighting"] =
       std::string(a.weighting == SampleWeighting::duration ? "duration" : "per-sample");
   p.settings["basis"] = std::int64_t{n_basis};
@@ -570,6 +601,10 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   add_method_options(app, a, scale);
   add_spread_options(app, a);
   add_start_options(app, a);
+  cli::add_align_options(app, a.align, a.align_scale,
+                         "the demos' phases to a reference demo before the regression, and "
+                         "generalize their time warp over the query like the shapes (the "
+                         "scale is also that of --loo-shape)");
   cli::add_fit_options(app, a.fit);
   cli::add_input_scale_option(app, a.position_scale);
   cli::add_read_options(app, a.read,
@@ -595,6 +630,8 @@ int run(const Args& a, cli::Streams& streams) {
   prep.fit = a.fit.resolve();
   prep.weighting = a.weighting;
   prep.query_scale = a.query_scale;
+  prep.align = a.align;
+  prep.dtw.length_scale = a.align_scale;
   cli::InputNotes notes;
   Database db = read_database(a, notes);
   const PreparedDatabase prepared(db, prep, a.database.display());

@@ -49,7 +49,10 @@ struct Args {
   std::optional<Quat> start_q;             ///< --start-orientation read by parse()
   double start_fade = GeneralizeOptions{}.start_fade;
   LooStart loo_start = LooStart::generalized;
-  bool loo_full = false;  ///< --loo-report full: the timed errors and baselines too
+  bool loo_full = false;   ///< --loo-report full: the timed errors and baselines too
+  bool loo_shape = false;  ///< --loo-shape: the shape-only errors (DTW) too
+  TimeAlignment align = TimeAlignment::none;       ///< --align of the demos' phases
+  double align_scale = DtwOptions{}.length_scale;  ///< --align-scale, m
 };
 
 /// lwr-generalize's options put into `app` and argv parsed with them; the usage errors that need

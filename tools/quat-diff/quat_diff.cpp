@@ -66,6 +66,9 @@ void add_options(CLI::App& app, Args& d) {
                  "compare only the demo of this name (a file holding one demo uses it whatever "
                  "its name)")
       ->type_name("NAME");
+  cli::add_align_options(app, d.align, d.align_scale,
+                         "B to A (shape only: each sample of A is compared with B at the time "
+                         "of B it matches, so that timing alone costs nothing)");
   cli::add_read_options(app, d.read);
 }
 
@@ -125,6 +128,7 @@ std::string json_summary(const Args& d, const std::vector<Comparison>& cs,
   j["samples"] = pooled.samples;
   j["interpolated"] =
       std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
+  if (d.align == TimeAlignment::dtw) j["aligned"] = "dtw";
   j["orientation_rad"] = stats_json(pooled.orientation);
   j["orientation_rad"]["demo_at_max"] = pooled.name_at_max_rad;
   j["orientation_deg"] = stats_json(pooled.orientation, kDegPerRad);
@@ -152,7 +156,9 @@ std::string text_summary(const Args& d, const std::vector<Comparison>& cs,
   std::string text =
       fmt::format("{} vs {}: {} demo{}, {} samples{}\n", io::inputs_name(d.inputs_a),
                   io::inputs_name(d.inputs_b), cs.size(), cs.size() == 1 ? "" : "s", pooled.samples,
-                  interpolated ? " (B interpolated onto A's time stamps)" : "");
+                  d.align == TimeAlignment::dtw ? " (B aligned to A by DTW: shape only)"
+                  : interpolated                ? " (B interpolated onto A's time stamps)"
+                                                : "");
   const DistanceStats& o = pooled.orientation;
   const DistanceStats& p = pooled.position;
   const std::string where_o =
@@ -199,6 +205,12 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   const auto stdin_count = std::count_if(inputs.begin(), inputs.end(),
                                          [](const cli::NamedFile& f) { return f.path == "-"; });
   if (d.a == "-" && d.b == "-") throw UsageError("A and B cannot both be stdin");
+  if (d.align != TimeAlignment::dtw && app.count("--align-scale") > 0) {
+    throw UsageError("--align-scale needs --align dtw");
+  }
+  if (d.align == TimeAlignment::dtw && d.overlap) {
+    throw UsageError("--align dtw matches A and B end to end: --overlap does not apply");
+  }
   if (stdin_count > 1) throw UsageError("- (stdin) is given more than once");
   cli::check_outputs(inputs, {{"--per-sample", d.per_sample}});
   return d;
@@ -238,6 +250,11 @@ int run(const Args& d, cli::Streams& streams) {
   options.overlap_only = d.overlap;
   options.time_tolerance = d.time_tolerance;
   options.overlap_hint = "--overlap compares only where both are defined";
+  if (d.align == TimeAlignment::dtw) {
+    DtwOptions dtw;
+    dtw.length_scale = d.align_scale;
+    options.align = dtw;
+  }
   const std::vector<Comparison> cs = compare_databases(a, b, options, name_a, name_b);
   const PooledStats pooled = pool(cs);
 

@@ -27,8 +27,10 @@ struct Args {
   double time_tolerance = CompareOptions{}.time_tolerance;
   std::string demo;
   bool absolute_time = false;
-  cli::ReadArgs read;  ///< --quat-order, --norm-tolerance
-  bool quiet = false;  ///< -q: no notes on stderr
+  cli::ReadArgs read;                              ///< --quat-order, --norm-tolerance
+  bool quiet = false;                              ///< -q: no notes on stderr
+  TimeAlignment align = TimeAlignment::none;       ///< --align: dtw compares shape only
+  double align_scale = DtwOptions{}.length_scale;  ///< --align-scale, m
 };
 
 /// quat-diff's options put into `app` and argv parsed with them (UsageError for A and B both
