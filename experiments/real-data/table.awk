@@ -62,8 +62,8 @@ END {
     printf "%-13s %9s %9s %7s\n", "config", "angle", "flat", "ratio"
     for (j = 1; j <= nc; j++) {
       c = cs[j]
-      printf "%-13s %9.4f %9.4f %7.2f\n", c, vmax["valve-angle", c], vmax["valve-flat", c], \
-        vmax["valve-flat", c] > 0 ? vmax["valve-angle", c] / vmax["valve-flat", c] : 0
+      r = (vmax["valve-flat", c] > 0) ? vmax["valve-angle", c] / vmax["valve-flat", c] : 0
+      printf "%-13s %9.4f %9.4f %7.2f\n", c, vmax["valve-angle", c], vmax["valve-flat", c], r
     }
   }
   print ""

@@ -371,10 +371,16 @@ void retime_orientation(const Retiming& r, const Eigen::VectorXd& ts, std::vecto
   make_sign_continuous(qs);
 }
 
-// The generalized position run and re-timed (Retiming) with its derivatives estimated again.
+// The generalized position run and re-timed (Retiming) with its derivatives estimated again. The
+// run's last step is shortened to end at its end time and may be tiny, which would blow up the
+// finite differences: a last sample less than half a step after the one before is dropped.
 void retime_position(const Retiming& r, Trajectory& moved) {
-  Trajectory timed = moved;
-  for (Eigen::Index j = 0; j < moved.size(); ++j) {
+  Eigen::Index n = moved.size();
+  if (n > 4 && moved.ts(n - 1) - moved.ts(n - 2) < 0.5 * (moved.ts(n - 2) - moved.ts(n - 3))) --n;
+  Trajectory timed;
+  timed.ts = moved.ts.head(n);
+  timed.ps.resize(n, 3);
+  for (Eigen::Index j = 0; j < n; ++j) {
     Quat q;
     Eigen::Vector3d p;
     pose_at(moved, r.aligned(moved.ts(j)), q, p);

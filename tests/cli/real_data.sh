@@ -1,21 +1,22 @@
 #!/usr/bin/env bash
 # experiments/real-data at reduced size (one task, one query, two configurations), run by its
 # Makefile with the built tools and checked on the numbers it writes: every demo generalized,
-# every error finite and positive, and on pouring with the start-position query the Gaussian
-# process with start adaptation at most 0.85x the nearest demo's timed orientation RMS (the
-# README's table: 0.80x).
+# every error finite and positive (the shape-only ones at most about the timed ones), and on
+# pouring with the start-position query the Gaussian process with start adaptation at most 0.85x
+# the nearest demo's timed orientation RMS (the README's table: 0.80x).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 exp="$CDMP_SOURCE_DIR/experiments"
 
 make -s -C "$exp/real-data" BIN="$CDMP_BIN" OUT="$CDMP_TMP/real" TASKS=pouring KINDS=start \
-  CONFIGS="paper gpr-start" VALVE_RATE=100 table >real.out 2>real.err ||
+  CONFIGS="paper gpr-start" VALVES=valve-angle VALVE_RATE=100 table >real.out 2>real.err ||
   { cat real.err >&2; fail "real-data experiment failed"; }
 res="$CDMP_TMP/real/results.csv"
 grep -q '^Leave-one-out, timed RMS error' real.out || fail "the experiment printed no table"
+grep -q '^Leave-one-out, shape-only RMS error' real.out || fail "the experiment printed no shape table"
 # dataset,config,demo,ok,ori_deg,pos_mm,nearest_ori_deg,...: 9 pouring + 8 valve demos, 2 configs
 rows=$(awk 'NR > 1' "$res" | wc -l)
 [ "$rows" -eq 34 ] || fail "expected 34 rows, got $rows"
-awk -F, 'NR > 1 && !($4 == 1 && $5 > 0 && $5 < 90 && $6 > 0 && $7 > 0 && $11 > 0) { print; bad = 1 } END { exit bad }' \
+awk -F, 'NR > 1 && !($4 == 1 && $5 > 0 && $5 < 90 && $6 > 0 && $7 > 0 && $11 > 0 && $13 > 0 && $13 <= 1.1 * $5 + 1 && $15 > 0) { print; bad = 1 } END { exit bad }' \
   "$res" || fail "a demo not generalized or an error that is not a small positive number"
 ratio=$(awk -F, '$1 == "pouring-start" && $2 == "gpr-start" { o += $5; n += $7 } END { print o / n }' "$res")
 awk -v r="$ratio" 'BEGIN { exit !(r <= 0.85) }' ||
