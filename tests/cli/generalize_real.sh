@@ -74,7 +74,7 @@ grep -q '"local_model": "gpr"' gpr.json || fail "local_model gpr not in the prov
 expect_status 2 lwr-generalize valve.h5 --query 30 --start-position 1,2 -o /dev/null
 expect_err_match "--start-position: expected 3 numbers"
 expect_status 2 lwr-generalize valve.h5 --query 30 --loo-start recorded -o /dev/null
-expect_err_match "--loo-start and --loo-timed need --leave-one-out"
+expect_err_match "--loo-start, --loo-timed and --loo-shape need --leave-one-out"
 expect_status 2 lwr-generalize valve.h5 --leave-one-out --start-position 1,2,3 -o /dev/null
 expect_err_match "with --leave-one-out use --loo-start recorded"
 echo "generalize_real: ok"
