@@ -99,7 +99,7 @@ file(GLOB CDMP_MAN5 CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.5)
 
 # One folder per tool: tools/<name>/ holds the tool's code (a library, so tests can run the tool
 # in-process) and its thin main.cpp.
-set(CDMP_TOOLS cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
+set(CDMP_TOOLS cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic cdmp-plot)
 foreach(tool IN LISTS CDMP_TOOLS)
   string(REPLACE "-" "_" code ${tool})
   add_library(cdmp_tool_${code} STATIC tools/${tool}/${code}.cpp)
@@ -108,6 +108,9 @@ foreach(tool IN LISTS CDMP_TOOLS)
   target_link_libraries(${tool} PRIVATE cdmp_tool_${code} cdmp_warnings)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+# cdmp-plot's inputs, its figure and the gnuplot child it runs, beside cdmp_plot.cpp.
+target_sources(cdmp_tool_cdmp_plot PRIVATE tools/cdmp-plot/figure.cpp tools/cdmp-plot/inputs.cpp
+               tools/cdmp-plot/gnuplot.cpp)
 
 # The libraries as a package: headers, cdmp::core and cdmp::io, a CMake config
 # (find_package(cdmp)) and pkg-config files (cdmp-core, cdmp-io). tests/cli/downstream.sh builds
