@@ -3,7 +3,7 @@
 # from the tools' own option tables (--cdmp-options-json), each file loads in its shell, and real
 # completions in bash and fish give the expected words.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
+tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic cdmp-plot)
 committed="$CDMP_SOURCE_DIR/completions"
 
 # 1. No drift: regenerate into a scratch folder and compare the whole folder.

@@ -5,7 +5,7 @@
 # accordingly, HDF5 saying so in its root attribute) and those it takes on the command line.
 source "$CDMP_SOURCE_DIR/tests/cli/lib.sh"
 
-tools="cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic"
+tools="cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic cdmp-plot"
 
 # --help: the last non-blank line names the man page and the formats page.
 for tool in $tools; do

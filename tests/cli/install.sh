@@ -3,7 +3,7 @@
 # completions (bash-completion, zsh, fish) in the standard places, and the installed tools run
 # the paper's pipeline by themselves (no build folder on PATH).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
+tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic cdmp-plot)
 prefix="$CDMP_TMP/prefix"
 cmake --install "$CDMP_BIN" --prefix "$prefix" >install.log 2>&1 || { cat install.log >&2; fail "cmake --install"; }
 

@@ -5,7 +5,7 @@
 # in the --help of each subcommand) is documented in its page; an option the page documents
 # but --help does not know is reported too (a stale page).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic)
+tools=(cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic cdmp-plot)
 mandir="$CDMP_SOURCE_DIR/man"
 
 pages=("$mandir"/*.[1-9])

@@ -41,7 +41,7 @@ void add_options(CLI::App& app, Args& a, Given& g) {
                  "quat-diff --per-sample or lwr-generalize --difference-vectors output; - is "
                  "stdin, the default")
       ->type_name("FILE");
-  cli::add_output_option(app, a.output, "the image (.png, .svg or .pdf); - or none: text");
+  cli::add_output_option(app, a.output, "the image (.png, .svg, .pdf), or text for -");
   cli::add_choice_option(app, "--terminal", a.terminal,
                          {{"auto", Terminal::automatic},
                           {"png", Terminal::png},
@@ -51,12 +51,14 @@ void add_options(CLI::App& app, Args& a, Given& g) {
                          "gnuplot's terminal: auto picks it from the extension of -o, dumb "
                          "(text) without -o")
       ->type_name("TERMINAL");
-  std::vector<std::string> views;
+  std::vector<std::string> views{"auto"};
   for (const auto& view : view_names()) views.push_back(view.first);
   app.add_option("--what", g.what,
-                 "the rows of panels, repeatable or a comma list (default: position, "
-                 "quaternion, angle, speed for movements; error; difference)")
+                 "the rows of panels, repeatable or a comma list; auto: position, quaternion, "
+                 "angle, speed for movements, error for per-sample files, difference for "
+                 "difference vectors")
       ->delimiter(',')
+      ->default_str("auto")
       ->allow_extra_args(false)
       ->type_name("VIEW")
       ->check(CLI::IsMember(views).name(cli::kChoicesValidator));
@@ -109,8 +111,13 @@ Terminal terminal_for(const std::string& output) {
                   detail::printable(output)));
 }
 
+/// The views --what names; none for auto (the inputs' default views).
 std::vector<View> views_of(const std::vector<std::string>& names) {
   std::vector<View> views;
+  if (std::find(names.begin(), names.end(), "auto") != names.end()) {
+    if (names.size() > 1) throw UsageError("--what auto stands alone");
+    return views;
+  }
   for (const std::string& name : names) {
     for (const auto& [known, view] : view_names()) {
       if (name == known && std::find(views.begin(), views.end(), view) == views.end()) {

@@ -141,8 +141,8 @@ std::vector<Panel> error_panels(const Figure& f) {
 /// Like the paper's Figs. 3 and 8: r_x, r_y, r_z and |r| of the demos (blue) and r(x) (red).
 std::vector<Panel> difference_panels(const Figure& f) {
   const Differences& d = f.differences.front();
-  const std::string demos = fmt::format("demos, log(q_i * conj(q_k)), k = {}", d.nearest);
-  const std::string model = fmt::format("r(x) of Eq. 21, query {}", d.query);
+  const std::string demos = fmt::format("demos to k = {} (Eq. 19)", d.nearest);
+  const std::string model = fmt::format("r(x) for {} (Eq. 21)", d.query);
   std::vector<Panel> panels;
   const char* labels[] = {"r_x [rad]", "r_y [rad]", "r_z [rad]", "|r| [rad]"};
   const char* columns[] = {"1:2", "1:3", "1:4", "1:(sqrt($2**2 + $3**2 + $4**2))"};

@@ -4,13 +4,16 @@
 #include "cdmp-plot/gnuplot.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
@@ -61,6 +64,21 @@ std::string one_line(const std::string& text) {
   return out;
 }
 
+/// gnuplot's warnings worth telling: each once, without those about the empty range of a
+/// constant curve (a position error of 0 throughout), which gnuplot widens by itself.
+std::string warnings_of(const std::string& text) {
+  std::vector<std::string> kept;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::string line = one_line(text.substr(start, end - start));
+    start = end + 1;
+    if (line.empty() || line.find("empty") != std::string::npos) continue;
+    if (std::find(kept.begin(), kept.end(), line) == kept.end()) kept.push_back(line);
+  }
+  return fmt::format("{}", fmt::join(kept, "; "));
+}
+
 /// Spawns gnuplot with the three files as its standard streams and waits for it.
 int spawn_and_wait(std::FILE* in, std::FILE* out, std::FILE* err) {
   posix_spawn_file_actions_t actions;
@@ -106,7 +124,7 @@ GnuplotResult run_gnuplot(const std::string& script) {
                               one_line(result.warnings)));
   }
   if (result.output.empty()) throw IoError("gnuplot wrote no image: " + one_line(result.warnings));
-  result.warnings = one_line(result.warnings);
+  result.warnings = warnings_of(result.warnings);
   return result;
 }
 
