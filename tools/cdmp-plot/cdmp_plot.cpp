@@ -160,18 +160,19 @@ std::string inputs_name(const std::vector<std::string>& paths) {
   return fmt::format("{}", fmt::join(names, ", "));
 }
 
-/// Each curve of `part` (the curves of input `name`) into `figure`, named by its file too when
-/// there are several inputs.
-void merge(Figure& figure, Figure part, const std::string& name, bool several) {
-  const auto relabel = [&](std::string& label, std::size_t count) {
-    if (several) label = count == 1 ? name : name + ": " + label;
+/// Each curve of `part` (the curves of input `name`, which holds `held` demos) into `figure`,
+/// named by its file too when there are several inputs: "db.csv: demo_01", or "one.csv" for a
+/// file of one demo.
+void merge(Figure& figure, Figure part, const std::string& name, std::size_t held, bool several) {
+  const auto relabel = [&](std::string& label) {
+    if (several) label = held == 1 ? name : name + ": " + label;
   };
   for (Motion& m : part.motions) {
-    relabel(m.label, part.motions.size());
+    relabel(m.label);
     figure.motions.push_back(std::move(m));
   }
   for (Errors& e : part.errors) {
-    relabel(e.label, part.errors.size());
+    relabel(e.label);
     figure.errors.push_back(std::move(e));
   }
   for (Differences& d : part.differences) figure.differences.push_back(std::move(d));
@@ -186,7 +187,9 @@ Figure read_figure(const Args& a, cli::Streams& streams) {
     cli::InputNotes notes(a.position_scale);
     const ReadSettings settings{a.demos, a.dt, a.position_scale,
                                 a.read.options(notes.normalized())};
-    merge(figure, read_input(path, settings, notes, names), io::display_name(path),
+    const std::size_t before = names.size();
+    Figure part = read_input(path, settings, notes, names);
+    merge(figure, std::move(part), io::display_name(path), names.size() - before,
           a.inputs.size() > 1);
     if (!a.quiet) notes.print(streams.err, kTool.name, io::display_name(path), "--position-scale");
   }
