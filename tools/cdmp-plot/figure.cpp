@@ -28,8 +28,7 @@ constexpr const char* kModelRed = "#d01010";
 struct Panel {
   std::string setup;
   std::vector<std::string> clauses;
-  bool three_d = false;     // splot
-  bool equal_axes = false;  // set size ratio -1 (the top view)
+  bool three_d = false;  // splot
 };
 
 /// `text` as a gnuplot single-quoted string: printable, inner quotes doubled.
@@ -171,9 +170,11 @@ std::vector<Panel> motion_panels(const Figure& f, View view) {
       return {over_time(f, "speed [m/s]", 11), over_time(f, "angular speed [rad/s]", 12)};
     default:  // View::path
       return {
-          Panel{"set xtics autofreq; set xlabel 'x [m]'; set ylabel 'y [m]'; set zlabel 'z [m]'\n",
-                motion_clauses(f, "2:3:4"), true},
-          Panel{"set xlabel 'x [m]'; set ylabel 'y [m]'\n", motion_clauses(f, "2:3"), false, true}};
+          Panel{
+              "set xtics autofreq; set xyplane relative 0; set xlabel 'x [m]'; set ylabel 'y [m]'; "
+              "set zlabel 'z [m]'\n",
+              motion_clauses(f, "2:3:4"), true},
+          Panel{"set xlabel 'x [m]'; set ylabel 'y [m]'\n", motion_clauses(f, "2:3")}};
   }
 }
 
@@ -227,8 +228,7 @@ std::string terminal_line(const ScriptOptions& o) {
 
 /// One panel at (x, y) of size (w, h) in the figure's unit square; the first panel has the key.
 std::string panel_commands(const Panel& p, double x, double y, double w, double h, bool key) {
-  std::string text = fmt::format("set origin {:.4f},{:.4f}\nset size {}{:.4f},{:.4f}\n", x, y,
-                                 p.equal_axes ? "ratio -1 " : "noratio ", w, h);
+  std::string text = fmt::format("set origin {:.4f},{:.4f}\nset size {:.4f},{:.4f}\n", x, y, w, h);
   text += p.setup;
   text += key ? "set key top left opaque box\n" : "unset key\n";
   text += p.three_d ? "splot " : "plot ";
