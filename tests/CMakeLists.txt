@@ -7,7 +7,7 @@ add_executable(cdmp_unit_tests ${CDMP_UNIT_TEST_SOURCES})
 target_link_libraries(cdmp_unit_tests PRIVATE cdmp_tools_common Catch2::Catch2 cdmp_warnings ${HDF5_LIBRARIES})
 # test_tools.cpp runs tools in-process (their libraries) and compares with the executables.
 target_link_libraries(cdmp_unit_tests PRIVATE cdmp_tool_cdmp_fit cdmp_tool_lwr_generalize
-                      cdmp_tool_quat_diff)
+                      cdmp_tool_quat_diff cdmp_tool_cdmp_plot)
 add_dependencies(cdmp_unit_tests cdmp-fit)
 # The HDF5 tests build malformed files with HDF5's C API, independently of the library's writer.
 target_include_directories(cdmp_unit_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

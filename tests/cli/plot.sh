@@ -112,4 +112,31 @@ expect_err_match '^cdmp-plot: error: gnuplot failed \(exit status 1\): line 3: i
 no_output out.png
 ls -a | grep -q '^\.out\.png' && fail "a temporary file of out.png was left behind"
 
+# Interrupted while gnuplot draws (SIGTERM: a background job of a script ignores SIGINT): the
+# tool ends by the signal and leaves no output, not even a temporary one (gnuplot writes to an
+# unlinked file; -o is written only after gnuplot succeeded).
+printf '#!/bin/sh\necho $$ >"$CDMP_TMP/gnuplot.pid"\nprintf "\\211PNG start"\nexec sleep 30\n' >fake/gnuplot
+env PATH="$CDMP_TMP/fake:$PATH" cdmp-plot db.csv -o slow.png 2>slow.err &
+pid=$!
+sleep 1
+kill -TERM "$pid"
+status=0
+wait "$pid" || status=$?
+kill "$(cat gnuplot.pid)" 2>/dev/null || true
+[ "$status" -eq 143 ] || fail "cdmp-plot interrupted exited $status, expected 143 (SIGTERM)"
+no_output slow.png
+ls -a | grep -q '^\.slow\.png' && fail "a temporary file of slow.png was left behind"
+
+# On a terminal: text as wide as the terminal; a binary image is refused there.
+script -qe -c "stty cols 90; cdmp-plot db.csv --what position" tty.raw </dev/null >/dev/null ||
+  fail "cdmp-plot on a terminal failed"
+grep -q -- '+-----' tty.raw || fail "no text plot on the terminal"
+width=$(tr -d '\r\f' <tty.raw | grep -v '^Script ' | awk '{ if (length($0) > w) w = length($0) } END { print w }')
+[ "$width" -le 90 ] && [ "$width" -ge 80 ] || fail "the text plot is $width columns wide on a 90-column terminal"
+status=0
+script -qe -c "cdmp-plot db.csv --terminal png" tty2.raw </dev/null >/dev/null || status=$?
+[ "$status" -eq 2 ] || fail "a PNG to a terminal exited $status, expected 2"
+grep -q "cdmp-plot: error: <stdout> is a terminal: not writing a binary image" tty2.raw ||
+  fail "a PNG to a terminal: no message"
+
 echo "plot: ok"

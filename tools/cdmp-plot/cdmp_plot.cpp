@@ -226,6 +226,13 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
   a.views = views_of(g.what);
   if (a.terminal == Terminal::automatic) a.terminal = terminal_for(a.output);
   check_size(a.size);
+  // A binary image garbles a terminal, as HDF5 would (cdmp-formats(5)): text is what it shows.
+  const bool binary = a.terminal == Terminal::png || a.terminal == Terminal::pdf;
+  if (binary && a.output == "-" && ::isatty(STDOUT_FILENO) == 1) {
+    throw UsageError(
+        "<stdout> is a terminal: not writing a binary image to it; give an output "
+        "file (-o FILE), redirect stdout, or draw text (--terminal dumb)");
+  }
   std::vector<cli::NamedFile> inputs;
   for (const std::string& path : a.inputs) inputs.push_back({"FILE", path});
   cli::check_outputs(inputs, {{"-o", a.output}, {"--script", a.script}});
