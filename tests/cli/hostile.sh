@@ -354,6 +354,7 @@ for case in "${trajectory_cases[@]}"; do
   run_case 2 "$name" quat-diff ../good.csv "$C/$case"
   run_case 1 "$name" lwr-generalize "$C/$case" --query 30 -o gen.json
   run_case 1 "$name" cdmp-run "$C/$case" -o run.csv
+  run_case 1 "$name" cdmp-plot "$C/$case" -o plot.png
 done
 # The foreign readers, each with the options it needs: .npy arrays (--quat-order, --rate),
 # robomimic datasets, ROS CSV (--columns ros-pose).
@@ -408,11 +409,13 @@ json_cases=(
 for case in "${json_cases[@]}"; do
   run_case 1 "${case//./\\.}" cdmp-run "$C/$case" -o run.csv
   run_case 1 "${case//./\\.}" cdmp-run "$C/$case" -o run.h5
+  run_case 1 "${case//./\\.}" cdmp-plot "$C/$case" -o plot.svg
 done
 # tau = 1e308 cannot be integrated at the default dt: with no timing option given, the file's tau
 # is at fault (exit 1, naming the file and the DMP); with --dt the command line is (exit 2).
 run_case 1 "tau_huge\\.json: DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
 run_case 2 "DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" --dt 0.001 -o run.csv
+run_case 1 "tau_huge\\.json: DMP 'truth': .*tau 1e\\+308" cdmp-plot "$C/tau_huge.json" -o plot.png
 # Huge but finite weights give a huge but finite rollout: not an error, and no inf in it.
 run_ok cdmp-run "$C/weights_huge.json" -o run.csv
 # JSON given where trajectories are expected, and the other way round.

@@ -183,7 +183,11 @@ Figure read_dmps(const std::string& text, const std::string& name, const ReadSet
   for (const CartesianDmp& dmp : file.dmps) {
     names.push_back(dmp.name);
     if (file.dmps.size() > 1 && !wanted(s, dmp.name)) continue;
-    figure.motions.push_back(motion_of(rollout(dmp, run), s));
+    try {
+      figure.motions.push_back(motion_of(rollout(dmp, run), s));
+    } catch (const UsageError& e) {  // too long a rollout at --dt: the file's tau, as cdmp-run says
+      throw DataError(fmt::format("{}: DMP '{}'", name, detail::printable(dmp.name)), e.what());
+    }
   }
   return figure;
 }
