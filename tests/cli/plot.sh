@@ -51,6 +51,8 @@ grep -q -- '+-----' pipe.txt || fail "the text plot of stdin has no axes"
 # --script: gnuplot alone draws the same figure again from it.
 expect_status 0 cdmp-plot db.csv --what path -o path.png --script path.gp
 grep -q '^\$m1 << EOD$' path.gp || fail "path.gp does not hold its data inline"
+grep -q '^# command: cdmp-plot db.csv --what path -o path.png --script path.gp$' path.gp ||
+  fail "path.gp does not say which command made it"
 mv path.png first.png
 (cd "$CDMP_TMP" && gnuplot path.gp) || fail "gnuplot path.gp failed"
 cmp -s path.png first.png || fail "gnuplot path.gp does not draw what cdmp-plot drew"

@@ -250,6 +250,7 @@ int run(const Args& a, cli::Streams& streams) {
   const GnuplotResult drawn = run_gnuplot(gnuplot_script(figure, views, options));
   if (!a.script.empty()) {
     if (a.output != "-") options.output = a.output;
+    options.provenance = cli::provenance_lines(streams.invocation);
     io::write_file_atomically(a.script, gnuplot_script(figure, views, options));
   }
   io::write_file_atomically(a.output, drawn.output);

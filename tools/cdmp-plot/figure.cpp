@@ -273,7 +273,9 @@ void check_views(const Figure& f, const std::vector<View>& views) {
 
 std::string gnuplot_script(const Figure& f, const std::vector<View>& views,
                            const ScriptOptions& o) {
-  std::string text = "# Made by cdmp-plot (man/cdmp-plot.1); run it again with: gnuplot FILE\n";
+  std::string text;
+  for (const std::string& line : o.provenance) text += "# " + line + "\n";
+  text += "# A cdmp-plot figure (man cdmp-plot), its data inline: gnuplot FILE draws it again.\n";
   text += terminal_line(o);
   if (!o.output.empty()) text += "set output " + quoted(o.output) + "\n";
   text += data_blocks(f);

@@ -53,12 +53,14 @@ struct Figure {
 };
 
 /// How the script draws: its terminal (not automatic), size (pixels; characters for dumb), the
-/// title over all panels, and the file `set output` names (empty: gnuplot's stdout).
+/// title over all panels, the file `set output` names (empty: gnuplot's stdout), and the
+/// provenance lines written as comments at its top.
 struct ScriptOptions {
   Terminal terminal = Terminal::dumb;
   int width = 0, height = 0;
   std::string title;
   std::string output;
+  std::vector<std::string> provenance;
 };
 
 /// The views drawn when --what is not given: position, quaternion, angle and speed for movements,
