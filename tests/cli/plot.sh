@@ -81,6 +81,10 @@ printf 't,d_rad,d_m\n0,0.1,0\n0.1,x,0\n' >bad-err.csv
 expect_status 1 cdmp-plot bad-err.csv -o out.png
 expect_err_match "^cdmp-plot: error: bad-err\.csv:3: 'x' is not a finite number"
 no_output out.png
+printf '# made by hand\ndemo,t,d_rad,d_m\n' >empty-err.csv
+expect_status 1 cdmp-plot empty-err.csv -o out.png
+expect_err_match '^cdmp-plot: error: empty-err\.csv: nothing to draw'
+no_output out.png
 head -c 300 db.json >cut.json
 expect_status 1 cdmp-plot cut.json -o out.png
 expect_err_match '^cdmp-plot: error: cut\.json'

@@ -200,6 +200,7 @@ Figure read_figure(const Args& a, cli::Streams& streams) {
                                           detail::printable(demo), io::name_list(names)));
     }
   }
+  if (figure.curves() == 0) throw DataError(inputs, "nothing to draw: no samples");
   if (figure.curves() > a.max_curves) {
     throw UsageError(
         fmt::format("{} curves to draw, more than --max-curves {}: pick demos with "
