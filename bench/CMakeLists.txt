@@ -11,3 +11,8 @@ foreach(part core fit io generalize)
   add_executable(cdmp_bench_${part} bench_${part}.cpp)
   target_link_libraries(cdmp_bench_${part} PRIVATE cdmp_bench_common cdmp_warnings)
 endforeach()
+
+# Not a Google Benchmark program (scripts/bench.sh runs cdmp_bench_*): bench/memory.sh's measure
+# of a prepared database's own size.
+add_executable(cdmp_prepared_bytes prepared_bytes.cpp)
+target_link_libraries(cdmp_prepared_bytes PRIVATE cdmp_bench_common cdmp_tools_common cdmp_warnings)
