@@ -23,6 +23,8 @@
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "columns.hpp"
+#include "input_stream.hpp"
+#include "layouts.hpp"
 
 namespace cdmp::io {
 
@@ -33,19 +35,25 @@ using detail::Member;
 // ---------------------------------------------------------------------------------------------
 // Lines and fields.
 
-/// The data lines of a text: a line ends at '\n' (a '\r' before it is dropped); blank lines and
-/// lines whose first non-blank character is '#' are skipped, and so is a UTF-8 byte-order mark
-/// before the first line (spreadsheets write one; man/cdmp-formats.5).
+/// The data lines of a text, or of an input read as they are needed: a line ends at '\n' (a '\r'
+/// before it is dropped); blank lines and lines whose first non-blank character is '#' are
+/// skipped, and so is a UTF-8 byte-order mark before the first line (spreadsheets write one;
+/// man/cdmp-formats.5).
 class CsvLines {
  public:
   explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
+  /// The lines of `in`, read chunk by chunk: only the line being read is held.
+  explicit CsvLines(InputStream& in) : in_(&in), bom_checked_(false) {}
 
-  /// The next data line, without its end; false at the end of the text.
+  /// The next data line, without its end; false at the end of the text. The line is valid
+  /// until the next call.
   bool next(std::string_view& out) {
-    while (pos_ < text_.size()) {
+    if (!bom_checked_) skip_bom();
+    while (pos_ < text_.size() || refill()) {
       const char* begin = text_.data() + pos_;
       const std::size_t rest = text_.size() - pos_;
       const void* newline = std::memchr(begin, '\n', rest);
+      if (newline == nullptr && refill()) continue;  // the line goes on in the next chunk
       const std::size_t length =
           newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : rest;
       pos_ += newline ? length + 1 : length;
@@ -64,7 +72,32 @@ class CsvLines {
   std::size_t line() const { return line_; }
 
  private:
+  /// What is left of the text followed by the input's next chunk; false at the input's end (and
+  /// for a text given whole).
+  bool refill() {
+    if (in_ == nullptr) return false;
+    const std::string_view chunk = in_->read();
+    if (chunk.empty()) {
+      in_ = nullptr;
+      return false;
+    }
+    buffer_.erase(0, pos_);
+    buffer_.append(chunk);
+    text_ = buffer_;
+    pos_ = 0;
+    return true;
+  }
+  void skip_bom() {
+    while (buffer_.size() < 3 && refill()) {
+    }
+    if (without_utf8_bom(text_).size() != text_.size()) pos_ = 3;
+    bom_checked_ = true;
+  }
+
   std::string_view text_;
+  InputStream* in_ = nullptr;
+  std::string buffer_;  // the unread part of the input's chunks
+  bool bom_checked_ = true;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
 };
@@ -673,35 +706,35 @@ Header read_header(CsvLines& lines, std::string_view& line, std::vector<Field>& 
   return {parse_header(named, where, options), where.line, true};
 }
 
-}  // namespace
-
-Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options) {
-  CsvLines lines(text);
+// The demos of `lines`, each handed to `sink` as soon as its last row is read and it is checked
+// (count 0: the number of demos is known only at the end).
+void read_csv_lines(CsvLines& lines, const std::string& name, const ReadOptions& options,
+                    const DemoSink& sink) {
   std::string_view line;
   std::vector<Field> fields;
   const Header header = read_header(lines, line, fields, name, options);
   const Layout& layout = header.layout;
   const std::size_t header_line = header.line;
   const std::size_t field_count = layout.names.size();
+  const bool named = layout.demo_field >= 0;
 
-  // Reserve for all lines of the text at once: one pass of memchr is cheap next to parsing.
-  const auto line_estimate =
-      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
-  const auto width = static_cast<std::size_t>(layout.width);
-
-  Database db;
-  std::vector<std::vector<std::size_t>> demo_lines;  // per demo, per sample: its line
-  std::unordered_set<std::string> finished;          // names of demos already complete
+  std::unordered_set<std::string> finished;  // names of demos already complete
   DemoRows rows;
-  rows.values.reserve(line_estimate * width);
-  rows.lines.reserve(line_estimate);
+  std::size_t demos = 0;
   bool started = false;
+  detail::DatabaseCheck check(
+      options.validation, [&](std::size_t, Member, Eigen::Index row) -> std::string {
+        if (row >= 0) return LinePlace{name, rows.lines[static_cast<std::size_t>(row)]};
+        if (!named) return name;
+        return fmt::format("{}:{}: demo '{}'", name, rows.lines.front(), rows.name);
+      });
   auto finish_demo = [&] {
     finished.insert(rows.name);
-    db.push_back(make_trajectory(rows, layout, options));
-    demo_lines.push_back(rows.lines);
+    Trajectory traj = make_trajectory(rows, layout, options);
+    check.add(traj, demos);
     rows.values.clear();
     rows.lines.clear();
+    sink(demos++, 0, std::move(traj));
   };
 
   bool pending = header.is_sample;  // the first line, already in `line`
@@ -713,7 +746,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
       throw DataError(where, fmt::format("{} fields, the header (line {}) has {}", fields.size(),
                                          header_line, field_count));
     }
-    if (layout.demo_field >= 0) {
+    if (named) {
       const Field& demo = fields[static_cast<std::size_t>(layout.demo_field)];
       const bool same = started && !demo.escaped && demo.text == rows.name;
       if (!same) {
@@ -738,16 +771,23 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
     throw DataError(LinePlace{name, header_line}, "no samples after the header");
   }
   finish_demo();
+}
 
-  const bool named = layout.demo_field >= 0;
-  detail::validate(db, options.validation,
-                   [&](std::size_t demo, Member, Eigen::Index row) -> std::string {
-                     const auto& at = demo_lines[demo];
-                     if (row >= 0) return LinePlace{name, at[static_cast<std::size_t>(row)]};
-                     if (!named) return name;
-                     return fmt::format("{}:{}: demo '{}'", name, at.front(), db[demo].name);
-                   });
+}  // namespace
+
+Database read_csv(const std::string& text, const std::string& name, const ReadOptions& options) {
+  CsvLines lines(text);
+  Database db;
+  read_csv_lines(lines, name, options, [&db](std::size_t, std::size_t, Trajectory&& demo) {
+    db.push_back(std::move(demo));
+  });
   return db;
+}
+
+void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,
+                   const DemoSink& sink) {
+  CsvLines lines(in);
+  read_csv_lines(lines, name, options, sink);
 }
 
 std::string csv_field(const std::string& text) {

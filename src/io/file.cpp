@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,7 @@
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
+#include "input_stream.hpp"
 
 namespace cdmp::io {
 
@@ -81,7 +83,98 @@ std::string write_failure(const std::string& what, int err) {
 
 namespace {
 StdinReadHook stdin_read_hook = nullptr;
+
+/// Writes all `n` bytes to `fd`; returns 0, or the errno of the failure.
+int write_fully(int fd, const char* data, std::size_t n) {
+  while (n > 0) {
+    const ssize_t written = ::write(fd, data, n);
+    if (written < 0) {
+      if (errno != EINTR) return errno;
+      continue;
+    }
+    data += written;
+    n -= static_cast<std::size_t>(written);
+  }
+  return 0;
+}
+
+std::string temporary_folder() {
+  const char* folder = std::getenv("TMPDIR");
+  return folder != nullptr && *folder != '\0' ? folder : "/tmp";
+}
+
+// A name in `folder` that no file has yet, for linkat (the process id and a count make it unique
+// among cdmp's processes; EEXIST makes the caller try the next).
+std::string spool_name(const std::string& folder) {
+  static std::atomic<unsigned> count{0};
+  return fmt::format("{}/.cdmp-spool.{}.{}", folder, ::getpid(), count++);
+}
 }  // namespace
+
+SpooledInput::SpooledInput(InputStream& in) {
+  const std::string folder = temporary_folder();
+  // Without a name while it is written (O_TMPFILE); where the file system has none, a mkstemp
+  // file whose name the signal handler knows.
+  fd_ = ::open(folder.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+  if (fd_ < 0 && (errno == EOPNOTSUPP || errno == EISDIR || errno == EINVAL)) {
+    path_ = folder + "/.cdmp-spool.XXXXXX";
+    fd_ = ::mkostemp(path_.data(), O_CLOEXEC);
+    if (fd_ >= 0) slot_ = register_temporary(path_);
+  }
+  if (fd_ < 0) {
+    throw IoError(fmt::format("cannot create a temporary file in {} for {}: {}", folder, in.name(),
+                              error_text(errno)));
+  }
+  try {
+    for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
+      const int err = write_fully(fd_, chunk.data(), chunk.size());
+      if (err != 0) {
+        throw IoError(fmt::format("cannot copy {} to a temporary file in {}: {}", in.name(), folder,
+                                  error_text(err)));
+      }
+    }
+    if (path_.empty()) link_name(folder);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+// libhdf5 opens a file by a name it resolves (a /proc/self/fd link does not resolve to a file
+// that has none): the written file gets one now, known to the signal handler until drop_name().
+void SpooledInput::link_name(const std::string& folder) {
+  const std::string fd_path = fmt::format("/proc/self/fd/{}", fd_);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::string name = spool_name(folder);
+    slot_ = register_temporary(name);
+    if (::linkat(AT_FDCWD, fd_path.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0) {
+      path_ = std::move(name);
+      return;
+    }
+    const int err = errno;
+    forget_temporary(slot_);
+    slot_ = -1;
+    if (err != EEXIST) {
+      throw IoError(fmt::format("cannot name a temporary file in {}: {}", folder, error_text(err)));
+    }
+  }
+  throw IoError(fmt::format("cannot name a temporary file in {}", folder));
+}
+
+void SpooledInput::drop_name() noexcept {
+  if (path_.empty() || named_dropped_) return;
+  ::unlink(path_.c_str());
+  forget_temporary(slot_);  // after the unlink: a signal before it still removes the file
+  slot_ = -1;
+  named_dropped_ = true;
+}
+
+void SpooledInput::release() noexcept {
+  drop_name();
+  ::close(fd_);
+}
+
+SpooledInput::~SpooledInput() { release(); }
 
 StdinReadHook set_stdin_read_hook(StdinReadHook hook) {
   const StdinReadHook previous = stdin_read_hook;
@@ -89,34 +182,61 @@ StdinReadHook set_stdin_read_hook(StdinReadHook hook) {
   return previous;
 }
 
-std::string read_all(const std::string& path) {
+InputStream::InputStream(const std::string& path) : name_(display_name(path)) {
   const bool use_stdin = path == "-";
   if (use_stdin && stdin_read_hook != nullptr) stdin_read_hook();
-  const int fd = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
-  std::string data;
+  fd_ = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
+  owned_ = !use_stdin;
   struct stat info {};
-  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
-    data.reserve(static_cast<std::size_t>(info.st_size));
+  if (::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode)) {
+    size_hint_ = static_cast<std::size_t>(info.st_size);
   }
-  // Read through a small reused buffer and append: the string's pages are touched once, by the
-  // copy, with no zero-filling resize first and, for a regular file, no reallocation (its size is
-  // reserved). On a virtual machine every first touch of a page is an expensive fault, so this
-  // costs a fraction of resizing first (bench/README.md has the figure).
+}
+
+InputStream::~InputStream() {
+  if (owned_) ::close(fd_);
+}
+
+std::string_view InputStream::peek(std::size_t n) {
+  while (!peeked_out_ && peeked_.size() < n) {
+    const std::string_view got = read_fd();
+    if (got.empty()) break;
+    peeked_.append(got);
+  }
+  return peeked_;
+}
+
+// Reads through a small reused buffer: a caller appending the chunks touches its pages once, by
+// the copy, with no zero-filling resize first. On a virtual machine every first touch of a page is
+// an expensive fault (bench/README.md has the figure).
+std::string_view InputStream::read_fd() {
   constexpr std::size_t kChunk = 1 << 16;
-  std::unique_ptr<char[]> chunk(new char[kChunk]);
+  if (ended_) return {};  // a terminal's end of file is read once: reading again would wait
+  chunk_.resize(kChunk);
   while (true) {
-    const ssize_t got = ::read(fd, chunk.get(), kChunk);
-    if (got == 0) break;
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      if (!use_stdin) ::close(fd);
-      throw IoError(fmt::format("cannot read {}: {}", display_name(path), error_text(err)));
+    const ssize_t got = ::read(fd_, chunk_.data(), kChunk);
+    ended_ = got == 0;
+    if (got >= 0) return std::string_view(chunk_.data(), static_cast<std::size_t>(got));
+    if (errno != EINTR) {
+      throw IoError(fmt::format("cannot read {}: {}", name_, error_text(errno)));
     }
-    data.append(chunk.get(), static_cast<std::size_t>(got));
   }
-  if (!use_stdin) ::close(fd);
+}
+
+std::string_view InputStream::read() {
+  if (!peeked_out_) {
+    peeked_out_ = true;
+    if (!peeked_.empty()) return peeked_;
+  }
+  return read_fd();
+}
+
+std::string read_all(const std::string& path) {
+  InputStream in(path);
+  std::string data;
+  data.reserve(in.size_hint());  // a regular file: no reallocation
+  for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) data.append(chunk);
   return data;
 }
 
@@ -171,15 +291,7 @@ class AtomicOutput::FdBuffer : public std::streambuf {
     return ok;
   }
   bool write_all(const char* data, std::size_t n) {
-    while (n > 0 && error_ == 0) {
-      const ssize_t written = ::write(fd_, data, n);
-      if (written < 0) {
-        if (errno != EINTR) error_ = errno;
-        continue;
-      }
-      data += written;
-      n -= static_cast<std::size_t>(written);
-    }
+    if (error_ == 0) error_ = write_fully(fd_, data, n);
     return error_ == 0;
   }
 

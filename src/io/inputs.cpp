@@ -52,10 +52,11 @@ void apply(const InputFile& input, bool several, Database& db) {
   }
 }
 
-// The demos of all inputs: names unique, queries of one dimension, each error naming both files.
+// The demos of all inputs, checked as they come: names unique, queries of one dimension, each
+// error naming both files.
 class Merged {
  public:
-  void add(Trajectory&& demo, const InputFile& input) {
+  void check(const Trajectory& demo, const InputFile& input) {
     const std::string file = display_name(input.path);
     const auto [it, inserted] = files_.emplace(demo.name, file);
     if (!inserted) {
@@ -76,12 +77,9 @@ class Merged {
       query_demo_ = demo.name;
       query_file_ = file;
     }
-    db_.push_back(std::move(demo));
   }
-  Database& database() { return db_; }
 
  private:
-  Database db_;
   std::map<std::string, std::string> files_;  // demo name -> its file
   Eigen::Index query_size_ = -1;
   std::string query_demo_, query_file_;
@@ -98,13 +96,15 @@ void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions
     return;
   }
   Merged merged;
+  std::size_t index = 0;
   for (const InputFile& input : inputs) {
     Database db = read_trajectories(input.path, options);
     apply(input, inputs.size() > 1, db);
-    for (Trajectory& demo : db) merged.add(std::move(demo), input);
+    for (Trajectory& demo : db) {
+      merged.check(demo, input);
+      sink(index++, 0, std::move(demo));
+    }
   }
-  Database& db = merged.database();
-  for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
 }
 
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options) {

@@ -14,6 +14,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
+#include "input_stream.hpp"
 #include "layouts.hpp"
 
 namespace cdmp::io {
@@ -61,16 +62,20 @@ bool any_content(std::string_view) { return true; }
 // (hdf5.cpp); detection by the first bytes alone never picks this layout, --input-layout does.
 bool never(std::string_view) { return false; }
 
-Database read_csv_not_json(const std::string& bytes, const std::string& name,
-                           const ReadOptions& options) {
-  // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most
-  // likely a DMP parameter file given where trajectories are expected.
-  const std::string_view body = without_utf8_bom(bytes);
+// A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most likely a
+// DMP parameter file given where trajectories are expected. `head`: the file's first bytes.
+void refuse_json(std::string_view head, const std::string& name) {
+  const std::string_view body = without_utf8_bom(head);
   const std::size_t first = body.find_first_not_of(" \t\r\n");
   if (first != std::string_view::npos && (body[first] == '{' || body[first] == '[')) {
     throw DataError(name,
                     "this is JSON (a DMP parameter file?), not a trajectory file (CSV or HDF5)");
   }
+}
+
+Database read_csv_not_json(const std::string& bytes, const std::string& name,
+                           const ReadOptions& options) {
+  refuse_json(bytes, name);
   return read_csv(bytes, name, options);
 }
 
@@ -156,12 +161,16 @@ const TrajectoryLayout& writable_layout(TrajectoryFormat format) {
 }
 }  // namespace
 
-TrajectoryFormat detect_format(const std::string& bytes) {
+namespace {
+TrajectoryFormat detect_layout(std::string_view bytes) {
   for (const TrajectoryLayout& layout : kLayouts) {
     if (layout.detect(bytes)) return layout.format;
   }
   return kLayouts.back().format;
 }
+}  // namespace
+
+TrajectoryFormat detect_format(const std::string& bytes) { return detect_layout(bytes); }
 
 Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
                                       const ReadOptions& options) {
@@ -196,6 +205,41 @@ const TrajectoryLayout* file_layout(const std::string& path, const std::string& 
 }
 }  // namespace
 
+namespace {
+// The bytes that tell the layout of an input read as it streams: an HDF5 signature after a user
+// block of up to 512 KiB, the .npy signature, a CSV's first character.
+constexpr std::size_t kDetectionBytes = std::size_t{1} << 20;
+
+// An input that has no layout reading it by its path (stdin, a pipe, a device, a file whose
+// layout the first bytes do not tell at offset 0): CSV read as it streams; HDF5 and robomimic
+// copied to a temporary file without a name and read by the file driver; .npy whole.
+void read_stream(const std::string& path, const std::string& name, const ReadOptions& options,
+                 const DemoSink& sink) {
+  InputStream in(path);
+  const std::string_view head = in.peek(kDetectionBytes);
+  const TrajectoryFormat format =
+      options.layout == TrajectoryFormat::automatic ? detect_layout(head) : options.layout;
+  const TrajectoryLayout& layout = layout_of(format);
+  if (format == TrajectoryFormat::csv) {
+    refuse_json(head, name);
+    read_csv_each(in, name, options, sink);
+  } else if (layout.read_file_each != nullptr) {
+    SpooledInput spool(in);
+    // The file is open by the first demo (or the error): its name goes then.
+    layout.read_file_each(spool.path(), name, options,
+                          [&](std::size_t i, std::size_t count, Trajectory&& demo) {
+                            spool.drop_name();
+                            sink(i, count, std::move(demo));
+                          });
+  } else {
+    std::string bytes;
+    for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) bytes += chunk;
+    Database db = layout.read(bytes, name, options);
+    for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
+  }
+}
+}  // namespace
+
 void for_each_trajectory(const std::string& path, const ReadOptions& options,
                          const DemoSink& sink) {
   const std::string name = display_name(path);
@@ -204,11 +248,7 @@ void for_each_trajectory(const std::string& path, const ReadOptions& options,
     by_path->read_file_each(path, name, options, sink);
     return;
   }
-  const std::string bytes = read_all(path);
-  const TrajectoryFormat format =
-      options.layout == TrajectoryFormat::automatic ? detect_format(bytes) : options.layout;
-  Database db = layout_of(format).read(bytes, name, options);
-  for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
+  read_stream(path, name, options, sink);
 }
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {

@@ -449,6 +449,12 @@ TEST_CASE("Progress draws only when enabled, and clears its line") {
     progress.update(1);
   }
   CHECK(single.str().empty());
+  std::ostringstream unknown;
+  {
+    cdmp::cli::Progress progress(unknown, true, "tool", "demo", 0);  // a total not known ahead
+    progress.update(1);
+  }
+  CHECK(unknown.str().find("tool: demo 1\033[K") != std::string::npos);
 }
 
 TEST_CASE("name_list quotes the first names and counts the rest", "[cli]") {

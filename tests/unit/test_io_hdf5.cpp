@@ -536,7 +536,7 @@ TEST_CASE("for_each_trajectory hands over what read_trajectories returns, demo b
     cdmp::Database handed;
     std::vector<std::size_t> indices;
     cdmp::io::for_each_trajectory(path, {}, [&](std::size_t i, std::size_t count, Trajectory&& t) {
-      CHECK(count == db.size());
+      CHECK(count == (hdf5 ? db.size() : 0));  // a CSV streams: its count is not known ahead
       indices.push_back(i);
       handed.push_back(std::move(t));
     });

@@ -158,11 +158,14 @@ class FitBatch {
  private:
   struct Job {
     std::size_t place;
+    Fitted* out;  // fitted_[place], whose address stays while fitted_ grows
     Trajectory demo;
   };
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
 
   void fit_one(Job& job);
+  void start(std::size_t count);
+  Fitted& slot(std::size_t place);
   void write_ready(std::unique_lock<std::mutex>* lock);
   void open_output();
   void fit_next(std::unique_lock<std::mutex>& lock);
@@ -181,7 +184,7 @@ class FitBatch {
   const std::size_t jobs_;
   const std::size_t queue_limit_;
   std::map<std::string, std::size_t> wanted_;  // --demo: name -> its place in the output
-  std::vector<Fitted> fitted_;
+  std::deque<Fitted> fitted_;  // by output place; grows as demos come when their count is unknown
   std::vector<std::string> names_;  // every demo of the input, for a missing --demo
   std::optional<cli::Progress> progress_;
   std::size_t queued_ = 0;                        // demos handed to fitting
@@ -209,12 +212,12 @@ class FitBatch {
 };
 
 void FitBatch::fit_one(Job& job) {
-  Fitted& out = fitted_[job.place];
+  Fitted& out = *job.out;
   if (job.place > first_failed_.load()) return;  // a failure before it decides the outcome
   try {
-    const CartesianDmp dmp = fit_with_place(
-        job.demo, options_, want_residuals_ ? &out.report : nullptr, &out.record,
-        a_.input.display());
+    const CartesianDmp dmp =
+        fit_with_place(job.demo, options_, want_residuals_ ? &out.report : nullptr, &out.record,
+                       a_.input.display());
     if (want_residuals_) out.reproduction = reproduction_error(dmp, job.demo);
     const io::DmpSettings settings = cli::fit_settings(out.record);
     out.entry = io::format_dmp_entry(dmp, streams_.invocation.provenance ? &settings : nullptr);
@@ -275,7 +278,7 @@ void FitBatch::fit_next(std::unique_lock<std::mutex>& lock) {
   fit_one(job);
   job.demo = Trajectory();  // freed before the lock is taken again
   lock.lock();
-  fitted_[job.place].finished = true;
+  job.out->finished = true;
   ++finished_;
   changed_.notify_all();
   write_ready(&lock);
@@ -300,17 +303,30 @@ void FitBatch::stop_workers() {
   pool_.clear();
 }
 
-// The sink of the reading: one demo of `count`, fitted here or queued for a worker.
+// At the first demo: the places of the output (all of them when `count`, the file's number of
+// demos, is known, else made as demos come), the progress line and the workers.
+void FitBatch::start(std::size_t count) {
+  const std::size_t total = wanted_.empty() ? count : wanted_.size();
+  fitted_.resize(total);
+  progress_.emplace(streams_.progress("demo", total));
+  const std::size_t threads = total == 0 ? jobs_ : std::min(jobs_, total);
+  for (std::size_t t = 1; t < threads; ++t) pool_.emplace_back([this] { worker(); });
+}
+
+// The output place `place`, made if the count of demos was not known; under mutex_ while workers
+// read fitted_.
+Fitted& FitBatch::slot(std::size_t place) {
+  std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+  if (!pool_.empty()) lock.lock();
+  while (fitted_.size() <= place) fitted_.emplace_back();
+  return fitted_[place];
+}
+
+// The sink of the reading: one demo (of `count`, or 0: not known), fitted here or queued for a
+// worker.
 void FitBatch::take(std::size_t count, Trajectory&& demo) {
   names_.push_back(demo.name);
-  if (!progress_) {
-    fitted_.resize(wanted_.empty() ? count : wanted_.size());
-    progress_.emplace(streams_.progress("demo", fitted_.size()));
-    const std::size_t threads = std::min(jobs_, fitted_.size());
-    if (threads > 1) {
-      for (std::size_t t = 1; t < threads; ++t) pool_.emplace_back([this] { worker(); });
-    }
-  }
+  if (!progress_) start(count);
   std::size_t place = names_.size() - 1;
   if (!wanted_.empty()) {
     const auto it = wanted_.find(demo.name);
@@ -318,11 +334,11 @@ void FitBatch::take(std::size_t count, Trajectory&& demo) {
     place = it->second;
   }
   if (a_.position_scale != 1.0) cli::scale_positions(demo, a_.position_scale);
-  Fitted& out = fitted_[place];
+  Fitted& out = slot(place);
   out.samples = demo.size();
   out.read = true;
   ++queued_;
-  Job job{place, std::move(demo)};
+  Job job{place, &out, std::move(demo)};
   if (pool_.empty()) {
     fit_one(job);
     out.finished = true;

@@ -336,7 +336,7 @@ std::vector<std::string> provenance_lines(const Invocation& inv) {
 Progress::Progress(std::ostream& out, bool enabled, std::string tool, std::string what,
                    std::size_t total)
     : out_(&out),
-      enabled_(enabled && total >= 2),
+      enabled_(enabled && total != 1),  // 0: a total not known
       tool_(std::move(tool)),
       what_(std::move(what)),
       total_(total) {}
@@ -367,10 +367,11 @@ void Progress::update(std::size_t done) {
   constexpr double kRedrawSeconds = 0.1;  // often enough to look alive, rarely enough to be cheap
   const double now =
       std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  if (drawn_ && done < total_ && now - last_ < kRedrawSeconds) return;
+  if (drawn_ && (total_ == 0 || done < total_) && now - last_ < kRedrawSeconds) return;
   last_ = now;
   drawn_ = true;
-  *out_ << fmt::format("\r{}: {} {}/{}\033[K", tool_, what_, done, total_) << std::flush;
+  const std::string of = total_ == 0 ? std::string() : fmt::format("/{}", total_);
+  *out_ << fmt::format("\r{}: {} {}{}\033[K", tool_, what_, done, of) << std::flush;
 }
 
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what) {

@@ -115,8 +115,9 @@ std::string version_text(const std::string& tool);
 
 /// Progress of long batch work (many queries, many demos) on one line of stderr, redrawn in place
 /// ("lwr-generalize: query 12/40"), at most every 0.1 s, and cleared when destroyed. Shown only
-/// when enabled and there are at least two items; Progress::on_stderr enables it only when stderr
-/// is a terminal, so logs and pipes never get it.
+/// when enabled and there are at least two items, or a total of 0: not known ahead (a CSV read
+/// as it streams: "cdmp-fit: demo 12"); Progress::on_stderr enables it only when stderr is a
+/// terminal, so logs and pipes never get it.
 class Progress {
  public:
   Progress(std::ostream& out, bool enabled, std::string tool, std::string what, std::size_t total);

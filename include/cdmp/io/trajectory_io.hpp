@@ -164,7 +164,9 @@ class Hdf5WatchPause {
 };
 
 /// Called with each demo of a file as soon as it is read and checked: its index in the file, the
-/// number of demos in the file, and the demo, which the sink may keep.
+/// number of demos in the file when it is known before the first demo (an HDF5 file's groups;
+/// 0 for a CSV file, read as it streams, and for several files), and the demo, which the sink may
+/// keep.
 using DemoSink = std::function<void(std::size_t index, std::size_t count, Trajectory&& demo)>;
 
 /// One trajectory file layout: how it is recognized, read and written. The readers and writers
@@ -199,11 +201,15 @@ const std::vector<TrajectoryLayout>& trajectory_layouts();
 const TrajectoryLayout& layout_of(TrajectoryFormat format);
 
 /// read_trajectories, but each demo goes to `sink` as soon as it is read and checked, so that
-/// work on it can overlap the reading of the next and the file need not be held whole in memory
-/// (cdmp-fit). The checks, their errors and their order are read_trajectories'; an error ends
-/// the reading (the demos before it have been handed over). An HDF5 file given by its path is
-/// read one demo group at a time, and the sink's time is paused out of the Hdf5ReadWatch;
-/// other inputs are parsed whole first, then handed over one by one.
+/// work on it can overlap the reading of the next and the file is never held whole in memory
+/// (cdmp-fit): the memory is of the order of the largest demo. The checks, their errors and their
+/// order are read_trajectories'; an error ends the reading (the demos before it have been handed
+/// over). A CSV file or stream is read in chunks and parsed line by line; an HDF5 file given by
+/// its path is read one demo group at a time, and the sink's time is paused out of the
+/// Hdf5ReadWatch; HDF5 on stdin or from a pipe is first copied to a temporary file without a name
+/// ($TMPDIR, else /tmp; gone when the reading ends, however the process ends) and then read by
+/// HDF5's file driver in the same way. The layout of stdin is told from its first MiB. A .npy
+/// array is read whole.
 void for_each_trajectory(const std::string& path, const ReadOptions& options, const DemoSink& sink);
 
 /// Read an HDF5 file by its path, through HDF5's own file driver: only the datasets come into
@@ -235,7 +241,7 @@ std::vector<InputFile> read_manifest(const std::string& path);
 /// demo among several takes its file name's stem as name, an input's name and query are given
 /// to its file's one demo, names must be unique and queries of one dimension (DataError naming
 /// both files). One file with nothing said of it is for_each_trajectory(path), read as it
-/// streams; else every file is read whole before the first demo goes to the sink.
+/// streams; else each file is read whole and its demos go to the sink before the next is read.
 void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
                          const DemoSink& sink);
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options);
