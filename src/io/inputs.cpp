@@ -52,10 +52,11 @@ void apply(const InputFile& input, bool several, Database& db) {
   }
 }
 
-// The demos of all inputs: names unique, queries of one dimension, each error naming both files.
+// The demos of all inputs, checked as they come: names unique, queries of one dimension, each
+// error naming both files.
 class Merged {
  public:
-  void add(Trajectory&& demo, const InputFile& input) {
+  void check(const Trajectory& demo, const InputFile& input) {
     const std::string file = display_name(input.path);
     const auto [it, inserted] = files_.emplace(demo.name, file);
     if (!inserted) {
@@ -76,12 +77,9 @@ class Merged {
       query_demo_ = demo.name;
       query_file_ = file;
     }
-    db_.push_back(std::move(demo));
   }
-  Database& database() { return db_; }
 
  private:
-  Database db_;
   std::map<std::string, std::string> files_;  // demo name -> its file
   Eigen::Index query_size_ = -1;
   std::string query_demo_, query_file_;
@@ -95,9 +93,12 @@ void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions
   const InputFile& first = inputs.front();
   if (inputs.size() == 1 && first.name.empty() && first.query.size() == 0) {
     // Streamed as the file is read; a file (not stdin) of one unnamed demo names it by its stem.
+    // A CSV file streams with count 0: its first demo is unnamed only without a demo column, and
+    // then it is the file's one demo.
     for_each_trajectory(first.path, options,
                         [&](std::size_t index, std::size_t count, Trajectory&& demo) {
-                          if (count == 1 && demo.name.empty() && first.path != "-") {
+                          const bool only = count == 1 || (count == 0 && index == 0);
+                          if (only && demo.name.empty() && first.path != "-") {
                             demo.name = stem_of(first.path);
                           }
                           sink(index, count, std::move(demo));
@@ -105,13 +106,15 @@ void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions
     return;
   }
   Merged merged;
+  std::size_t index = 0;
   for (const InputFile& input : inputs) {
     Database db = read_trajectories(input.path, options);
     apply(input, inputs.size() > 1, db);
-    for (Trajectory& demo : db) merged.add(std::move(demo), input);
+    for (Trajectory& demo : db) {
+      merged.check(demo, input);
+      sink(index++, 0, std::move(demo));
+    }
   }
-  Database& db = merged.database();
-  for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
 }
 
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options) {
