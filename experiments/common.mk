@@ -10,6 +10,7 @@ CDMP_FIT = $(call tool,cdmp-fit)
 CDMP_RUN = $(call tool,cdmp-run)
 LWR_GENERALIZE = $(call tool,lwr-generalize)
 QUAT_DIFF = $(call tool,quat-diff)
+CDMP_PLOT = $(call tool,cdmp-plot)
 
 EXPERIMENTS_DIR := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 AWK_LIB := $(EXPERIMENTS_DIR)/lib

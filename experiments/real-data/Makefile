@@ -7,6 +7,7 @@
 # demo aligned to each prediction by dynamic time warping (--loo-shape, ALIGN_SCALE).
 # Usage: make [-j2] [BIN=folder-of-tools] [OUT=build-folder] [variables below]
 #   make table    results.csv and table.txt (the default)
+#   make figures  the demonstrations of each dataset drawn by cdmp-plot (fig-DATASET.png)
 # Everything is written under OUT, never into the source tree.
 
 HERE := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
@@ -47,10 +48,20 @@ DATASETS := $(foreach t,$(TASKS),$(foreach k,$(KINDS),$(t)-$(k))) $(VALVES)
 task_of = $(firstword $(subst -, ,$(1)))
 kind_of = $(lastword $(subst -, ,$(1)))
 
-.PHONY: all table clean
-all: table
+.PHONY: all table figures clean
+all: table figures
 table: $(OUT)/results.csv $(OUT)/table.txt
 	@cat $(OUT)/table.txt
+figures: $(foreach t,$(TASKS),$(OUT)/fig-$(t).png) $(foreach v,$(VALVES),$(OUT)/fig-$(v).png)
+
+# The demonstrations as they were recorded: rotation angle from the start and to the goal,
+# and position components, one curve per demo (cdmp-plot; the task CSVs are in cm).
+FIG_VIEWS ?= angle,position
+$(OUT)/fig-%.png: $(DATA)/%.csv
+	@mkdir -p $(@D)
+	$(CDMP_PLOT) $< --position-scale 0.01 --what $(FIG_VIEWS) --title '$* (data/robotasks)' -q -o $@
+$(OUT)/fig-valve-%.png: $(OUT)/valve/db.h5 $(OUT)/valve/flat.h5
+	$(CDMP_PLOT) $(call valve_db,valve-$*) --what $(FIG_VIEWS) --title 'valve stand-in ($*)' -q -o $@
 
 # The query tables of the robotasks tasks (demo,s0,s1,s2).
 $(OUT)/queries/%.csv: $(DATA)/endpoints.csv $(HERE)/queries.awk

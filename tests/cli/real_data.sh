@@ -21,4 +21,11 @@ awk -F, 'NR > 1 && !($4 == 1 && $5 > 0 && $5 < 90 && $6 > 0 && $7 > 0 && $11 > 0
 ratio=$(awk -F, '$1 == "pouring-start" && $2 == "gpr-start" { o += $5; n += $7 } END { print o / n }' "$res")
 awk -v r="$ratio" 'BEGIN { exit !(r <= 0.85) }' ||
   fail "pouring, start query: gpr-start is $ratio x the nearest demo's orientation RMS (> 0.85)"
+# make figures: one PNG per dataset, drawn by cdmp-plot, a legend entry per demo.
+make -s -C "$exp/real-data" BIN="$CDMP_BIN" OUT="$CDMP_TMP/real" TASKS=pouring VALVES=valve-angle \
+  VALVE_RATE=100 FIG_VIEWS=angle figures 2>fig.err || { cat fig.err >&2; fail "make figures failed"; }
+for f in fig-pouring fig-valve-angle; do
+  [ "$(head -c 8 "$CDMP_TMP/real/$f.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
+    fail "$f.png is not a PNG"
+done
 echo "real_data: ok (pouring gpr-start ${ratio}x nearest)"
