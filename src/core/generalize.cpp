@@ -392,8 +392,30 @@ void retime_position(const Retiming& r, Trajectory& moved) {
   moved = std::move(timed);
 }
 
+// The run of the generalized position brought to rest at the generalized goal, as the orientation's
+// re-fit data is (blend_start_and_rest): the DMP of the pooled Eq. 22 weights was fitted on
+// [0, tau] only and strays after tau (about 1 cm on the valve stand-in), and a re-fit against
+// out.goal_p would turn that offset at phases near 0 into forcing targets that only huge weights
+// can meet (a re-timed valve generalization then left its goal by 0.3 m after tau).
+// p <- p + m(t) (g - p), m rising from 0 to 1 over the last kRestFraction of tau, with the
+// derivatives of the product.
+void bring_position_to_rest(const CartesianDmp& out, Trajectory& moved) {
+  const double rest = kRestFraction * out.tau;
+  for (Eigen::Index j = 0; j < moved.size(); ++j) {
+    const double u = (moved.ts(j) - (out.tau - rest)) / rest;
+    if (u <= 0.0) continue;
+    const double m = min_jerk(u), dm = min_jerk_d1(u) / rest, ddm = min_jerk_d2(u) / (rest * rest);
+    const Eigen::RowVector3d gap = out.goal_p.transpose() - moved.ps.row(j);
+    const Eigen::RowVector3d v = moved.vs->row(j), a = moved.as->row(j);
+    moved.ps.row(j) += m * gap;
+    moved.vs->row(j) = (1.0 - m) * v + dm * gap;
+    moved.as->row(j) = (1.0 - m) * a - 2.0 * dm * v + ddm * gap;
+  }
+}
+
 // The position re-fitted to a changed trajectory: the generalized DMP's position is run (to the
-// end of the re-fit's stretch at rest), re-timed when `retiming` is given, the start offset
+// end of the re-fit's stretch at rest) and brought to rest at its goal, re-timed when `retiming`
+// is given, the start offset
 // w(t) (p_start - p0) and its derivatives added when `start` is given (the offset fading out),
 // and the position weights re-fitted to the forcing targets of the result (cdmp/fit.hpp) as
 // fit() fits a demonstration.
@@ -404,6 +426,7 @@ void refit_position(const PreparedDatabase& db, const std::optional<Eigen::Vecto
   run.dt = servo_dt;
   run.end_time = (1.0 + kRestExtension) * out.tau;
   Trajectory moved = rollout(out, run);
+  bring_position_to_rest(out, moved);
   if (retiming) retime_position(*retiming, moved);
   if (start) {
     const Eigen::Vector3d offset = *start - out.p0;

@@ -719,3 +719,29 @@ TEST_CASE("alignment: the generalized movement has the shape and the interpolate
   // Shape only, both are near the floor of the matching's resolution (6e-3 rad and 7e-3 rad).
   CHECK(shape_dtw.orientation.max < shape_none.orientation.max);
 }
+
+TEST_CASE("alignment: a re-timed generalization stays at its goal after tau",
+          "[generalize][alignment]") {
+  // The valve stand-in of experiments/real-data (its eight angles, seed and 200 Hz) without the
+  // demo at 19 degrees, generalized there: the pooled position DMP strays about 1 cm after tau,
+  // and its re-fit for the re-timing turned that into 1.7 cm here, 0.3 m on the experiment's
+  // database (bring_position_to_rest).
+  synthetic::ValveFamily family;
+  family.rate_hz = 200.0;
+  synthetic::ValveSpec spec;
+  spec.angles = {-45.0, -32.0, -19.0, -6.0, 6.0, 32.0, 45.0};
+  PrepareOptions p;
+  p.align = TimeAlignment::dtw;
+  const PreparedDatabase db(synthetic::valve_database(family, spec), p, "valve");
+  const CartesianDmp dmp = generalize(db, Eigen::VectorXd::Constant(1, 19.0), GeneralizeOptions{});
+  RunOptions run;
+  run.dt = 0.001;
+  run.end_time = 1.6 * dmp.tau;
+  const Trajectory r = rollout(dmp, run);
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < r.size(); ++j) {
+    if (r.ts(j) >= dmp.tau) worst = std::max(worst, (r.ps.row(j).transpose() - dmp.goal_p).norm());
+  }
+  INFO("largest distance from the goal position after tau: " << worst << " m");
+  CHECK(worst < 2e-3);
+}
