@@ -325,15 +325,20 @@ class Retiming {
     for (std::size_t i = 0; i < nb.size(); ++i) {
       ws_ += cs(static_cast<Eigen::Index>(i)) * db.demo(nb[i].index).warp;
     }
-    // Increasing: a running maximum (a model that extrapolates, with negative coefficients, may
-    // bend it back), ends 0 and 1, and 1e-3 of the identity mixed in, so that it can be inverted.
+    // From 0 to 1 with its local slopes within DTW's own under the slope constraint P = 1,
+    // [1/2, 2] (a model that extrapolates, with negative coefficients, may bend it back or make
+    // it steep, and the inverse of a steep stretch would jump through the shape in a step): the
+    // steps clamped to those slopes and scaled to sum to 1, a few times over.
     const Eigen::Index last = ws_.size() - 1;
-    const Eigen::VectorXd us = Eigen::VectorXd::LinSpaced(last + 1, 0.0, 1.0);
-    for (Eigen::Index k = 1; k <= last; ++k) ws_(k) = std::max(ws_(k), ws_(k - 1));
-    ws_ = ws_.cwiseMax(0.0).cwiseMin(1.0);
+    const double unit = 1.0 / static_cast<double>(last);
+    Eigen::VectorXd steps = ws_.tail(last) - ws_.head(last);
+    for (int pass = 0; pass < kSlopePasses; ++pass) {
+      steps = steps.cwiseMax(kMinSlope * unit).cwiseMin(kMaxSlope * unit);
+      steps /= steps.sum();
+    }
     ws_(0) = 0.0;
+    for (Eigen::Index k = 1; k <= last; ++k) ws_(k) = ws_(k - 1) + steps(k - 1);
     ws_(last) = 1.0;
-    ws_ = (1.0 - kIdentityShare) * ws_ + kIdentityShare * us;
   }
   /// The aligned time tau w^-1(t / tau) of time t (s); t itself from tau on (the stretch at rest).
   double aligned(double t) const {
@@ -348,7 +353,9 @@ class Retiming {
   }
 
  private:
-  static constexpr double kIdentityShare = 1e-3;
+  static constexpr double kMinSlope = 0.5;
+  static constexpr double kMaxSlope = 2.0;
+  static constexpr int kSlopePasses = 4;
   double tau_;
   Eigen::VectorXd ws_;  // w(u_k), u_k = k / (kWarpSamples - 1)
 };
