@@ -239,9 +239,10 @@ std::vector<InputFile> read_manifest(const std::string& path);
 
 /// The demos of several files as one database, in the order of the files: a file (a single one
 /// too) of one unnamed demo takes its file name's stem as name (stdin alone none), an input's
-/// name and query are given to its file's one demo, names must be unique and queries of one dimension (DataError naming
-/// both files). One file with nothing said of it is for_each_trajectory(path), read as it
-/// streams; else each file is read whole and its demos go to the sink before the next is read.
+/// name and query are given to its file's one demo, names must be unique and queries of one
+/// dimension (DataError naming both files). One file with nothing said of it is
+/// for_each_trajectory(path), read as it streams; else each file is read whole and its demos go to
+/// the sink before the next is read.
 void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
                          const DemoSink& sink);
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options);
