@@ -48,6 +48,10 @@ struct Alignment {
   Eigen::VectorXd time_map;
 };
 
+/// Throws UsageError unless `options` are valid: length_scale finite and > 0, window in (0, 1],
+/// slope 0, 1 or 2 (dtw_align checks them too; a caller can check them before any work).
+void check_dtw_options(const DtwOptions& options);
+
 /// The local distance of DTW between two poses: the rotation angle between the orientations
 /// (Kramberger et al. 2016, Eq. 9, rad) plus the distance between the positions divided by
 /// length_scale.

@@ -68,13 +68,16 @@ std::vector<LeaveOneOutResult> leave_one_out(const PreparedDatabase& prepared, c
                                              Integrator integrator = Integrator::euler,
                                              const std::optional<DtwOptions>& shape = {});
 
+/// The candidate multiples of the median query spacing that choose_bandwidth tries by default.
+inline const std::vector<double> kBandwidthFactors = {1.25, 1.5, 2.0, 2.5, 3.0, 4.0};
+
 /// The bandwidth chosen by leave-one-out: among candidate multiples of the median spacing, the
 /// one with the smallest RMS over demos of the max orientation error, considering only
 /// bandwidths at which every demo can be generalized from the others. Throws DataError when none
 /// qualifies.
 double choose_bandwidth(const PreparedDatabase& prepared, const Database& db,
                         const GeneralizeOptions& options,
-                        const std::vector<double>& factors = {1.25, 1.5, 2.0, 2.5, 3.0, 4.0},
+                        const std::vector<double>& factors = kBandwidthFactors,
                         LooStart start = LooStart::generalized);
 
 }  // namespace cdmp

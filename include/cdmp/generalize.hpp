@@ -97,4 +97,10 @@ CartesianDmp generalize(const PreparedDatabase& db, const Eigen::VectorXd& query
                         const GeneralizeOptions& options, const std::string& name = "",
                         Eigen::Index exclude = -1, GeneralizeDiagnostics* diagnostics = nullptr);
 
+/// A start orientation as a caller gives it (w, x, y, z; GeneralizeOptions::start_orientation):
+/// unit to the tolerance of trajectories read (ValidationOptions::norm_tolerance, 1e-2), returned
+/// normalized. Throws DataError at `place` (a file:line, an option's name) otherwise or when a
+/// component is not finite. lwr-generalize and the Python module both read starts through it.
+Quat start_orientation_of(const Eigen::Vector4d& wxyz, const std::string& place);
+
 }  // namespace cdmp

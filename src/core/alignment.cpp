@@ -66,13 +66,7 @@ const Pattern& pattern_of(int slope) {
 }
 
 void check_inputs(const Trajectory& a, const Trajectory& b, const DtwOptions& options) {
-  if (!(options.length_scale > 0.0) || !std::isfinite(options.length_scale)) {
-    throw UsageError(fmt::format("the DTW length scale must be a finite number > 0 (m), got {}",
-                                 options.length_scale));
-  }
-  if (!(options.window > 0.0 && options.window <= 1.0)) {
-    throw UsageError(fmt::format("the DTW window must be in (0, 1], got {}", options.window));
-  }
+  check_dtw_options(options);
   for (const Trajectory* t : {&a, &b}) {
     if (t->size() < 1 || t->ps.rows() != t->size() ||
         static_cast<Eigen::Index>(t->qs.size()) != t->size()) {
@@ -178,6 +172,17 @@ Eigen::VectorXd time_map_of(const std::vector<std::pair<Eigen::Index, Eigen::Ind
 }
 
 }  // namespace
+
+void check_dtw_options(const DtwOptions& options) {
+  if (!(options.length_scale > 0.0) || !std::isfinite(options.length_scale)) {
+    throw UsageError(fmt::format("the DTW length scale must be a finite number > 0 (m), got {}",
+                                 options.length_scale));
+  }
+  if (!(options.window > 0.0 && options.window <= 1.0)) {
+    throw UsageError(fmt::format("the DTW window must be in (0, 1], got {}", options.window));
+  }
+  pattern_of(options.slope);
+}
 
 double pose_distance(const Quat& qa, const Eigen::Vector3d& pa, const Quat& qb,
                      const Eigen::Vector3d& pb, double length_scale) {

@@ -1,6 +1,7 @@
 #include "cdmp/generalize.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -41,6 +42,9 @@ Eigen::VectorXd servo_grid(double tau, double servo_dt) {
   return Eigen::VectorXd::LinSpaced(steps + 1, 0.0, tau);
 }
 
+// The largest spread limit of the mean on S^3 (MeanOptions::max_spread): no limit.
+constexpr double kPi = 3.141592653589793;
+
 // The stages of one query, in the order generalize() runs them.
 
 using detail::format_vector;
@@ -61,6 +65,11 @@ void check_query(const PreparedDatabase& db, const Eigen::VectorXd& query,
   }
   if (!(options.start_fade > 0.0 && options.start_fade <= 1.0)) {
     throw UsageError(fmt::format("the start fade must lie in (0, 1], got {}", options.start_fade));
+  }
+  if (!(options.mean.max_spread >= 0.0 && options.mean.max_spread <= kPi)) {
+    throw UsageError(
+        fmt::format("the spread limit of the mean on S^3 must lie in [0, pi] rad, got {}",
+                    options.mean.max_spread));
   }
   if ((options.start_position && !options.start_position->allFinite()) ||
       (options.start_orientation && !options.start_orientation->coeffs().allFinite())) {
@@ -514,6 +523,16 @@ CartesianDmp generalize(const PreparedDatabase& db, const Eigen::VectorXd& query
     diagnostics->rs = std::move(samples.rs);
   }
   return out;
+}
+
+Quat start_orientation_of(const Eigen::Vector4d& wxyz, const std::string& place) {
+  const double tolerance = ValidationOptions{}.norm_tolerance;
+  if (!wxyz.allFinite() || !(std::abs(wxyz.norm() - 1.0) <= tolerance)) {
+    throw DataError(place, fmt::format("the start orientation ({}) is not a unit quaternion "
+                                       "(norm {:.6g})",
+                                       fmt::join(wxyz.data(), wxyz.data() + 4, ","), wxyz.norm()));
+  }
+  return quat_from_wxyz(wxyz.normalized());
 }
 
 }  // namespace cdmp

@@ -2,6 +2,7 @@
 // warp, a pause, and what the slope constraint and window allow.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -194,6 +195,22 @@ TEST_CASE("DTW refuses what it cannot align, naming the trajectories", "[alignme
   options.window = 0.0;
   CHECK_THROWS_AS(cdmp::dtw_align(a, a, options), cdmp::UsageError);
   CHECK_THROWS_AS(cdmp::dtw_align(Trajectory{}, a), cdmp::UsageError);
+}
+
+TEST_CASE("check_dtw_options refuses what dtw_align refuses, before any work", "[alignment]") {
+  CHECK_NOTHROW(cdmp::check_dtw_options(DtwOptions{}));
+  DtwOptions options;
+  options.length_scale = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(cdmp::check_dtw_options(options), Catch::Contains("length scale"));
+  options = DtwOptions{};
+  options.length_scale = -0.1;
+  CHECK_THROWS_AS(cdmp::check_dtw_options(options), cdmp::UsageError);
+  options = DtwOptions{};
+  options.window = 1.5;
+  CHECK_THROWS_WITH(cdmp::check_dtw_options(options), Catch::Contains("window"));
+  options = DtwOptions{};
+  options.slope = -1;
+  CHECK_THROWS_WITH(cdmp::check_dtw_options(options), Catch::Contains("slope"));
 }
 
 TEST_CASE("compare_trajectories with align: a re-timed copy differs in timing only",

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -373,6 +374,13 @@ TEST_CASE("errors say what to change", "[generalize]") {
                                                                  Catch::Contains("demo_03") &&
                                                                  Catch::Contains("--max-spread"));
 
+  // A spread limit outside [0, pi], whatever the demos.
+  for (const double wrong : {-0.1, 3.2, std::numeric_limits<double>::quiet_NaN()}) {
+    GeneralizeOptions outside;
+    outside.mean.max_spread = wrong;
+    CHECK_THROWS_WITH(generalize(db, q1(31.5), outside), Catch::Contains("[0, pi]"));
+  }
+
   // Queries of different dimension, a demo without a query.
   Database mixed = paper_database(f);
   mixed[2].query = Eigen::Vector2d(1.0, 2.0);
@@ -394,6 +402,21 @@ TEST_CASE("errors say what to change", "[generalize]") {
   cut.domegas_world->conservativeResize(3, 3);
   CHECK_THROWS_WITH(PreparedDatabase(short_demo, paper_prepare(), "short.h5"),
                     Catch::StartsWith("short.h5: demo_02") && Catch::Contains("samples"));
+}
+
+TEST_CASE("a given start orientation is unit to the trajectories' tolerance, then normalized",
+          "[generalize]") {
+  const Eigen::Vector4d given(0.5, 0.5, 0.5, 0.504);  // norm 1.002: within 1e-2
+  const Quat q = start_orientation_of(given, "here");
+  CHECK(std::abs(q.norm() - 1.0) < 1e-15);
+  CHECK(std::abs(q.w() - 0.5 / given.norm()) < 1e-15);
+  CHECK(std::abs(q.z() - 0.504 / given.norm()) < 1e-15);
+  CHECK_THROWS_AS(start_orientation_of(Eigen::Vector4d(1.0, 0.0, 0.0, 0.2), "x"), DataError);
+  CHECK_THROWS_WITH(start_orientation_of(Eigen::Vector4d(1.0, 0.0, 0.0, 0.2), "q.csv:3"),
+                    Catch::StartsWith("q.csv:3: the start orientation (1,0,0,0.2)") &&
+                        Catch::Contains("not a unit quaternion"));
+  CHECK_THROWS_AS(start_orientation_of(Eigen::Vector4d(1.0, 0.0, std::nan(""), 0.0), "x"),
+                  DataError);
 }
 
 TEST_CASE("the naive method works end to end", "[generalize]") {

@@ -38,18 +38,6 @@ struct NamedQuery {
   std::optional<Quat> start_orientation;
 };
 
-// A start orientation as given (w, x, y, z) at `place`: unit to the reading tolerance of
-// trajectories (1e-2), normalized.
-Quat start_quaternion(const Eigen::Vector4d& wxyz, const std::string& place) {
-  constexpr double kTolerance = 1e-2;
-  if (!wxyz.allFinite() || !(std::abs(wxyz.norm() - 1.0) <= kTolerance)) {
-    throw DataError(place, fmt::format("the start orientation ({}) is not a unit quaternion "
-                                       "(norm {:.6g})",
-                                       fmt::join(wxyz.data(), wxyz.data() + 4, ","), wxyz.norm()));
-  }
-  return quat_from_wxyz(wxyz.normalized());
-}
-
 // The start-pose columns a queries file may have (issue 15): they are not query dimensions.
 constexpr std::array<const char*, 3> kStartPositionColumns{"start_px", "start_py", "start_pz"};
 constexpr std::array<const char*, 4> kStartOrientationColumns{"start_qw", "start_qx", "start_qy",
@@ -99,7 +87,7 @@ std::vector<NamedQuery> read_queries(const std::string& path) {
     const auto at = [&](std::size_t c) { return row.query(static_cast<Eigen::Index>(c)); };
     if (!pos.empty()) q.start_position = Eigen::Vector3d(at(pos[0]), at(pos[1]), at(pos[2]));
     if (!ori.empty()) {
-      q.start_orientation = start_quaternion(
+      q.start_orientation = start_orientation_of(
           Eigen::Vector4d(at(ori[0]), at(ori[1]), at(ori[2]), at(ori[3])), q.place);
     }
     out.push_back(std::move(q));
@@ -339,7 +327,7 @@ void read_start_options(Args& a) {
     const Quat given =
         cli::parse_quaternion(a.start_orientation, "--start-orientation", a.read.quat_order);
     try {
-      a.start_q = start_quaternion(to_wxyz(given), "--start-orientation");
+      a.start_q = start_orientation_of(to_wxyz(given), "--start-orientation");
     } catch (const DataError& e) {
       throw UsageError(e.what());
     }
@@ -364,7 +352,7 @@ std::string choose(const Args& a, const PreparedDatabase& prepared, const Databa
                        PreparedDatabase::kDefaultBandwidthFactor, prepared.median_spacing());
   }
   if (a.bandwidth == "auto") {
-    options.bandwidth = choose_bandwidth(prepared, db, options, {1.25, 1.5, 2.0, 2.5, 3.0, 4.0},
+    options.bandwidth = choose_bandwidth(prepared, db, options, kBandwidthFactors,
                                          a.leave_one_out ? a.loo_start : LooStart::generalized);
     return fmt::format("auto: leave-one-out, {:g} x median query spacing {:g}",
                        options.bandwidth / prepared.median_spacing(), prepared.median_spacing());
