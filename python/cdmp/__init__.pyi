@@ -2,7 +2,7 @@
 # Arrays are float64; shapes are written beside each name. Quaternions are (w, x, y, z) unless
 # quat_order="xyzw".
 import os
-from typing import Literal, Sequence, Union
+from typing import Literal, Sequence, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -13,8 +13,10 @@ Path = Union[str, bytes, os.PathLike[str], os.PathLike[bytes]]
 QuatOrder = Literal["wxyz", "xyzw"]
 Integrator = Literal["euler", "rk4"]
 Method = Literal["paper", "naive"]
-LocalModel = Literal["constant", "linear"]
+LocalModel = Literal["constant", "linear", "gpr"]
 Mean = Literal["karcher", "median"]
+Align = Literal["none", "dtw"]
+LooStart = Literal["generalized", "recorded"]
 
 class Error(Exception): ...
 class DataError(Error, ValueError): ...
@@ -199,6 +201,16 @@ class Runner:
     def read_state(self, out: Array) -> None: ...  # (15,)
     def orientation_in(self, quat_order: QuatOrder) -> Array: ...  # (4,)
 
+# What Database.generalize(..., diagnostics=True) returns beside the DMP (a dict at run time).
+class _Diagnostics(TypedDict):
+    bandwidth: float
+    neighbours: list[str]
+    coefficients: Array  # (len(neighbours),)
+    nearest: str
+    orientation_spread: float  # rad
+    goal_std_position_m: float | None  # local_model="gpr" only
+    goal_std_orientation_rad: float | None
+
 class Database:
     def __init__(
         self,
@@ -217,6 +229,8 @@ class Database:
         weighting: Literal["duration", "per-sample"] = "duration",
         query_scale: ArrayLike | None = None,
         position_scale: float = 1.0,
+        align: Align = "none",
+        align_scale: float = 0.1,  # m per rad
     ) -> None: ...
     def __len__(self) -> int: ...
     @property
@@ -227,6 +241,10 @@ class Database:
     def median_spacing(self) -> float: ...
     @property
     def default_bandwidth(self) -> float: ...
+    @property
+    def align(self) -> Align: ...
+    @property
+    def reference(self) -> str | None: ...
     def bandwidth(
         self,
         bandwidth: float | Literal["auto"] | None = None,
@@ -236,7 +254,14 @@ class Database:
         mean: Mean = "karcher",
         servo_dt: float = 0.001,
         blend: float = 0.05,
+        max_spread: float = 3.141592653589793,
+        start_position: ArrayLike | None = None,  # (3,)
+        start_orientation: ArrayLike | None = None,  # (4,)
+        start_fade: float = 1.0,
+        quat_order: QuatOrder = "wxyz",
+        loo_start: LooStart = "generalized",
     ) -> float: ...
+    @overload
     def generalize(
         self,
         query: ArrayLike,
@@ -248,7 +273,32 @@ class Database:
         bandwidth: float | Literal["auto"] | None = None,
         servo_dt: float = 0.001,
         blend: float = 0.05,
+        max_spread: float = 3.141592653589793,
+        start_position: ArrayLike | None = None,  # (3,)
+        start_orientation: ArrayLike | None = None,  # (4,)
+        start_fade: float = 1.0,
+        quat_order: QuatOrder = "wxyz",
+        diagnostics: Literal[False] = False,
     ) -> CartesianDmp: ...
+    @overload
+    def generalize(
+        self,
+        query: ArrayLike,
+        *,
+        name: str = "query",
+        method: Method = "paper",
+        local_model: LocalModel = "constant",
+        mean: Mean = "karcher",
+        bandwidth: float | Literal["auto"] | None = None,
+        servo_dt: float = 0.001,
+        blend: float = 0.05,
+        max_spread: float = 3.141592653589793,
+        start_position: ArrayLike | None = None,  # (3,)
+        start_orientation: ArrayLike | None = None,  # (4,)
+        start_fade: float = 1.0,
+        quat_order: QuatOrder = "wxyz",
+        diagnostics: Literal[True],
+    ) -> tuple[CartesianDmp, _Diagnostics]: ...
     def leave_one_out(
         self,
         *,
@@ -258,4 +308,10 @@ class Database:
         bandwidth: float | Literal["auto"] | None = None,
         servo_dt: float = 0.001,
         blend: float = 0.05,
+        max_spread: float = 3.141592653589793,
+        start_fade: float = 1.0,
+        loo_start: LooStart = "generalized",
+        loo_timed: bool = False,
+        loo_shape: bool = False,
+        integrator: Integrator = "euler",
     ) -> list[dict[str, object]]: ...

@@ -35,3 +35,14 @@ def test_the_python_bench_runs(source_dir):
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     assert "x C++" in done.stdout and "overhead of one Runner.step call" in done.stdout
+
+
+def test_the_readme_python_block_runs(source_dir, database, tmp_path):
+    readme = (source_dir / "README.md").read_text()
+    section = readme.split("\n## Python\n", 1)[1]
+    block = section.split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'align="dtw"' in block and "start_position" in block and "gpr" in block
+    (tmp_path / "db.h5").symlink_to(database)
+    done = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True,
+                          text=True, check=False)
+    assert done.returncode == 0, done.stderr
