@@ -7,7 +7,8 @@ the paper's half-angle maps (Kramberger et al. 2016, Eqs. 8 and 10).
 
 Data: ``read``, ``write``, ``Trajectory``. DMPs: ``fit``, ``CartesianDmp`` (``rollout``,
 ``to_json``, ``from_json``), ``Runner``, ``read_dmps``, ``write_dmps``, ``dmps_to_json``,
-``dmps_from_json``. Generalization: ``Database`` (``generalize``, ``leave_one_out``).
+``dmps_from_json``. Generalization: ``Database`` (``generalize``, ``leave_one_out``; time
+alignment, GPR and start adaptation by lwr-generalize's option names).
 Geometry: ``qlog``, ``qexp``, ``qmul``, ``qconj``, ``distance`` (Eq. 9), ``slerp``.
 Errors: ``DataError`` and ``UsageError`` (ValueError), ``IoError`` (OSError), ``NumericalError``.
 """
