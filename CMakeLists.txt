@@ -39,7 +39,9 @@ option(CDMP_STATIC_HDF5 "Link HDF5 statically (faster start-up of every tool)" O
 if(CDMP_STATIC_HDF5)
   set(HDF5_USE_STATIC_LIBRARIES ON)
 endif()
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
+# HDF5's C library only: the C++ one builds its constant objects in static constructors, which set
+# up libhdf5 at the start of every tool (src/io/hdf5_detail.hpp).
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # Three layers, one direction (ARCHITECTURE.md): core <- io <- tools/common <- tools. Each target
 # lists its sources; tests/cli/layers.sh fails when an #include points the wrong way.

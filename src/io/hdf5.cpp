@@ -57,15 +57,16 @@ const char* dataset_name(Member member) {
 }
 
 /// Checks the root attributes; returns whether orientation rows are (x, y, z, w).
-bool read_root_attributes(const H5::Group& root, const std::string& name) {
+bool read_root_attributes(hid_t root, const std::string& name) {
   bool has_format = false;
   bool has_version = false;
   bool xyzw = false;
   bool has_order = false;
-  const int count = root.getNumAttrs();
+  const int count = attribute_count(root);
   for (int a = 0; a < count; ++a) {
-    const H5::Attribute attribute = root.openAttribute(static_cast<unsigned>(a));
-    const std::string key = attribute.getName();
+    const Id opened = open_attribute(root, static_cast<unsigned>(a));
+    const hid_t attribute = opened.get();
+    const std::string key = attribute_name(attribute);
     const std::string where = fmt::format("{}:/, attribute {}", name, detail::printable(key));
     if (key == "format") {
       const std::string format = read_string_attribute(attribute, where);
@@ -109,8 +110,7 @@ bool read_root_attributes(const H5::Group& root, const std::string& name) {
   return xyzw;
 }
 
-Trajectory read_demo(const H5::Group& group, const std::string& demo, const std::string& name,
-                     bool xyzw) {
+Trajectory read_demo(hid_t group, const std::string& demo, const std::string& name, bool xyzw) {
   const std::string group_place = fmt::format("{}:/{}", name, detail::printable(demo));
   Trajectory traj;
   traj.name = demo;
@@ -150,33 +150,53 @@ Trajectory read_demo(const H5::Group& group, const std::string& demo, const std:
       throw DataError(group_place, fmt::format("missing dataset '{}'", kDatasets[k].name));
     }
   }
-  const int count = group.getNumAttrs();
+  const int count = attribute_count(group);
   for (int a = 0; a < count; ++a) {
-    const H5::Attribute attribute = group.openAttribute(static_cast<unsigned>(a));
-    const std::string key = attribute.getName();
+    const Id opened = open_attribute(group, static_cast<unsigned>(a));
+    const hid_t attribute = opened.get();
+    const std::string key = attribute_name(attribute);
     const std::string where = fmt::format("{}, attribute {}", group_place, detail::printable(key));
     if (key != "query") throw DataError(where, "unknown attribute of a demo group; valid: query");
     at(where, [&] {
-      const std::vector<hsize_t> dims = dims_of(attribute.getSpace());
-      if (attribute.getTypeClass() != H5T_FLOAT || dims.size() > 1) {
+      const std::vector<hsize_t> dims = dims_of(attribute_space(attribute));
+      if (class_of(attribute_type(attribute)) != H5T_FLOAT || dims.size() > 1) {
         throw DataError(where, fmt::format("expected a 1-D array of floating-point numbers, "
                                            "found {}",
                                            shape_text(dims)));
       }
       traj.query.resize(dims.empty() ? 1 : static_cast<Eigen::Index>(dims[0]));
-      if (traj.query.size() > 0) attribute.read(H5::PredType::NATIVE_DOUBLE, traj.query.data());
+      if (traj.query.size() > 0) {
+        check(H5Aread(attribute, native_double(), traj.query.data()), "H5Aread failed");
+      }
     });
   }
   return traj;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Writing.
+// Writing. A failed call of libhdf5 throws Hdf5Failure, as in reading.
 
-void write_string_attribute(const H5::H5Object& object, const char* key, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, kH5Variable);
-  type.setCset(H5T_CSET_UTF8);
-  object.createAttribute(key, type, H5::DataSpace(H5S_SCALAR)).write(type, value);
+Id scalar_space() { return checked(H5Screate(H5S_SCALAR), H5Sclose, "H5Screate failed"); }
+Id simple_space(int rank, const hsize_t* dims) {
+  return checked(H5Screate_simple(rank, dims, nullptr), H5Sclose, "H5Screate_simple failed");
+}
+
+// Attribute `key` of `object`, stored as `type` in `space`, its value `data` in memory type
+// `memory`.
+void write_attribute(hid_t object, const char* key, hid_t type, const Id& space, hid_t memory,
+                     const void* data) {
+  const hid_t id = H5Acreate2(object, key, type, space.get(), kH5DefaultList, kH5DefaultList);
+  if (id <= 0) throw Hdf5Failure("H5Acreate2 failed");
+  const Id attribute(id, H5Aclose);
+  check(H5Awrite(attribute.get(), memory, data), "H5Awrite failed");
+}
+
+void write_string_attribute(hid_t object, const char* key, const std::string& value) {
+  const Id type = checked(H5Tcopy(c_s1()), H5Tclose, "H5Tcopy failed");
+  check(H5Tset_size(type.get(), kH5Variable), "H5Tset_size failed");
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "H5Tset_cset failed");
+  const char* text = value.c_str();
+  write_attribute(object, key, type.get(), scalar_space(), type.get(), &text);
 }
 
 // Objects are written without their times of creation and modification (which libhdf5 stores
@@ -187,45 +207,45 @@ void untimed(hid_t object_creation) {
   }
 }
 
-void write_doubles(const H5::Group& group, const char* name, const double* data, hsize_t rows,
-                   hsize_t cols) {
+void write_doubles(hid_t group, const char* name, const double* data, hsize_t rows, hsize_t cols) {
   const hsize_t dims[2] = {rows, cols};
-  const H5::DataSpace space(cols == 0 ? 1 : 2, dims);
-  H5::DSetCreatPropList dcpl;
-  untimed(dcpl.getId());
-  group.createDataSet(name, H5::PredType::IEEE_F64LE, space, dcpl)
-      .write(data, H5::PredType::NATIVE_DOUBLE);
+  const Id space = simple_space(cols == 0 ? 1 : 2, dims);
+  const Id dcpl = property_list(dataset_create_class());
+  untimed(dcpl.get());
+  const Id dataset = checked(H5Dcreate2(group, name, ieee_f64le(), space.get(), kH5DefaultList,
+                                        dcpl.get(), kH5DefaultList),
+                             H5Dclose, "H5Dcreate2 failed");
+  check(H5Dwrite(dataset.get(), native_double(), kH5All, kH5All, kH5DefaultList, data),
+        "H5Dwrite failed");
 }
 
-void write_demo(const H5::H5File& file, const Trajectory& traj, const std::string& group_name,
+void write_demo(hid_t file, const Trajectory& traj, const std::string& group_name,
                 const WriteOptions& options) {
-  const H5::PropList gcpl(H5P_GROUP_CREATE);  // a new list of that class, closed by its destructor
-  untimed(gcpl.getId());
-  const hid_t id =
-      H5Gcreate2(file.getId(), group_name.c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
+  const Id gcpl = property_list(group_create_class());
+  untimed(gcpl.get());
+  const hid_t id = H5Gcreate2(file, group_name.c_str(), kH5DefaultList, gcpl.get(), kH5DefaultList);
   if (id < 0) throw IoError(fmt::format("cannot create HDF5 group '{}'", group_name));
-  const H5::Group group(id);
-  H5Idec_ref(id);  // H5::Group(id) took a reference of its own: the group's is the only one left
+  const Id group(id, H5Gclose);
   const auto t = static_cast<hsize_t>(traj.size());
-  write_doubles(group, "time", traj.ts.data(), t, 0);
+  write_doubles(group.get(), "time", traj.ts.data(), t, 0);
   const RowsX3 ps = traj.ps;
-  write_doubles(group, "position", ps.data(), t, 3);
+  write_doubles(group.get(), "position", ps.data(), t, 3);
   RowsX4 qs(traj.size(), 4);
   for (Eigen::Index j = 0; j < traj.size(); ++j) {
     const std::array<double, 4> q =
         quat_components(traj.qs[static_cast<std::size_t>(j)], options.quat_order);
     qs.row(j) << q[0], q[1], q[2], q[3];
   }
-  write_doubles(group, "orientation", qs.data(), t, 4);
+  write_doubles(group.get(), "orientation", qs.data(), t, 4);
   for (const auto& dataset : kDatasets) {
     if (!dataset.values || !options.derivatives || !(traj.*dataset.values)) continue;
     const RowsX3 rows = *(traj.*dataset.values);
-    write_doubles(group, dataset.name, rows.data(), t, 3);
+    write_doubles(group.get(), dataset.name, rows.data(), t, 3);
   }
   if (traj.query.size() > 0) {
     const hsize_t n = static_cast<hsize_t>(traj.query.size());
-    group.createAttribute("query", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n))
-        .write(H5::PredType::NATIVE_DOUBLE, traj.query.data());
+    write_attribute(group.get(), "query", ieee_f64le(), simple_space(1, &n), native_double(),
+                    traj.query.data());
   }
 }
 
@@ -234,7 +254,7 @@ void write_demo(const H5::H5File& file, const Trajectory& traj, const std::strin
 namespace {
 // The demonstrations of an open file, one group each, handed to `sink` one by one as each is
 // read and checked (errors placed in HDF5 terms).
-void read_open_file(const H5::H5File& file, const std::string& name, const ReadOptions& options,
+void read_open_file(hid_t file, const std::string& name, const ReadOptions& options,
                     const DemoSink& sink) {
   // A robomimic dataset is told from cdmp's HDF5 here, with the file open once: a second open
   // for detection alone would run libhdf5 on a corrupted file twice, the second time outside
@@ -246,9 +266,9 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
   }
   std::vector<std::string> group_names;
   const bool xyzw = at(name + ":/", [&] {
-    const H5::Group root = file.openGroup("/");
-    group_names = link_names(root);
-    return read_root_attributes(root, name);
+    const Id root = open_group(file, "/");
+    group_names = link_names(root.get());
+    return read_root_attributes(root.get(), name);
   });
   if (group_names.empty()) throw DataError(name, "no demonstrations (no groups under /)");
   if (options.rate > 0.0) {
@@ -269,7 +289,7 @@ void read_open_file(const H5::H5File& file, const std::string& name, const ReadO
     const std::string& demo = group_names[i];
     const std::string where = fmt::format("{}:/{}", name, demo);
     Trajectory traj = at(where, [&] {
-      return read_demo(open_member<H5::Group>(file, demo, where), demo, name, xyzw);
+      return read_demo(open_member<H5O_TYPE_GROUP>(file, demo, where).get(), demo, name, xyzw);
     });
     traj.ts /= options.time_units_per_second;  // exact for seconds
     check.add(traj, i);
@@ -287,17 +307,18 @@ DemoSink collect_into(Database& db) {
 }
 }  // namespace
 
+// The version of libhdf5's headers: the library's own when it is linked statically (the default,
+// CDMP_STATIC_HDF5), its soname's series when shared. Not H5get_libversion, which initializes
+// the library (1.2 M instructions, a quarter of `cdmp-fit --version`, issue 18).
 std::string hdf5_version() {
-  unsigned major = 0, minor = 0, release = 0;
-  H5get_libversion(&major, &minor, &release);
-  return fmt::format("{}.{}.{}", major, minor, release);
+  return fmt::format("{}.{}.{}", H5_VERS_MAJOR, H5_VERS_MINOR, H5_VERS_RELEASE);
 }
 
 Database read_hdf5(const std::string& bytes, const std::string& name, const ReadOptions& options) {
   BorrowedImage borrowed{&bytes};  // outlives `file` and every object opened from it
-  const H5::H5File file = open_image(bytes, borrowed, name);
+  const Id file = open_image(bytes, borrowed, name);
   Database db;
-  read_open_file(file, name, options, collect_into(db));
+  read_open_file(file.get(), name, options, collect_into(db));
   return db;
 }
 
@@ -307,11 +328,11 @@ namespace {
 // libhdf5's metadata cache (which by default grows towards 32 MB, kept to the end) is held at
 // 1 MiB, which bounds libhdf5's part of the heap on a file of many demos (bench/README.md
 // "Session 4" has the figures).
-H5::FileAccPropList streaming_access() {
-  H5::FileAccPropList fapl;
+Id streaming_access() {
+  Id fapl = property_list(file_access_class());
   H5AC_cache_config_t config;
   config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
-  if (H5Pget_mdc_config(fapl.getId(), &config) < 0) return fapl;
+  if (H5Pget_mdc_config(fapl.get(), &config) < 0) return fapl;
   config.set_initial_size = true;
   config.initial_size = 1 << 20;
   config.min_size = 1 << 20;
@@ -319,7 +340,7 @@ H5::FileAccPropList streaming_access() {
   config.incr_mode = H5C_incr__off;
   config.flash_incr_mode = H5C_flash_incr__off;
   config.decr_mode = H5C_decr__off;
-  if (H5Pset_mdc_config(fapl.getId(), &config) < 0) return H5::FileAccPropList();
+  if (H5Pset_mdc_config(fapl.get(), &config) < 0) return property_list(file_access_class());
   return fapl;
 }
 
@@ -335,13 +356,14 @@ Database read_hdf5_file(const std::string& path, const std::string& name,
 void read_hdf5_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink) {
   quiet_hdf5();
-  H5::H5File file;
+  Id file;
   try {
-    file.openFile(path, H5F_ACC_RDONLY, streaming_access());
-  } catch (const H5::Exception&) {
+    file = checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, streaming_access().get()), H5Fclose,
+                   "H5Fopen failed");
+  } catch (const Hdf5Failure&) {
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
-  read_open_file(file, name, options, sink);
+  read_open_file(file.get(), name, options, sink);
 }
 
 namespace {
@@ -375,27 +397,27 @@ std::vector<std::string> checked_group_names(const Database& db) {
 
 // The file creation properties of every file written: links in creation order, so that demos
 // read back in the order written, and no times.
-H5::FileCreatPropList creation_order() {
-  H5::FileCreatPropList fcpl;
-  if (H5Pset_link_creation_order(fcpl.getId(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0) {
+Id creation_order() {
+  Id fcpl = property_list(file_create_class());
+  if (H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED) < 0) {
     throw IoError("cannot set the HDF5 file creation properties");
   }
-  untimed(fcpl.getId());  // the root group
+  untimed(fcpl.get());  // the root group
   return fcpl;
 }
 
 // The root attributes and every demo of `db` into the open, empty `file`.
-void write_contents(const H5::H5File& file, const Database& db,
-                    const std::vector<std::string>& group_names, const WriteOptions& options) {
-  const H5::Group root = file.openGroup("/");
-  write_string_attribute(root, "format", kFormatName);
+void write_contents(hid_t file, const Database& db, const std::vector<std::string>& group_names,
+                    const WriteOptions& options) {
+  const Id root = open_group(file, "/");
+  write_string_attribute(root.get(), "format", kFormatName);
   const int version = static_cast<int>(kFormatVersion);
-  root.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
-      .write(H5::PredType::NATIVE_INT, &version);
-  write_string_attribute(root, "quaternion_order",
+  write_attribute(root.get(), "version", native_int(), scalar_space(), native_int(), &version);
+  write_string_attribute(root.get(), "quaternion_order",
                          options.quat_order == QuatOrder::xyzw ? "xyzw" : "wxyz");
   if (!options.provenance.empty()) {
-    write_string_attribute(root, "command", fmt::format("{}", fmt::join(options.provenance, "\n")));
+    write_string_attribute(root.get(), "command",
+                           fmt::format("{}", fmt::join(options.provenance, "\n")));
   }
   for (std::size_t i = 0; i < db.size(); ++i) {
     write_demo(file, db[i], group_names[i], options);
@@ -416,21 +438,23 @@ std::string format_hdf5(const Database& db, const WriteOptions& options) {
                  static_cast<std::size_t>(traj.query.size());
     }
     const std::size_t increment = doubles * sizeof(double) + (std::size_t{1} << 20);
-    H5::FileAccPropList fapl;
+    const Id fapl = property_list(file_access_class());
     // No backing store: the file exists only as the image taken below.
-    H5Pset_fapl_core(fapl.getId(), increment, false);
-    H5::H5File file(image_name(), H5F_ACC_EXCL, creation_order(), fapl);
-    write_contents(file, db, group_names, options);
-    file.flush(H5F_SCOPE_GLOBAL);
-    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    H5Pset_fapl_core(fapl.get(), increment, false);
+    const Id file =
+        checked(H5Fcreate(image_name().c_str(), H5F_ACC_EXCL, creation_order().get(), fapl.get()),
+                H5Fclose, "H5Fcreate failed");
+    write_contents(file.get(), db, group_names, options);
+    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush failed");
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
     if (size < 0) throw IoError("cannot take the image of the HDF5 file");
     std::string image(static_cast<std::size_t>(size), '\0');
-    if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size) {
+    if (H5Fget_file_image(file.get(), image.data(), image.size()) != size) {
       throw IoError("cannot take the image of the HDF5 file");
     }
     return image;
-  } catch (const H5::Exception& e) {
-    throw IoError(fmt::format("cannot write HDF5: {}", e.getDetailMsg()));
+  } catch (const Hdf5Failure& e) {
+    throw IoError(fmt::format("cannot write HDF5: {}", e.what()));
   }
 }
 
@@ -439,12 +463,14 @@ void write_hdf5_file(const std::string& path, const Database& db, const WriteOpt
   quiet_hdf5();
   const std::vector<std::string> group_names = checked_group_names(db);
   try {
-    H5::H5File file(path, H5F_ACC_TRUNC, creation_order());
-    write_contents(file, db, group_names, options);
-    file.close();  // a failure to write the last blocks is an error here, not lost in a destructor
-  } catch (const H5::Exception& e) {
-    throw IoError(
-        fmt::format("cannot write HDF5 {}: {}", name.empty() ? path : name, e.getDetailMsg()));
+    Id file =
+        checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation_order().get(), kH5DefaultList),
+                H5Fclose, "H5Fcreate failed");
+    write_contents(file.get(), db, group_names, options);
+    // A failure to write the last blocks is an error here, not lost in a destructor.
+    check(file.reset(), "H5Fclose failed");
+  } catch (const Hdf5Failure& e) {
+    throw IoError(fmt::format("cannot write HDF5 {}: {}", name.empty() ? path : name, e.what()));
   }
 }
 

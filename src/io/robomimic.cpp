@@ -34,16 +34,16 @@ constexpr hsize_t kSmallData = hsize_t{1} << 20;  // bytes any dataset may claim
 
 }  // namespace
 
-bool hdf5_detail::is_robomimic_root(const H5::H5File& file) {
-  const H5::Group root = file.openGroup("/");
-  return !root.attrExists("format") && root.nameExists("data") &&
-         root.childObjType("data") == H5O_TYPE_GROUP;
+bool hdf5_detail::is_robomimic_root(hid_t file) {
+  const Id root = open_group(file, "/");
+  return !attribute_exists(root.get(), "format") && link_exists(root.get(), "data") &&
+         child_type(root.get(), "data") == H5O_TYPE_GROUP;
 }
 
 namespace {
 
 // The demo groups of data/, by their number N of demo_N.
-std::vector<std::string> demo_groups(const H5::Group& data, const std::string& where) {
+std::vector<std::string> demo_groups(hid_t data, const std::string& where) {
   std::vector<std::pair<unsigned long long, std::string>> numbered;
   for (std::string& name : link_names(data)) {
     unsigned long long number = 0;
@@ -66,16 +66,16 @@ std::vector<std::string> demo_groups(const H5::Group& data, const std::string& w
 }
 
 // Refuses a dataset whose shape claims far more numbers than it stores (see kMaxCompression).
-void check_claim(const H5::Group& group, const std::string& name, const std::string& where) {
-  const H5::DataSet dataset = open_member<H5::DataSet>(group, name, where);
+void check_claim(hid_t group, const std::string& name, const std::string& where) {
+  const Id dataset = open_member<H5O_TYPE_DATASET>(group, name, where);
   hsize_t elements = 1;
-  for (hsize_t dim : dims_of(dataset.getSpace())) {
+  for (hsize_t dim : dims_of(dataset_space(dataset.get()))) {
     if (dim != 0 && elements > (hsize_t{1} << 40) / dim) {
       throw DataError(where, "a dataset shape too large to be a recording");
     }
     elements *= dim;
   }
-  const hsize_t stored = dataset.getStorageSize();
+  const hsize_t stored = H5Dget_storage_size(dataset.get());
   if (elements * sizeof(double) > kSmallData &&
       elements * sizeof(double) / kMaxCompression > stored) {
     throw DataError(where, fmt::format("a shape of {} numbers with {} bytes stored: corrupted",
@@ -83,8 +83,7 @@ void check_claim(const H5::Group& group, const std::string& name, const std::str
   }
 }
 
-Trajectory read_demo(const H5::Group& group, const std::string& demo, const std::string& place,
-                     double rate) {
+Trajectory read_demo(hid_t group, const std::string& demo, const std::string& place, double rate) {
   Trajectory traj;
   traj.name = demo;
   const std::string pos_place = fmt::format("{}/{}", place, kPosition);
@@ -111,16 +110,16 @@ Trajectory read_demo(const H5::Group& group, const std::string& demo, const std:
 
 }  // namespace
 
-void hdf5_detail::read_robomimic_open(const H5::H5File& file, const std::string& name,
+void hdf5_detail::read_robomimic_open(hid_t file, const std::string& name,
                                       const ReadOptions& options, const DemoSink& sink) {
   const std::string data_place = name + ":/data";
   std::vector<std::string> demos;
-  const H5::Group data = at(data_place, [&] {
+  const Id data = at(data_place, [&] {
     if (!is_robomimic_root(file)) {
       throw DataError(name, "not a robomimic dataset (a group /data, no root attribute format)");
     }
-    H5::Group group = file.openGroup("data");
-    demos = demo_groups(group, data_place);
+    Id group = open_group(file, "data");
+    demos = demo_groups(group.get(), data_place);
     return group;
   });
   const double rate = options.rate > 0.0 ? options.rate : kRobomimicRate;
@@ -135,7 +134,8 @@ void hdf5_detail::read_robomimic_open(const H5::H5File& file, const std::string&
   for (std::size_t i = 0; i < demos.size(); ++i) {
     const std::string place = fmt::format("{}/{}", data_place, detail::printable(demos[i]));
     Trajectory traj = at(place, [&] {
-      return read_demo(open_member<H5::Group>(data, demos[i], place), demos[i], place, rate);
+      return read_demo(open_member<H5O_TYPE_GROUP>(data.get(), demos[i], place).get(), demos[i],
+                       place, rate);
     });
     check.add(traj, i);
     const Hdf5WatchPause pause;  // the sink's work is not the library's
@@ -146,9 +146,9 @@ void hdf5_detail::read_robomimic_open(const H5::H5File& file, const std::string&
 Database read_robomimic(const std::string& bytes, const std::string& name,
                         const ReadOptions& options) {
   BorrowedImage borrowed{&bytes};  // outlives `file` and every object opened from it
-  const H5::H5File file = open_image(bytes, borrowed, name);
+  const Id file = open_image(bytes, borrowed, name);
   Database db;
-  read_robomimic_open(file, name, options,
+  read_robomimic_open(file.get(), name, options,
                       [&db](std::size_t, std::size_t count, Trajectory&& demo) {
                         db.reserve(count);
                         db.push_back(std::move(demo));
@@ -159,13 +159,14 @@ Database read_robomimic(const std::string& bytes, const std::string& name,
 void read_robomimic_file_each(const std::string& path, const std::string& name,
                               const ReadOptions& options, const DemoSink& sink) {
   quiet_hdf5();
-  H5::H5File file;
+  Id file;
   try {
-    file.openFile(path, H5F_ACC_RDONLY);
-  } catch (const H5::Exception&) {
+    file =
+        checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, kH5DefaultList), H5Fclose, "H5Fopen failed");
+  } catch (const Hdf5Failure&) {
     throw DataError(name, "not a readable HDF5 file (truncated or corrupted?)");
   }
-  read_robomimic_open(file, name, options, sink);
+  read_robomimic_open(file.get(), name, options, sink);
 }
 
 }  // namespace cdmp::io

@@ -137,7 +137,7 @@ class Hdf5ReadWatch {
 /// nullptr removes it. Returns the watch that was installed before.
 Hdf5ReadWatch* set_hdf5_read_watch(Hdf5ReadWatch* watch);
 
-/// The version of the HDF5 library in use, "1.10.8" (for --version).
+/// The version of the HDF5 library cdmp is built with, "1.10.8" (for --version).
 std::string hdf5_version();
 
 /// begin() and end() of the installed Hdf5ReadWatch, if any, around a scope.
