@@ -42,6 +42,37 @@ endif()
 # HDF5's C library only: the C++ one builds its constant objects in static constructors, which set
 # up libhdf5 at the start of every tool (src/io/hdf5_detail.hpp).
 find_package(HDF5 REQUIRED COMPONENTS C)
+if(CDMP_STATIC_HDF5)
+  # Its compression libraries too, where their archives are installed (Debian: zlib1g-dev,
+  # libaec-dev): two shared libraries fewer to load at every start (libsz needs libaec).
+  set(CDMP_HDF5_LIBRARIES)
+  foreach(lib IN LISTS HDF5_LIBRARIES)
+    string(REGEX REPLACE "/lib(z|sz)[.]so$" "/lib\\1.a" archive "${lib}")
+    if(NOT archive STREQUAL lib AND EXISTS "${archive}")
+      set(lib "${archive}")
+      if(lib MATCHES "/libsz[.]a$")
+        string(REGEX REPLACE "libsz[.]a$" "libaec.a" aec "${lib}")
+        if(EXISTS "${aec}")
+          list(APPEND lib "${aec}")
+        endif()
+      endif()
+    endif()
+    list(APPEND CDMP_HDF5_LIBRARIES ${lib})
+  endforeach()
+  set(HDF5_LIBRARIES ${CDMP_HDF5_LIBRARIES})
+endif()
+
+# fmt as headers only: no libfmt.so for the tools to load and bind when they start (issue 18).
+set(CDMP_FMT fmt::fmt-header-only)
+
+# The tools link the C++ runtime statically (libstdc++ and libgcc): binding libstdc++'s symbols
+# was the largest part of the dynamic loader's work at each start (bench/README.md, "Start-up").
+# Not under the sanitizers, whose runtimes expect the shared libstdc++.
+option(CDMP_STATIC_RUNTIME "Link libstdc++ and libgcc into the tools (faster start-up)" ON)
+set(CDMP_TOOL_LINK_OPTIONS)
+if(CDMP_STATIC_RUNTIME AND NOT CDMP_SANITIZE)
+  set(CDMP_TOOL_LINK_OPTIONS -static-libstdc++ -static-libgcc)
+endif()
 
 # Three layers, one direction (ARCHITECTURE.md): core <- io <- tools/common <- tools. Each target
 # lists its sources; tests/cli/layers.sh fails when an #include points the wrong way.
@@ -62,7 +93,7 @@ set_target_properties(cdmp_core PROPERTIES OUTPUT_NAME cdmp-core EXPORT_NAME cor
                       POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cdmp_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cdmp_core PUBLIC Eigen3::Eigen PRIVATE fmt::fmt $<BUILD_INTERFACE:nanoflann::nanoflann>
+target_link_libraries(cdmp_core PUBLIC Eigen3::Eigen PRIVATE ${CDMP_FMT} $<BUILD_INTERFACE:nanoflann::nanoflann>
                       $<BUILD_INTERFACE:cdmp_warnings>)
 target_link_libraries(cdmp_core PUBLIC $<BUILD_INTERFACE:cdmp_sanitizers>)
 
@@ -78,7 +109,7 @@ target_include_directories(cdmp_io PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(cdmp_io PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(cdmp_io
   PUBLIC cdmp_core
-  PRIVATE ${HDF5_LIBRARIES} nlohmann_json::nlohmann_json fmt::fmt $<BUILD_INTERFACE:cdmp_warnings>)
+  PRIVATE ${HDF5_LIBRARIES} nlohmann_json::nlohmann_json ${CDMP_FMT} $<BUILD_INTERFACE:cdmp_warnings>)
 
 # tools/common: CLI11, run_main, the options the tools share, provenance, progress and every
 # process-wide matter (the HDF5 deadline's signal handlers, the allocator's tuning). Not installed.
@@ -90,7 +121,7 @@ add_library(cdmp_tools_common STATIC
 target_include_directories(cdmp_tools_common PUBLIC ${PROJECT_SOURCE_DIR}/tools
                            ${PROJECT_BINARY_DIR}/include)
 target_link_libraries(cdmp_tools_common
-  PUBLIC cdmp_io CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json PRIVATE cdmp_warnings)
+  PUBLIC cdmp_io CLI11::CLI11 ${CDMP_FMT} nlohmann_json::nlohmann_json PRIVATE cdmp_warnings)
 
 # Version header: the project version and the library versions, for --version.
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/cdmp/version.hpp @ONLY)
@@ -108,6 +139,7 @@ foreach(tool IN LISTS CDMP_TOOLS)
   target_link_libraries(cdmp_tool_${code} PUBLIC cdmp_tools_common PRIVATE cdmp_warnings)
   add_executable(${tool} tools/${tool}/main.cpp)
   target_link_libraries(${tool} PRIVATE cdmp_tool_${code} cdmp_warnings)
+  target_link_options(${tool} PRIVATE ${CDMP_TOOL_LINK_OPTIONS})
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 # cdmp-plot's inputs, its figure and the gnuplot child it runs, beside cdmp_plot.cpp.

@@ -39,7 +39,7 @@ if(CDMP_STATIC_HDF5)
   target_compile_definitions(cdmp_io_shared_hdf5 PRIVATE ${HDF5_DEFINITIONS})
   target_link_libraries(cdmp_io_shared_hdf5
     PUBLIC cdmp_core
-    PRIVATE ${CDMP_PYTHON_HDF5} nlohmann_json::nlohmann_json fmt::fmt cdmp_warnings)
+    PRIVATE ${CDMP_PYTHON_HDF5} nlohmann_json::nlohmann_json ${CDMP_FMT} cdmp_warnings)
   target_link_libraries(cdmp_python PRIVATE cdmp_io_shared_hdf5)
 else()
   target_link_libraries(cdmp_python PRIVATE cdmp::io)
