@@ -85,14 +85,29 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
 MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
                           const SmoothingOptions& options);
 
-/// Smoothed orientations on S^3, same filter as smooth_positions: for each sample j the samples of
-/// its window are mapped to full-angle rotation vectors r_k = 2 qlog_short(q_k * conj(q_j)) in the
-/// chart at q_j, r is smoothed as above and mapped back, q_hat_j = from_rotation_vector(r_hat_j) *
-/// q_j. The window must span less than pi of rotation. The output is unit (normalized), sign-
-/// continuous with the input (each output has the sign of its input sample), and the ends are
+/// Smoothed orientations on S^3, same filter as smooth_positions, in local charts: the samples of
+/// a window are mapped to full-angle rotation vectors a_k = 2 qlog_short(q_k * conj(q_c)) in the
+/// chart at a sample q_c, a is smoothed as above and mapped back, from_rotation_vector(a_hat_j) *
+/// q_c. On an even grid the charts are centred every h samples (h the half width of the shared
+/// row) and each sample's result is the blend, by a quintic smoothstep, of those in the charts of
+/// the two centres around it: O(T) logs whatever the window. It differs from smoothing each sample
+/// in its own chart (c = j) by at most |b| sum_k |w_k| |a_k - abar|^2 / 12 to third order (b the
+/// rotation from the centre to q_j, abar the window's weighted mean: second order in the window's
+/// angle, zero about a fixed axis; smoothing.cpp derives it). On an uneven grid each sample has
+/// its own chart. The window must span less than pi of rotation. The output is unit (normalized),
+/// sign- continuous with the input (each output has the sign of its input sample), and the ends are
 /// as for positions (mirrored in the chart of each sample: q_{-k} = q_k).
 std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
                                       const SmoothingOptions& options);
+
+namespace detail {
+/// smooth_orientations with the charts centred every `block` samples (block 1: each sample in its
+/// own chart; 0: the default above). For tests that compare the two.
+std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
+                                                const std::vector<Quat>& qs,
+                                                const SmoothingOptions& options,
+                                                Eigen::Index block);
+}  // namespace detail
 
 /// The trajectory with ps and qs smoothed as above; the derivative members are dropped (they
 /// would no longer match the poses). Name, query and ts are kept.

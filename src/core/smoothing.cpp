@@ -372,6 +372,150 @@ std::vector<double> candidate_bandwidths(const Eigen::VectorXd& ts) {
   return out;
 }
 
+// The smoothed orientations of ext[m .. m + count) in the chart of each sample: q_hat_j =
+// exp(r_hat_j) q_j, r_hat_j = sum_k row_j(k) r_kj with r_kj the full-angle rotation vector of
+// q_k in the chart at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even
+// grid (both with the shared row, both smoothed) one log serves both sums. (q_k * conj(q_j) is
+// not normalized: the log does not depend on the norm.) One log per pair of samples in a window.
+std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& smoother,
+                                       Eigen::Index m, Eigen::Index count) {
+  const Eigen::Index h = smoother.half();
+  const double* shared = smoother.shared_row();
+  const auto total = static_cast<Eigen::Index>(ext.size());
+  std::vector<Eigen::Vector3d> r_hat(ext.size(), Eigen::Vector3d::Zero());
+  std::vector<char> interior(ext.size());
+  for (Eigen::Index j = 0; j < total; ++j) {
+    interior[j] = j >= m && j < m + count && smoother.interior(j);
+  }
+  Eigen::Index lo = 0;
+  Eigen::Index hi = 0;
+  for (Eigen::Index j = m; j < m + count; ++j) {
+    const double* row = smoother.row(j, lo, hi);
+    const Quat q_j_inv = qconj(ext[j]);
+    for (Eigen::Index k = lo; k <= hi; ++k) {
+      if (k == j) continue;  // r_jj = 0
+      const bool pair = interior[j] && interior[k];
+      if (pair && k < j) continue;  // added when q_k was the chart
+      const Eigen::Vector3d r = rotation_vector(ext[k] * q_j_inv);
+      r_hat[j] += row[k - lo] * r;
+      if (pair) r_hat[k] -= shared[j - k + h] * r;
+    }
+  }
+  std::vector<Quat> out(static_cast<std::size_t>(count));
+  for (Eigen::Index j = 0; j < count; ++j) {
+    out[j] = qmul(from_rotation_vector(r_hat[m + j]), ext[m + j]);
+  }
+  return out;
+}
+
+// The smoother applied to orientations in the chart at one sample q_c: the rotation vectors
+// a_k = 2 qlog_short(q_k * conj(q_c)) of the samples in the windows (each log once per chart),
+// smoothed as positions are, r_hat_j = sum_k row_j(k) a_k, q_hat_j = exp(r_hat_j) q_c.
+class ChartSmoother {
+ public:
+  ChartSmoother(const std::vector<Quat>& ext, Smoother& smoother)
+      : ext_(ext), smoother_(smoother), coords_(static_cast<Eigen::Index>(ext.size()), 3) {}
+
+  // r_hat_j (rows j - first of out) for the samples first..last in the chart at ext[centre].
+  void smooth(Eigen::Index centre, Eigen::Index first, Eigen::Index last, MatrixX3& out) {
+    centre_inv_ = qconj(ext_[centre]);
+    have_lo_ = 1;
+    have_hi_ = 0;
+    out.resize(last - first + 1, 3);
+    Eigen::Index lo = 0;
+    Eigen::Index hi = 0;
+    for (Eigen::Index j = first; j <= last; ++j) {
+      const double* row = smoother_.row(j, lo, hi);
+      cover(lo, hi);
+      const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
+      for (int c = 0; c < 3; ++c) {
+        out(j - first, c) = weights.dot(coords_.col(c).segment(lo, hi - lo + 1));
+      }
+    }
+  }
+
+ private:
+  // The chart coordinates of ext[lo..hi] computed (windows slide forward: only the new ones).
+  void cover(Eigen::Index lo, Eigen::Index hi) {
+    if (have_lo_ > have_hi_) {
+      compute(lo, hi);
+      have_lo_ = lo;
+      have_hi_ = hi;
+      return;
+    }
+    if (lo < have_lo_) compute(lo, have_lo_ - 1);
+    if (hi > have_hi_) compute(have_hi_ + 1, hi);
+    have_lo_ = std::min(have_lo_, lo);
+    have_hi_ = std::max(have_hi_, hi);
+  }
+  void compute(Eigen::Index from, Eigen::Index to) {
+    for (Eigen::Index k = from; k <= to; ++k) {
+      coords_.row(k) = rotation_vector(ext_[k] * centre_inv_).transpose();
+    }
+  }
+
+  const std::vector<Quat>& ext_;
+  Smoother& smoother_;
+  MatrixX3 coords_;  // (ext size x 3) a_k of the current chart, valid on [have_lo_, have_hi_]
+  Quat centre_inv_;
+  Eigen::Index have_lo_ = 1;
+  Eigen::Index have_hi_ = 0;
+};
+
+// The quintic smoothstep 6 s^5 - 15 s^4 + 10 s^3: 0 at s = 0, 1 at s = 1, with zero first and
+// second derivatives at both, so that a blend by it adds no jump to the estimated velocities
+// and accelerations.
+double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); }
+
+// The smoothed orientations of ext[m .. m + count) in charts at the centres c_i = m + i B (and
+// the last sample), B = block: sample j in [c_i, c_{i+1}] is smoothed in the charts at q_{c_i}
+// (x) and at q_{c_{i+1}} (y) and the two are blended, q_hat_j = exp(w 2 qlog_short(y x^-1)) x,
+// w = blend_weight((j - c_i) / (c_{i+1} - c_i)). Each chart takes the logs of the 2 B + 2 h + 1
+// samples that its outputs' windows cover: about (2 + 2 h / B) T logs in all, against one per
+// pair of samples in a window in the chart of each sample (smooth_in_own_charts).
+//
+// What this changes. Let a_k = log(q_k q_c^-1) in the chart at c, b = log(q_j q_c^-1),
+// abar = sum_k w_k a_k (sum_k w_k = 1). By the Baker-Campbell-Hausdorff series (full-angle
+// vectors, [A, B] = A x B), log(q_k q_j^-1) = BCH(a_k, -b), and the chart of q_j gives
+// exp(sum_k w_k BCH(a_k, -b)) q_j = exp(abar + E) q_c with the first and second order terms of
+// the two charts equal and E = -(1/12) sum_k w_k (a_k - abar) x ((a_k - abar) x b) + O(|a|^4):
+// |E| <= (1/12) |b| sum_k |w_k| |a_k - abar|^2, second order in the window's angle times the
+// angle |b| from the chart's centre (at most B samples of rotation), and zero for a rotation
+// about a fixed axis. The blend stays within the two charts' results.
+std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
+                                         Eigen::Index m, Eigen::Index count, Eigen::Index block) {
+  std::vector<Eigen::Index> centres;
+  for (Eigen::Index c = m; c < m + count - 1; c += block) centres.push_back(c);
+  centres.push_back(m + count - 1);
+  ChartSmoother charts(ext, smoother);
+  std::vector<Quat> out(static_cast<std::size_t>(count));
+  MatrixX3 previous;
+  MatrixX3 current;
+  Eigen::Index previous_first = m;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const Eigen::Index first = i > 0 ? centres[i - 1] : centres[i];
+    const Eigen::Index last = i + 1 < centres.size() ? centres[i + 1] : centres[i];
+    charts.smooth(centres[i], first, last, current);
+    if (i > 0) {
+      const Eigen::Index c0 = centres[i - 1];
+      const Eigen::Index c1 = centres[i];
+      for (Eigen::Index j = c0; j <= c1; ++j) {
+        const double w = blend_weight(static_cast<double>(j - c0) / static_cast<double>(c1 - c0));
+        const Quat x =
+            qmul(from_rotation_vector(previous.row(j - previous_first).transpose()), ext[c0]);
+        const Quat y = qmul(from_rotation_vector(current.row(j - c0).transpose()), ext[c1]);
+        out[j - m] = w == 0.0 ? x
+                     : w == 1.0
+                         ? y
+                         : qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
+      }
+    }
+    std::swap(previous, current);
+    previous_first = first;
+  }
+  return out;
+}
+
 }  // namespace
 
 double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
@@ -485,6 +629,15 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
 
 std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
                                       const SmoothingOptions& options) {
+  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
+}
+
+namespace detail {
+
+std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
+                                                const std::vector<Quat>& qs,
+                                                const SmoothingOptions& options,
+                                                Eigen::Index block) {
   if (!options.enabled) return qs;
   check_options(options);
   const auto count = static_cast<Eigen::Index>(qs.size());
@@ -497,39 +650,18 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
   const double reach = kWindowSigmas * sigma;
   const Ends ends = ends_of(ts, curve, sigma, noise);
   const Mirror mirror = mirror_of(ts, sigma, ends);
-  const Eigen::Index m = mirror.before;
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, options.degree});
-  const Eigen::Index h = smoother.half();
-  const double* shared = smoother.shared_row();
-  // r_hat_j = sum_k row_j(k) r_kj with r_kj the full-angle rotation vector of q_k in the chart
-  // at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even grid (both with
-  // the shared row, both smoothed) one log serves both sums. (q_k * conj(q_j) is not normalized:
-  // the log does not depend on the norm.)
-  const auto total = static_cast<Eigen::Index>(ext.size());
-  std::vector<Eigen::Vector3d> r_hat(ext.size(), Eigen::Vector3d::Zero());
-  std::vector<char> interior(ext.size());
-  for (Eigen::Index j = 0; j < total; ++j) {
-    interior[j] = j >= m && j < m + count && smoother.interior(j);
-  }
-  Eigen::Index lo = 0;
-  Eigen::Index hi = 0;
-  for (Eigen::Index j = m; j < m + count; ++j) {
-    const double* row = smoother.row(j, lo, hi);
-    const Quat q_j_inv = qconj(ext[j]);
-    for (Eigen::Index k = lo; k <= hi; ++k) {
-      if (k == j) continue;  // r_jj = 0
-      const bool pair = interior[j] && interior[k];
-      if (pair && k < j) continue;  // added when q_k was the chart
-      const Eigen::Vector3d r = rotation_vector(ext[k] * q_j_inv);
-      r_hat[j] += row[k - lo] * r;
-      if (pair) r_hat[k] -= shared[j - k + h] * r;
-    }
-  }
-  std::vector<Quat> out(qs.size());
+  // The default spacing of the charts: the shared row's half width (the window's half), or one
+  // chart per sample where there is no shared row (an uneven grid: each sample has its own row
+  // anyway, the logs are not what dominates).
+  if (block <= 0) block = std::max<Eigen::Index>(smoother.half(), 1);
+  std::vector<Quat> out = block == 1
+                              ? smooth_in_own_charts(ext, smoother, mirror.before, count)
+                              : smooth_in_block_charts(ext, smoother, mirror.before, count, block);
   for (Eigen::Index j = 0; j < count; ++j) {
-    out[j] = qmul(from_rotation_vector(r_hat[m + j]), qs[j]);
+    if (qdot(out[j], qs[j]) < 0.0) out[j].coeffs() = -out[j].coeffs();  // the sign of q_j
   }
   // Keep the moving ends, as for positions, with the corrections as world-frame rotation
   // vectors.
@@ -545,6 +677,8 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
   if (!ends.rest_end) out.back() = qs.back();
   return out;
 }
+
+}  // namespace detail
 
 Trajectory smooth_poses(const Trajectory& traj, const SmoothingOptions& options) {
   Trajectory out;

@@ -169,8 +169,69 @@ TEST_CASE("an even grid's shared smoother row gives what each sample's own row g
     INFO("sigma " << bandwidth);
     CHECK(cdmp::test::max_row_error(cdmp::smooth_positions(even, ps, options),
                                     cdmp::smooth_positions(uneven, ps, options)) < 1e-9);
-    CHECK(cdmp::test::max_orientation_error(cdmp::smooth_orientations(even, qs, options),
-                                            cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+    // Orientations in the chart of each sample on both grids (the even grid's default, charts
+    // shared by blocks of samples, is compared with this below).
+    CHECK(cdmp::test::max_orientation_error(
+              cdmp::detail::smooth_orientations_in_charts(even, qs, options, 1),
+              cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+  }
+}
+
+namespace {
+
+// The largest angle between two samples at most `span` samples apart.
+double largest_angle(const std::vector<Quat>& qs, std::size_t span) {
+  double out = 0.0;
+  for (std::size_t j = 0; j < qs.size(); ++j) {
+    for (std::size_t k = j + 1; k <= j + span && k < qs.size(); ++k) {
+      out = std::max(out, cdmp::distance(qs[j], qs[k]));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("orientations in charts shared by blocks of samples: what the per-sample chart gives",
+          "[smoothing]") {
+  // An even grid's default smooths in charts centred every h samples (h the shared row's half
+  // width) and blends the two around each sample. About a fixed axis every chart gives the
+  // same (the logs add): equal to rounding. On a strongly rotating noisy movement (two rotations
+  // about different axes, up to 2.3 rad/s) the difference from each sample's own chart is
+  // bounded by |b| sum |w_k| |a_k - abar|^2 / 12 (smoothing.cpp), here bounded above by
+  // theta_h theta_w^2 / 8 (sum |w_k| < 1.5 for a local quadratic, theta_h the largest angle over
+  // h samples, theta_w over a window of 2 h): and it is a small part of the smoothing's own
+  // error against the truth.
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(3001, 0.0, 3.0);
+  const Eigen::Vector3d n = Eigen::Vector3d(1.0, -1.0, 2.0).normalized();
+  std::vector<Quat> fixed_axis;
+  for (Eigen::Index j = 0; j < ts.size(); ++j) {
+    fixed_axis.push_back(cdmp::from_rotation_vector(std::sin(1.7 * ts(j)) * n));
+  }
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(ts);
+  UniformNoise noise(7);
+  std::vector<Quat> noisy = truth.qs;
+  for (Quat& q : noisy) {
+    q = cdmp::qmul(
+        cdmp::from_rotation_vector(Eigen::Vector3d(noise(0.015), noise(0.015), noise(0.015))), q);
+  }
+  for (const double sigma : {0.02, 0.05, 0.1}) {
+    INFO("sigma " << sigma);
+    cdmp::SmoothingOptions options;
+    options.bandwidth_s = sigma;
+    const auto h = static_cast<std::size_t>(std::floor(3.0 * sigma / 0.001 + 1e-6));
+    CHECK(cdmp::test::max_orientation_error(
+              cdmp::smooth_orientations(ts, fixed_axis, options),
+              cdmp::detail::smooth_orientations_in_charts(ts, fixed_axis, options, 1)) < 1e-12);
+    const std::vector<Quat> own =
+        cdmp::detail::smooth_orientations_in_charts(ts, noisy, options, 1);
+    const std::vector<Quat> shared = cdmp::smooth_orientations(ts, noisy, options);
+    const double difference = cdmp::test::max_orientation_error(shared, own);
+    const double theta_h = largest_angle(truth.qs, h);
+    const double theta_w = largest_angle(truth.qs, 2 * h);
+    CHECK(difference > 0.0);  // the two paths are different computations
+    CHECK(difference <= theta_h * theta_w * theta_w / 8.0);
+    CHECK(difference < 0.01 * rms_orientation_error(own, truth.qs));
   }
 }
 
