@@ -101,6 +101,12 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
                                       const SmoothingOptions& options);
 
 namespace detail {
+/// Mallows' C_p of smoothing ys at sigma, the quantity choose_bandwidth minimizes: by the even
+/// periodic extension's autocorrelation where both ends are at rest on an even grid
+/// (smoothing.cpp), or (`direct`, and wherever that does not apply) by smoothing ys; `periodic` (if
+/// given) says which was used. For tests that compare the two.
+double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
+                  int degree, bool direct, bool* periodic = nullptr);
 /// smooth_orientations with the charts centred every `block` samples (block 1: each sample in its
 /// own chart; 0: the default above). For tests that compare the two.
 std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,

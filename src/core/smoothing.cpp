@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <string>
+#include <unsupported/Eigen/FFT>
 #include <vector>
 
 #include "cdmp/differentiate.hpp"
@@ -516,6 +518,113 @@ std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother&
   return out;
 }
 
+// Mallows' C_p of the smoother at sigma (choose_bandwidth): |y - L y|^2 + 2 noise^2 tr(L) -
+// n noise^2 over the three axes, n = 3 T.
+//
+// When both ends are at rest (mirrored) on an even grid and every sample has the shared row h
+// (its half width at most the mirrored count), L y is the circular convolution of h with the
+// even periodic extension y~ of period N = 2 (T - 1) (y~_-k = y_k, y~_{T-1+k} = y_{T-1-k}, the
+// mirrors of smooth_reflected). Its residual e~ = g (*) y~, g = delta - h, summed over one period
+// is sum_l c_l R_l (Parseval), with c the autocorrelation of g (lags |l| <= 2 h) and R the
+// circular autocorrelation of y~, computed once per recording by FFT (Eigen's FFT module). One
+// period counts e_0 and e_{T-1} once and every other sample twice: |y - L y|^2 = (sum_l c_l R_l
+// + e_0^2 + e_{T-1}^2) / 2, with e_0 and e_{T-1} computed directly. The same value as
+// smoothing the recording (to rounding; tested), in O(h^2 + h) per candidate instead of
+// O(T h). Otherwise the recording is smoothed (smooth_reflected).
+class MallowsCp {
+ public:
+  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree)
+      : ts_(ts), ys_(ys), noise_(noise), degree_(degree) {}
+
+  // `periodic` (if given) says whether the periodic extension was used.
+  double operator()(double sigma, bool direct, bool* periodic = nullptr) {
+    const Ends ends = ends_of(ts_, ys_, sigma, noise_);
+    const double n = 3.0 * static_cast<double>(ts_.size());
+    const double variance = noise_ * noise_;
+    double trace = 0.0;
+    double squares = 0.0;
+    const bool used =
+        !direct && ends.rest_start && ends.rest_end && by_period(sigma, squares, trace);
+    if (!used) {
+      const MatrixX3 smoothed = smooth_reflected(ts_, ys_, sigma, degree_, ends, &trace);
+      squares = (ys_ - smoothed).squaredNorm();
+    }
+    if (periodic != nullptr) *periodic = used;
+    return squares + 2.0 * variance * 3.0 * trace - n * variance;
+  }
+
+ private:
+  // |y - L y|^2 and tr(L) by the periodic extension, if it applies at sigma (false: not).
+  bool by_period(double sigma, double& squares, double& trace) {
+    const Eigen::Index count = ts_.size();
+    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
+    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+    const Eigen::Index h = smoother.half();
+    if (h < 0 || h > mirror.before || h > count - 2) return false;
+    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+      if (!smoother.interior(j)) return false;
+    }
+    if (lags_.size() == 0) autocorrelation();
+    const double* row = smoother.shared_row() + h;  // row[d], d = -h..h
+    // c_l = sum_d g_d g_{d+l}, g_d = delta_d - row[d]; P = c_0 R_0 + 2 sum_{l>0} c_l R_l.
+    Eigen::VectorXd g = -Eigen::Map<const Eigen::VectorXd>(row - h, 2 * h + 1);
+    g(h) += 1.0;
+    double period = 0.0;
+    for (Eigen::Index l = 0; l <= 2 * h; ++l) {
+      const double c = g.head(2 * h + 1 - l).dot(g.tail(2 * h + 1 - l));
+      period += (l == 0 ? 1.0 : 2.0) * c * lags_(l);
+    }
+    // e_0 = y_0 - row[0] y_0 - sum_{d>0} row[d] (y_d + y_d), and the mirror image at the end.
+    Eigen::RowVector3d e0 = (1.0 - row[0]) * ys_.row(0);
+    Eigen::RowVector3d e1 = (1.0 - row[0]) * ys_.row(count - 1);
+    for (Eigen::Index d = 1; d <= h; ++d) {
+      e0 -= 2.0 * row[d] * ys_.row(d);
+      e1 -= 2.0 * row[d] * ys_.row(count - 1 - d);
+    }
+    squares = 0.5 * (period + e0.squaredNorm() + e1.squaredNorm());
+    trace = static_cast<double>(count) * row[0];
+    return true;
+  }
+
+  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, by the
+  // linear autocorrelation of one period zero-padded to a power of two M >= 2 N (no wrap),
+  // R_l = R^lin_l + R^lin_{N-l}. Each axis has its mean removed first: L reproduces constants,
+  // so the residual is the same, and the sums lose fewer digits.
+  void autocorrelation() {
+    const Eigen::Index count = ts_.size();
+    const Eigen::Index period = 2 * (count - 1);
+    Eigen::Index size = 1;
+    while (size < 2 * period) size *= 2;
+    Eigen::FFT<double> fft;
+    std::vector<double> x(static_cast<std::size_t>(size));
+    std::vector<std::complex<double>> spectrum;
+    std::vector<std::complex<double>> power(static_cast<std::size_t>(size), 0.0);
+    for (int c = 0; c < 3; ++c) {
+      const double mean = ys_.col(c).mean();
+      std::fill(x.begin(), x.end(), 0.0);
+      for (Eigen::Index i = 0; i < period; ++i) {
+        x[static_cast<std::size_t>(i)] = ys_(i < count ? i : period - i, c) - mean;
+      }
+      fft.fwd(spectrum, x);
+      for (std::size_t k = 0; k < power.size(); ++k) power[k] += std::norm(spectrum[k]);
+    }
+    std::vector<double> linear;
+    fft.inv(linear, power);
+    lags_.resize(period);
+    lags_(0) = linear[0];
+    for (Eigen::Index l = 1; l < period; ++l) {
+      lags_(l) = linear[static_cast<std::size_t>(l)] + linear[static_cast<std::size_t>(period - l)];
+    }
+  }
+
+  const Eigen::VectorXd& ts_;
+  const MatrixX3& ys_;
+  double noise_;
+  int degree_;
+  Eigen::VectorXd lags_;  // R_l, computed at the first candidate that uses them
+};
+
 }  // namespace
 
 double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
@@ -560,11 +669,9 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   double best_cp = n * variance;
   int rises = 0;
   double previous = best_cp;
+  MallowsCp mallows(ts, ys, noise, degree);
   for (const double sigma : candidate_bandwidths(ts)) {
-    double trace = 0.0;
-    const MatrixX3 smoothed =
-        smooth_reflected(ts, ys, sigma, degree, ends_of(ts, ys, sigma, noise), &trace);
-    const double cp = (ys - smoothed).squaredNorm() + 2.0 * variance * 3.0 * trace - n * variance;
+    const double cp = mallows(sigma, false);
     if (cp < best_cp) {
       best_cp = cp;
       best = sigma;
@@ -633,6 +740,13 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
 }
 
 namespace detail {
+
+double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
+                  int degree, bool direct, bool* periodic) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, sigma, degree});
+  return MallowsCp(ts, ys, noise, degree)(sigma, direct, periodic);
+}
 
 std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
                                                 const std::vector<Quat>& qs,

@@ -260,3 +260,47 @@ TEST_CASE("on an even grid the smoother is the same filter at every interior sam
   }
   CHECK(worst < 1e-12);
 }
+
+TEST_CASE("Mallows' C_p by the periodic extension equals C_p by smoothing", "[smoothing]") {
+  // A rest-to-rest minimum-jerk movement at 1 kHz with 0.5 mm of noise: both ends at rest, so
+  // the periodic extension applies up to a window of the whole recording; beyond, and with a
+  // moving end, the recording is smoothed. The two agree to rounding (1e-9 of n noise^2, the
+  // scale of C_p; a wrong lag, mirror or end term is of the order of the residuals).
+  const Eigen::Index count = 1001;
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(count, 0.0, 1.0);
+  UniformNoise noise(3);
+  MatrixX3 rest(count, 3);
+  MatrixX3 moving(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double s = ts(j);
+    const double shape = s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+    for (int c = 0; c < 3; ++c) {
+      rest(j, c) = 0.1 * (c + 1) * shape + noise(0.5e-3 * std::sqrt(3.0));
+      moving(j, c) = rest(j, c) + 0.5 * s;  // 0.5 m/s at both ends
+    }
+  }
+  const double sigma_noise = cdmp::noise_level(ts, rest);
+  const double scale = 3.0 * count * sigma_noise * sigma_noise;
+  int periodic_count = 0;
+  for (const double sigma : {0.0007, 0.004, 0.0226, 0.064, 0.181, 0.4}) {
+    for (const int degree : {0, 2, 3}) {
+      INFO("sigma " << sigma << " degree " << degree);
+      bool periodic = false;
+      const double fast =
+          cdmp::detail::mallows_cp(ts, rest, sigma_noise, sigma, degree, false, &periodic);
+      const double direct = cdmp::detail::mallows_cp(ts, rest, sigma_noise, sigma, degree, true);
+      CHECK(std::abs(fast - direct) <= 1e-9 * scale);
+      CHECK(periodic == (sigma < 0.4));  // 3 sigma = 1.2 s: more than the mirrored samples
+      periodic_count += periodic ? 1 : 0;
+      // (Below sigma = 0.02 s the rest test looks at too few samples to see 0.5 m/s in this
+      // noise, and mirrors both ends.)
+      if (sigma < 0.02) continue;
+      bool moving_periodic = true;
+      const double moving_fast =
+          cdmp::detail::mallows_cp(ts, moving, sigma_noise, sigma, degree, false, &moving_periodic);
+      CHECK_FALSE(moving_periodic);
+      CHECK(moving_fast == cdmp::detail::mallows_cp(ts, moving, sigma_noise, sigma, degree, true));
+    }
+  }
+  CHECK(periodic_count == 15);
+}
