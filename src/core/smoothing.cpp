@@ -596,26 +596,24 @@ class MallowsCp {
     const Eigen::Index period = 2 * (count - 1);
     Eigen::Index size = 1;
     while (size < 2 * period) size *= 2;
-    Eigen::FFT<double> fft;
-    std::vector<double> x(static_cast<std::size_t>(size));
-    std::vector<std::complex<double>> spectrum;
-    std::vector<std::complex<double>> power(static_cast<std::size_t>(size), 0.0);
+    // One FFT object per thread keeps its plans (twiddles) from recording to recording; the
+    // half spectrum of a real input is all it needs.
+    thread_local Eigen::FFT<double> fft(Eigen::FFT<double>::impl_type(),
+                                        Eigen::FFT<double>::HalfSpectrum);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(size);
+    Eigen::VectorXcd spectrum;
+    Eigen::VectorXcd power = Eigen::VectorXcd::Zero(size / 2 + 1);
     for (int c = 0; c < 3; ++c) {
       const double mean = ys_.col(c).mean();
-      std::fill(x.begin(), x.end(), 0.0);
-      for (Eigen::Index i = 0; i < period; ++i) {
-        x[static_cast<std::size_t>(i)] = ys_(i < count ? i : period - i, c) - mean;
-      }
+      for (Eigen::Index i = 0; i < period; ++i) x(i) = ys_(i < count ? i : period - i, c) - mean;
       fft.fwd(spectrum, x);
-      for (std::size_t k = 0; k < power.size(); ++k) power[k] += std::norm(spectrum[k]);
+      power.real() += spectrum.cwiseAbs2();
     }
-    std::vector<double> linear;
-    fft.inv(linear, power);
+    Eigen::VectorXd linear;
+    fft.inv(linear, power, size);
     lags_.resize(period);
-    lags_(0) = linear[0];
-    for (Eigen::Index l = 1; l < period; ++l) {
-      lags_(l) = linear[static_cast<std::size_t>(l)] + linear[static_cast<std::size_t>(period - l)];
-    }
+    lags_(0) = linear(0);
+    for (Eigen::Index l = 1; l < period; ++l) lags_(l) = linear(l) + linear(period - l);
   }
 
   const Eigen::VectorXd& ts_;
@@ -637,11 +635,25 @@ double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
   // variance sigma^2 on any grid. The mean of e^2 over the samples and axes estimates sigma^2
   // (Rice 1984 and Hall, Kay & Titterington 1990 use differences of this kind; the binomial
   // weights (1, -4, 6, -4, 1) / sqrt(70) of an even grid are the ones here).
+  // On an even grid (stamps within 1e-10 of a step of t_0 + j step) every window has the weights
+  // of the exact grid, computed once.
   Eigen::Matrix<double, kNoiseOrder + 1, 1> w;
+  const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
+  bool even = true;
+  for (Eigen::Index j = 0; j < count && even; ++j) {
+    even = std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= 1e-10 * step;
+  }
+  if (even) {
+    const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(points, 0.0, kNoiseOrder * step);
+    stencil_weights(grid(kNoiseOrder / 2), grid, kNoiseOrder, w);
+    w /= w.norm();
+  }
   double squares = 0.0;
   for (Eigen::Index j = 0; j + points <= count; ++j) {
-    stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
-    w /= w.norm();
+    if (!even) {
+      stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
+      w /= w.norm();
+    }
     squares += (w.transpose() * ys.middleRows(j, points)).squaredNorm();
   }
   return std::sqrt(squares / (3.0 * static_cast<double>(count - kNoiseOrder)));
