@@ -6,9 +6,10 @@ line per violation ("src/io/csv.cpp:17: io includes common/cli.hpp").
 
 Rooms and what each may include:
   core    include/cdmp/*.hpp, include/cdmp/detail/, src/core/: the C++ standard library, Eigen,
-          core headers ("cdmp/<name>.hpp", "cdmp/detail/..."), its own private headers; fmt and
-          nanoflann (header-only, the k-d tree of lwr.cpp) only in src/core/, never in a public
-          header.
+          core headers ("cdmp/<name>.hpp", "cdmp/detail/..."), its own private headers; fmt,
+          nanoflann (header-only, the k-d tree of lwr.cpp) and Eigen's unsupported modules
+          (unsupported/Eigen/FFT, the C_p spectrum of smoothing.cpp) only in src/core/, never in a
+          public header.
   io      include/cdmp/io/, src/io/: core and io headers; HDF5, nlohmann-json and fmt only in
           src/io/ (the public headers carry none of them).
   common  tools/common/: core, io, common headers, CLI11 and the rest.
@@ -81,6 +82,8 @@ def violation(room, rel, bracket, name):
         return None
     if room == "core" and name == "nanoflann.hpp":
         return None if source else "nanoflann in a public header"
+    if room == "core" and name.startswith("unsupported/Eigen/"):
+        return None if source else "Eigen's unsupported modules in a public header"
     if room == "io" and (name.startswith("H5") or name.startswith("nlohmann/")):
         return None if source else "a format library in a public header"
     return "a library outside its room"
