@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <string>
+#include <unsupported/Eigen/FFT>
 #include <vector>
 
 #include "cdmp/differentiate.hpp"
@@ -372,6 +374,255 @@ std::vector<double> candidate_bandwidths(const Eigen::VectorXd& ts) {
   return out;
 }
 
+// The smoothed orientations of ext[m .. m + count) in the chart of each sample: q_hat_j =
+// exp(r_hat_j) q_j, r_hat_j = sum_k row_j(k) r_kj with r_kj the full-angle rotation vector of
+// q_k in the chart at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even
+// grid (both with the shared row, both smoothed) one log serves both sums. (q_k * conj(q_j) is
+// not normalized: the log does not depend on the norm.) One log per pair of samples in a window.
+std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& smoother,
+                                       Eigen::Index m, Eigen::Index count) {
+  const Eigen::Index h = smoother.half();
+  const double* shared = smoother.shared_row();
+  const auto total = static_cast<Eigen::Index>(ext.size());
+  std::vector<Eigen::Vector3d> r_hat(ext.size(), Eigen::Vector3d::Zero());
+  std::vector<char> interior(ext.size());
+  for (Eigen::Index j = 0; j < total; ++j) {
+    interior[j] = j >= m && j < m + count && smoother.interior(j);
+  }
+  Eigen::Index lo = 0;
+  Eigen::Index hi = 0;
+  for (Eigen::Index j = m; j < m + count; ++j) {
+    const double* row = smoother.row(j, lo, hi);
+    const Quat q_j_inv = qconj(ext[j]);
+    for (Eigen::Index k = lo; k <= hi; ++k) {
+      if (k == j) continue;  // r_jj = 0
+      const bool pair = interior[j] && interior[k];
+      if (pair && k < j) continue;  // added when q_k was the chart
+      const Eigen::Vector3d r = rotation_vector(ext[k] * q_j_inv);
+      r_hat[j] += row[k - lo] * r;
+      if (pair) r_hat[k] -= shared[j - k + h] * r;
+    }
+  }
+  std::vector<Quat> out(static_cast<std::size_t>(count));
+  for (Eigen::Index j = 0; j < count; ++j) {
+    out[j] = qmul(from_rotation_vector(r_hat[m + j]), ext[m + j]);
+  }
+  return out;
+}
+
+// The smoother applied to orientations in the chart at one sample q_c: the rotation vectors
+// a_k = 2 qlog_short(q_k * conj(q_c)) of the samples in the windows (each log once per chart),
+// smoothed as positions are, r_hat_j = sum_k row_j(k) a_k, q_hat_j = exp(r_hat_j) q_c.
+class ChartSmoother {
+ public:
+  ChartSmoother(const std::vector<Quat>& ext, Smoother& smoother)
+      : ext_(ext), smoother_(smoother), coords_(static_cast<Eigen::Index>(ext.size()), 3) {}
+
+  // r_hat_j (rows j - first of out) for the samples first..last in the chart at ext[centre].
+  void smooth(Eigen::Index centre, Eigen::Index first, Eigen::Index last, MatrixX3& out) {
+    centre_inv_ = qconj(ext_[centre]);
+    have_lo_ = 1;
+    have_hi_ = 0;
+    out.resize(last - first + 1, 3);
+    Eigen::Index lo = 0;
+    Eigen::Index hi = 0;
+    for (Eigen::Index j = first; j <= last; ++j) {
+      const double* row = smoother_.row(j, lo, hi);
+      cover(lo, hi);
+      const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
+      for (int c = 0; c < 3; ++c) {
+        out(j - first, c) = weights.dot(coords_.col(c).segment(lo, hi - lo + 1));
+      }
+    }
+  }
+
+ private:
+  // The chart coordinates of ext[lo..hi] computed (windows slide forward: only the new ones).
+  void cover(Eigen::Index lo, Eigen::Index hi) {
+    if (have_lo_ > have_hi_) {
+      compute(lo, hi);
+      have_lo_ = lo;
+      have_hi_ = hi;
+      return;
+    }
+    if (lo < have_lo_) compute(lo, have_lo_ - 1);
+    if (hi > have_hi_) compute(have_hi_ + 1, hi);
+    have_lo_ = std::min(have_lo_, lo);
+    have_hi_ = std::max(have_hi_, hi);
+  }
+  void compute(Eigen::Index from, Eigen::Index to) {
+    for (Eigen::Index k = from; k <= to; ++k) {
+      coords_.row(k) = rotation_vector(ext_[k] * centre_inv_).transpose();
+    }
+  }
+
+  const std::vector<Quat>& ext_;
+  Smoother& smoother_;
+  MatrixX3 coords_;  // (ext size x 3) a_k of the current chart, valid on [have_lo_, have_hi_]
+  Quat centre_inv_;
+  Eigen::Index have_lo_ = 1;
+  Eigen::Index have_hi_ = 0;
+};
+
+// The quintic smoothstep 6 s^5 - 15 s^4 + 10 s^3: 0 at s = 0, 1 at s = 1, with zero first and
+// second derivatives at both, so that a blend by it adds no jump to the estimated velocities
+// and accelerations.
+double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); }
+
+// The smoothed orientations of ext[m .. m + count) in charts at the centres c_i = m + i B (and
+// the last sample), B = block: sample j in [c_i, c_{i+1}] is smoothed in the charts at q_{c_i}
+// (x) and at q_{c_{i+1}} (y) and the two are blended, q_hat_j = exp(w 2 qlog_short(y x^-1)) x,
+// w = blend_weight((j - c_i) / (c_{i+1} - c_i)). Each chart takes the logs of the 2 B + 2 h + 1
+// samples that its outputs' windows cover: about (2 + 2 h / B) T logs in all, against one per
+// pair of samples in a window in the chart of each sample (smooth_in_own_charts).
+//
+// What this changes. Let a_k = log(q_k q_c^-1) in the chart at c, b = log(q_j q_c^-1),
+// abar = sum_k w_k a_k (sum_k w_k = 1). By the Baker-Campbell-Hausdorff series (full-angle
+// vectors, [A, B] = A x B), log(q_k q_j^-1) = BCH(a_k, -b), and the chart of q_j gives
+// exp(sum_k w_k BCH(a_k, -b)) q_j = exp(abar + E) q_c with the first and second order terms of
+// the two charts equal and E = -(1/12) sum_k w_k (a_k - abar) x ((a_k - abar) x b) + O(|a|^4):
+// |E| <= (1/12) |b| sum_k |w_k| |a_k - abar|^2, second order in the window's angle times the
+// angle |b| from the chart's centre (at most B samples of rotation), and zero for a rotation
+// about a fixed axis. The blend stays within the two charts' results.
+std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
+                                         Eigen::Index m, Eigen::Index count, Eigen::Index block) {
+  std::vector<Eigen::Index> centres;
+  for (Eigen::Index c = m; c < m + count - 1; c += block) centres.push_back(c);
+  centres.push_back(m + count - 1);
+  ChartSmoother charts(ext, smoother);
+  std::vector<Quat> out(static_cast<std::size_t>(count));
+  MatrixX3 previous;
+  MatrixX3 current;
+  Eigen::Index previous_first = m;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const Eigen::Index first = i > 0 ? centres[i - 1] : centres[i];
+    const Eigen::Index last = i + 1 < centres.size() ? centres[i + 1] : centres[i];
+    charts.smooth(centres[i], first, last, current);
+    if (i > 0) {
+      const Eigen::Index c0 = centres[i - 1];
+      const Eigen::Index c1 = centres[i];
+      for (Eigen::Index j = c0; j <= c1; ++j) {
+        const double w = blend_weight(static_cast<double>(j - c0) / static_cast<double>(c1 - c0));
+        const Quat x =
+            qmul(from_rotation_vector(previous.row(j - previous_first).transpose()), ext[c0]);
+        const Quat y = qmul(from_rotation_vector(current.row(j - c0).transpose()), ext[c1]);
+        out[j - m] = w == 0.0 ? x
+                     : w == 1.0
+                         ? y
+                         : qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
+      }
+    }
+    std::swap(previous, current);
+    previous_first = first;
+  }
+  return out;
+}
+
+// Mallows' C_p of the smoother at sigma (choose_bandwidth): |y - L y|^2 + 2 noise^2 tr(L) -
+// n noise^2 over the three axes, n = 3 T.
+//
+// When both ends are at rest (mirrored) on an even grid and every sample has the shared row h
+// (its half width at most the mirrored count), L y is the circular convolution of h with the
+// even periodic extension y~ of period N = 2 (T - 1) (y~_-k = y_k, y~_{T-1+k} = y_{T-1-k}, the
+// mirrors of smooth_reflected). Its residual e~ = g (*) y~, g = delta - h, summed over one period
+// is sum_l c_l R_l (Parseval), with c the autocorrelation of g (lags |l| <= 2 h) and R the
+// circular autocorrelation of y~, computed once per recording by FFT (Eigen's FFT module). One
+// period counts e_0 and e_{T-1} once and every other sample twice: |y - L y|^2 = (sum_l c_l R_l
+// + e_0^2 + e_{T-1}^2) / 2, with e_0 and e_{T-1} computed directly. The same value as
+// smoothing the recording (to rounding; tested), in O(h^2 + h) per candidate instead of
+// O(T h). Otherwise the recording is smoothed (smooth_reflected).
+class MallowsCp {
+ public:
+  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree)
+      : ts_(ts), ys_(ys), noise_(noise), degree_(degree) {}
+
+  // `periodic` (if given) says whether the periodic extension was used.
+  double operator()(double sigma, bool direct, bool* periodic = nullptr) {
+    const Ends ends = ends_of(ts_, ys_, sigma, noise_);
+    const double n = 3.0 * static_cast<double>(ts_.size());
+    const double variance = noise_ * noise_;
+    double trace = 0.0;
+    double squares = 0.0;
+    const bool used =
+        !direct && ends.rest_start && ends.rest_end && by_period(sigma, squares, trace);
+    if (!used) {
+      const MatrixX3 smoothed = smooth_reflected(ts_, ys_, sigma, degree_, ends, &trace);
+      squares = (ys_ - smoothed).squaredNorm();
+    }
+    if (periodic != nullptr) *periodic = used;
+    return squares + 2.0 * variance * 3.0 * trace - n * variance;
+  }
+
+ private:
+  // |y - L y|^2 and tr(L) by the periodic extension, if it applies at sigma (false: not).
+  bool by_period(double sigma, double& squares, double& trace) {
+    const Eigen::Index count = ts_.size();
+    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
+    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+    const Eigen::Index h = smoother.half();
+    if (h < 0 || h > mirror.before || h > count - 2) return false;
+    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+      if (!smoother.interior(j)) return false;
+    }
+    if (lags_.size() == 0) autocorrelation();
+    const double* row = smoother.shared_row() + h;  // row[d], d = -h..h
+    // c_l = sum_d g_d g_{d+l}, g_d = delta_d - row[d]; P = c_0 R_0 + 2 sum_{l>0} c_l R_l.
+    Eigen::VectorXd g = -Eigen::Map<const Eigen::VectorXd>(row - h, 2 * h + 1);
+    g(h) += 1.0;
+    double period = 0.0;
+    for (Eigen::Index l = 0; l <= 2 * h; ++l) {
+      const double c = g.head(2 * h + 1 - l).dot(g.tail(2 * h + 1 - l));
+      period += (l == 0 ? 1.0 : 2.0) * c * lags_(l);
+    }
+    // e_0 = y_0 - row[0] y_0 - sum_{d>0} row[d] (y_d + y_d), and the mirror image at the end.
+    Eigen::RowVector3d e0 = (1.0 - row[0]) * ys_.row(0);
+    Eigen::RowVector3d e1 = (1.0 - row[0]) * ys_.row(count - 1);
+    for (Eigen::Index d = 1; d <= h; ++d) {
+      e0 -= 2.0 * row[d] * ys_.row(d);
+      e1 -= 2.0 * row[d] * ys_.row(count - 1 - d);
+    }
+    squares = 0.5 * (period + e0.squaredNorm() + e1.squaredNorm());
+    trace = static_cast<double>(count) * row[0];
+    return true;
+  }
+
+  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, by the
+  // linear autocorrelation of one period zero-padded to a power of two M >= 2 N (no wrap),
+  // R_l = R^lin_l + R^lin_{N-l}. Each axis has its mean removed first: L reproduces constants,
+  // so the residual is the same, and the sums lose fewer digits.
+  void autocorrelation() {
+    const Eigen::Index count = ts_.size();
+    const Eigen::Index period = 2 * (count - 1);
+    Eigen::Index size = 1;
+    while (size < 2 * period) size *= 2;
+    // One FFT object per thread keeps its plans (twiddles) from recording to recording; the
+    // half spectrum of a real input is all it needs.
+    thread_local Eigen::FFT<double> fft(Eigen::FFT<double>::impl_type(),
+                                        Eigen::FFT<double>::HalfSpectrum);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(size);
+    Eigen::VectorXcd spectrum;
+    Eigen::VectorXcd power = Eigen::VectorXcd::Zero(size / 2 + 1);
+    for (int c = 0; c < 3; ++c) {
+      const double mean = ys_.col(c).mean();
+      for (Eigen::Index i = 0; i < period; ++i) x(i) = ys_(i < count ? i : period - i, c) - mean;
+      fft.fwd(spectrum, x);
+      power.real() += spectrum.cwiseAbs2();
+    }
+    Eigen::VectorXd linear;
+    fft.inv(linear, power, size);
+    lags_.resize(period);
+    lags_(0) = linear(0);
+    for (Eigen::Index l = 1; l < period; ++l) lags_(l) = linear(l) + linear(period - l);
+  }
+
+  const Eigen::VectorXd& ts_;
+  const MatrixX3& ys_;
+  double noise_;
+  int degree_;
+  Eigen::VectorXd lags_;  // R_l, computed at the first candidate that uses them
+};
+
 }  // namespace
 
 double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
@@ -384,11 +635,25 @@ double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
   // variance sigma^2 on any grid. The mean of e^2 over the samples and axes estimates sigma^2
   // (Rice 1984 and Hall, Kay & Titterington 1990 use differences of this kind; the binomial
   // weights (1, -4, 6, -4, 1) / sqrt(70) of an even grid are the ones here).
+  // On an even grid (stamps within 1e-10 of a step of t_0 + j step) every window has the weights
+  // of the exact grid, computed once.
   Eigen::Matrix<double, kNoiseOrder + 1, 1> w;
+  const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
+  bool even = true;
+  for (Eigen::Index j = 0; j < count && even; ++j) {
+    even = std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= 1e-10 * step;
+  }
+  if (even) {
+    const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(points, 0.0, kNoiseOrder * step);
+    stencil_weights(grid(kNoiseOrder / 2), grid, kNoiseOrder, w);
+    w /= w.norm();
+  }
   double squares = 0.0;
   for (Eigen::Index j = 0; j + points <= count; ++j) {
-    stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
-    w /= w.norm();
+    if (!even) {
+      stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
+      w /= w.norm();
+    }
     squares += (w.transpose() * ys.middleRows(j, points)).squaredNorm();
   }
   return std::sqrt(squares / (3.0 * static_cast<double>(count - kNoiseOrder)));
@@ -416,11 +681,9 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   double best_cp = n * variance;
   int rises = 0;
   double previous = best_cp;
+  MallowsCp mallows(ts, ys, noise, degree);
   for (const double sigma : candidate_bandwidths(ts)) {
-    double trace = 0.0;
-    const MatrixX3 smoothed =
-        smooth_reflected(ts, ys, sigma, degree, ends_of(ts, ys, sigma, noise), &trace);
-    const double cp = (ys - smoothed).squaredNorm() + 2.0 * variance * 3.0 * trace - n * variance;
+    const double cp = mallows(sigma, false);
     if (cp < best_cp) {
       best_cp = cp;
       best = sigma;
@@ -485,6 +748,22 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
 
 std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
                                       const SmoothingOptions& options) {
+  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
+}
+
+namespace detail {
+
+double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
+                  int degree, bool direct, bool* periodic) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, sigma, degree});
+  return MallowsCp(ts, ys, noise, degree)(sigma, direct, periodic);
+}
+
+std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
+                                                const std::vector<Quat>& qs,
+                                                const SmoothingOptions& options,
+                                                Eigen::Index block) {
   if (!options.enabled) return qs;
   check_options(options);
   const auto count = static_cast<Eigen::Index>(qs.size());
@@ -497,39 +776,18 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
   const double reach = kWindowSigmas * sigma;
   const Ends ends = ends_of(ts, curve, sigma, noise);
   const Mirror mirror = mirror_of(ts, sigma, ends);
-  const Eigen::Index m = mirror.before;
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, options.degree});
-  const Eigen::Index h = smoother.half();
-  const double* shared = smoother.shared_row();
-  // r_hat_j = sum_k row_j(k) r_kj with r_kj the full-angle rotation vector of q_k in the chart
-  // at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even grid (both with
-  // the shared row, both smoothed) one log serves both sums. (q_k * conj(q_j) is not normalized:
-  // the log does not depend on the norm.)
-  const auto total = static_cast<Eigen::Index>(ext.size());
-  std::vector<Eigen::Vector3d> r_hat(ext.size(), Eigen::Vector3d::Zero());
-  std::vector<char> interior(ext.size());
-  for (Eigen::Index j = 0; j < total; ++j) {
-    interior[j] = j >= m && j < m + count && smoother.interior(j);
-  }
-  Eigen::Index lo = 0;
-  Eigen::Index hi = 0;
-  for (Eigen::Index j = m; j < m + count; ++j) {
-    const double* row = smoother.row(j, lo, hi);
-    const Quat q_j_inv = qconj(ext[j]);
-    for (Eigen::Index k = lo; k <= hi; ++k) {
-      if (k == j) continue;  // r_jj = 0
-      const bool pair = interior[j] && interior[k];
-      if (pair && k < j) continue;  // added when q_k was the chart
-      const Eigen::Vector3d r = rotation_vector(ext[k] * q_j_inv);
-      r_hat[j] += row[k - lo] * r;
-      if (pair) r_hat[k] -= shared[j - k + h] * r;
-    }
-  }
-  std::vector<Quat> out(qs.size());
+  // The default spacing of the charts: the shared row's half width (the window's half), or one
+  // chart per sample where there is no shared row (an uneven grid: each sample has its own row
+  // anyway, the logs are not what dominates).
+  if (block <= 0) block = std::max<Eigen::Index>(smoother.half(), 1);
+  std::vector<Quat> out = block == 1
+                              ? smooth_in_own_charts(ext, smoother, mirror.before, count)
+                              : smooth_in_block_charts(ext, smoother, mirror.before, count, block);
   for (Eigen::Index j = 0; j < count; ++j) {
-    out[j] = qmul(from_rotation_vector(r_hat[m + j]), qs[j]);
+    if (qdot(out[j], qs[j]) < 0.0) out[j].coeffs() = -out[j].coeffs();  // the sign of q_j
   }
   // Keep the moving ends, as for positions, with the corrections as world-frame rotation
   // vectors.
@@ -545,6 +803,8 @@ std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vect
   if (!ends.rest_end) out.back() = qs.back();
   return out;
 }
+
+}  // namespace detail
 
 Trajectory smooth_poses(const Trajectory& traj, const SmoothingOptions& options) {
   Trajectory out;

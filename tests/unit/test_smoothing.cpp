@@ -169,8 +169,69 @@ TEST_CASE("an even grid's shared smoother row gives what each sample's own row g
     INFO("sigma " << bandwidth);
     CHECK(cdmp::test::max_row_error(cdmp::smooth_positions(even, ps, options),
                                     cdmp::smooth_positions(uneven, ps, options)) < 1e-9);
-    CHECK(cdmp::test::max_orientation_error(cdmp::smooth_orientations(even, qs, options),
-                                            cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+    // Orientations in the chart of each sample on both grids (the even grid's default, charts
+    // shared by blocks of samples, is compared with this below).
+    CHECK(cdmp::test::max_orientation_error(
+              cdmp::detail::smooth_orientations_in_charts(even, qs, options, 1),
+              cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+  }
+}
+
+namespace {
+
+// The largest angle between two samples at most `span` samples apart.
+double largest_angle(const std::vector<Quat>& qs, std::size_t span) {
+  double out = 0.0;
+  for (std::size_t j = 0; j < qs.size(); ++j) {
+    for (std::size_t k = j + 1; k <= j + span && k < qs.size(); ++k) {
+      out = std::max(out, cdmp::distance(qs[j], qs[k]));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("orientations in charts shared by blocks of samples: what the per-sample chart gives",
+          "[smoothing]") {
+  // An even grid's default smooths in charts centred every h samples (h the shared row's half
+  // width) and blends the two around each sample. About a fixed axis every chart gives the
+  // same (the logs add): equal to rounding. On a strongly rotating noisy movement (two rotations
+  // about different axes, up to 2.3 rad/s) the difference from each sample's own chart is
+  // bounded by |b| sum |w_k| |a_k - abar|^2 / 12 (smoothing.cpp), here bounded above by
+  // theta_h theta_w^2 / 8 (sum |w_k| < 1.5 for a local quadratic, theta_h the largest angle over
+  // h samples, theta_w over a window of 2 h): and it is a small part of the smoothing's own
+  // error against the truth.
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(3001, 0.0, 3.0);
+  const Eigen::Vector3d n = Eigen::Vector3d(1.0, -1.0, 2.0).normalized();
+  std::vector<Quat> fixed_axis;
+  for (Eigen::Index j = 0; j < ts.size(); ++j) {
+    fixed_axis.push_back(cdmp::from_rotation_vector(std::sin(1.7 * ts(j)) * n));
+  }
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(ts);
+  UniformNoise noise(7);
+  std::vector<Quat> noisy = truth.qs;
+  for (Quat& q : noisy) {
+    q = cdmp::qmul(
+        cdmp::from_rotation_vector(Eigen::Vector3d(noise(0.015), noise(0.015), noise(0.015))), q);
+  }
+  for (const double sigma : {0.02, 0.05, 0.1}) {
+    INFO("sigma " << sigma);
+    cdmp::SmoothingOptions options;
+    options.bandwidth_s = sigma;
+    const auto h = static_cast<std::size_t>(std::floor(3.0 * sigma / 0.001 + 1e-6));
+    CHECK(cdmp::test::max_orientation_error(
+              cdmp::smooth_orientations(ts, fixed_axis, options),
+              cdmp::detail::smooth_orientations_in_charts(ts, fixed_axis, options, 1)) < 1e-12);
+    const std::vector<Quat> own =
+        cdmp::detail::smooth_orientations_in_charts(ts, noisy, options, 1);
+    const std::vector<Quat> shared = cdmp::smooth_orientations(ts, noisy, options);
+    const double difference = cdmp::test::max_orientation_error(shared, own);
+    const double theta_h = largest_angle(truth.qs, h);
+    const double theta_w = largest_angle(truth.qs, 2 * h);
+    CHECK(difference > 0.0);  // the two paths are different computations
+    CHECK(difference <= theta_h * theta_w * theta_w / 8.0);
+    CHECK(difference < 0.01 * rms_orientation_error(own, truth.qs));
   }
 }
 
@@ -198,4 +259,48 @@ TEST_CASE("on an even grid the smoother is the same filter at every interior sam
     worst = std::max(worst, (b.row(j) - a.row(j + 1)).norm());
   }
   CHECK(worst < 1e-12);
+}
+
+TEST_CASE("Mallows' C_p by the periodic extension equals C_p by smoothing", "[smoothing]") {
+  // A rest-to-rest minimum-jerk movement at 1 kHz with 0.5 mm of noise: both ends at rest, so
+  // the periodic extension applies up to a window of the whole recording; beyond, and with a
+  // moving end, the recording is smoothed. The two agree to rounding (1e-9 of n noise^2, the
+  // scale of C_p; a wrong lag, mirror or end term is of the order of the residuals).
+  const Eigen::Index count = 1001;
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(count, 0.0, 1.0);
+  UniformNoise noise(3);
+  MatrixX3 rest(count, 3);
+  MatrixX3 moving(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double s = ts(j);
+    const double shape = s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+    for (int c = 0; c < 3; ++c) {
+      rest(j, c) = 0.1 * (c + 1) * shape + noise(0.5e-3 * std::sqrt(3.0));
+      moving(j, c) = rest(j, c) + 0.5 * s;  // 0.5 m/s at both ends
+    }
+  }
+  const double sigma_noise = cdmp::noise_level(ts, rest);
+  const double scale = 3.0 * count * sigma_noise * sigma_noise;
+  int periodic_count = 0;
+  for (const double sigma : {0.0007, 0.004, 0.0226, 0.064, 0.181, 0.4}) {
+    for (const int degree : {0, 2, 3}) {
+      INFO("sigma " << sigma << " degree " << degree);
+      bool periodic = false;
+      const double fast =
+          cdmp::detail::mallows_cp(ts, rest, sigma_noise, sigma, degree, false, &periodic);
+      const double direct = cdmp::detail::mallows_cp(ts, rest, sigma_noise, sigma, degree, true);
+      CHECK(std::abs(fast - direct) <= 1e-9 * scale);
+      CHECK(periodic == (sigma < 0.4));  // 3 sigma = 1.2 s: more than the mirrored samples
+      periodic_count += periodic ? 1 : 0;
+      // (Below sigma = 0.02 s the rest test looks at too few samples to see 0.5 m/s in this
+      // noise, and mirrors both ends.)
+      if (sigma < 0.02) continue;
+      bool moving_periodic = true;
+      const double moving_fast =
+          cdmp::detail::mallows_cp(ts, moving, sigma_noise, sigma, degree, false, &moving_periodic);
+      CHECK_FALSE(moving_periodic);
+      CHECK(moving_fast == cdmp::detail::mallows_cp(ts, moving, sigma_noise, sigma, degree, true));
+    }
+  }
+  CHECK(periodic_count == 15);
 }
