@@ -40,7 +40,7 @@ CONFIGS ?= paper linear gpr naive paper-start linear-start gpr-start \
 # -dtw = the demos' phases aligned by dynamic time warping and their warp generalized
 # (--align dtw --align-scale ALIGN_SCALE).
 base_flags = $(if $(filter paper%,$(1)),--local-model constant,$(if $(filter linear%,$(1)),--local-model linear,$(if $(filter gpr%,$(1)),--local-model gpr,--method naive)))
-config_flags = $(call base_flags,$(1)) $(if $(findstring -start,$(1)),--loo-start recorded) \
+config_flags = $(call base_flags,$(1)) $(if $(findstring -start,$(1)),--loo-start recorded,--loo-start generalized) \
   $(if $(filter %-dtw,$(1)),--align dtw) $(if $(BASIS),-N $(BASIS))
 # VALVES: the valve stand-in with its human variation (valve-angle) and without (valve-flat)
 VALVES ?= valve-angle valve-flat

@@ -62,6 +62,12 @@ expect_status 0 lwr-generalize valve.h5 --leave-one-out --loo-start recorded --l
 head -1 loo_start.csv | grep -q ',timed_rms_orientation_rad,.*,kernel_mean_timed_rms_orientation_rad,.*,mean_timed_max_position_m,error$' ||
   fail "the --loo-timed columns are missing: $(head -1 loo_start.csv)"
 [ "$(awk -F, 'NR > 1' loo_start.csv | wc -l)" -eq 3 ] || fail "leave-one-out rows"
+# The recorded start is the default; the paper's generalized start gives other errors.
+expect_status 0 lwr-generalize valve.h5 --leave-one-out --loo-timed --bandwidth 130 -o loo_default.csv
+cmp -s loo_default.csv loo_start.csv || fail "leave-one-out by default is not --loo-start recorded"
+expect_status 0 lwr-generalize valve.h5 --leave-one-out --loo-start generalized --loo-timed \
+  --bandwidth 130 -o loo_paper.csv
+cmp -s loo_paper.csv loo_start.csv && fail "--loo-start generalized changes nothing"
 
 # The Gaussian process: the goal's predictive std on stderr and in the provenance.
 expect_status 0 lwr-generalize valve.h5 --query 30 --local-model gpr -o gpr.json
@@ -76,5 +82,7 @@ expect_err_match "--start-position: expected 3 numbers"
 expect_status 2 lwr-generalize valve.h5 --query 30 --loo-start recorded -o /dev/null
 expect_err_match "--loo-start, --loo-timed and --loo-shape need --leave-one-out"
 expect_status 2 lwr-generalize valve.h5 --leave-one-out --start-position 1,2,3 -o /dev/null
-expect_err_match "with --leave-one-out use --loo-start recorded"
+expect_err_match "with --leave-one-out each demo starts from its own recorded pose"
+expect_status 2 lwr-generalize valve.h5 --query 30 --loo-start generalized -o /dev/null
+expect_err_match "--loo-start, --loo-timed and --loo-shape need --leave-one-out"
 echo "generalize_real: ok"

@@ -219,8 +219,9 @@ void add_start_options(CLI::App& app, Args& a) {
   cli::add_choice_option<LooStart>(
       app, "--loo-start", a.loo_start,
       {{"generalized", LooStart::generalized}, {"recorded", LooStart::recorded}},
-      "With --leave-one-out: generalize each demo for the generalized start (the paper) or for "
-      "its own recorded start pose");
+      "With --leave-one-out: generalize each demo for its own recorded start pose (start "
+      "adaptation, as a robot that knows its pose is served) or for the generalized start (the "
+      "paper's Eqs. 28-31)");
   app.add_flag("--loo-timed", a.loo_full,
                "With --leave-one-out: add the timed errors (RMS and max on the demo's own time "
                "stamps) of the generalization, the nearest demo, the kernel-weighted mean and "
@@ -267,9 +268,10 @@ void check_usage(const Args& a) {
   if (a.leave_one_out && (!a.start_position.empty() || !a.start_orientation.empty())) {
     throw UsageError(
         "--start-position and --start-orientation are for --query or --queries; with "
-        "--leave-one-out use --loo-start recorded");
+        "--leave-one-out each demo starts from its own recorded pose (--loo-start recorded, "
+        "the default)");
   }
-  if (!a.leave_one_out && (a.loo_full || a.loo_shape || a.loo_start != LooStart::generalized)) {
+  if (!a.leave_one_out && (a.loo_full || a.loo_shape || a.loo_start_given)) {
     throw UsageError("--loo-start, --loo-timed and --loo-shape need --leave-one-out");
   }
   if (!a.loo_shape && a.align != TimeAlignment::dtw && a.align_scale != DtwOptions{}.length_scale) {
@@ -618,6 +620,7 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
                "quaternions, positions beyond 10 m, recorded derivatives that disagree with the "
                "samples, a large spread)");
   cli::parse_command_line(app, argc, argv);
+  a.loo_start_given = app.count("--loo-start") > 0;
   a.database.resolve();
   check_usage(a);
   if (!scale.empty()) a.query_scale = cli::parse_numbers(scale, "--scale");

@@ -48,9 +48,11 @@ struct Args {
   std::optional<Eigen::Vector3d> start_p;  ///< --start-position read by parse(), input units
   std::optional<Quat> start_q;             ///< --start-orientation read by parse()
   double start_fade = GeneralizeOptions{}.start_fade;
-  LooStart loo_start = LooStart::generalized;
-  bool loo_full = false;   ///< --loo-report full: the timed errors and baselines too
-  bool loo_shape = false;  ///< --loo-shape: the shape-only errors (DTW) too
+  /// --loo-start: recorded by default, what a robot that knows its start pose gets (issue 15).
+  LooStart loo_start = LooStart::recorded;
+  bool loo_start_given = false;  ///< --loo-start was on the command line
+  bool loo_full = false;         ///< --loo-report full: the timed errors and baselines too
+  bool loo_shape = false;        ///< --loo-shape: the shape-only errors (DTW) too
   TimeAlignment align = TimeAlignment::none;       ///< --align of the demos' phases
   double align_scale = DtwOptions{}.length_scale;  ///< --align-scale, m
 };
