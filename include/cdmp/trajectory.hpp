@@ -55,6 +55,10 @@ struct ValidationOptions {
   /// movement longer than an hour, or a median step under 10 us or over 10 s (nanoseconds read
   /// as seconds make a 2e9 s movement; man/cdmp-formats.5). Off when the caller knows the unit.
   bool check_time_unit = true;
+  /// The unit ("ms", "us", "ns") the caller divided the time stamps by, or empty: with one, a
+  /// median step still under 10 us is an error (stamps in seconds read as ns step by 1e-12 s;
+  /// a recording that fast is not one of a robot arm).
+  std::string time_unit_given;
 };
 
 /// Check one trajectory and normalize its quaternions: equal lengths of all members, at least

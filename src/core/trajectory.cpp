@@ -94,6 +94,17 @@ void check_time_unit(const Eigen::VectorXd& ts, const std::string& where) {
                                      what, hint));
 }
 
+// Time stamps divided by a given unit whose median step is still under 10 us were not in that
+// unit: an error, not a movement a million times too fast.
+void check_given_unit(const Eigen::VectorXd& ts, const std::string& unit,
+                      const std::string& where) {
+  const double step = median_step(ts);
+  if (step >= kMinMedianStep) return;
+  throw DataError(where, fmt::format("with --time-unit {} the median time step is {:g} s, under "
+                                     "10 us: these time stamps are not in {} (seconds already?)",
+                                     unit, step, unit));
+}
+
 void check_rows(Eigen::Index rows, Eigen::Index t, detail::Member member, std::size_t demo,
                 const detail::Locate& locate) {
   if (rows != t) {
@@ -170,7 +181,11 @@ void validate(Trajectory& traj, std::size_t demo, const ValidationOptions& optio
                                   traj.ts(j - 1)));
     }
   }
-  if (options.check_time_unit) check_time_unit(traj.ts, locate(demo, Member::ts, -1));
+  if (options.check_time_unit) {
+    check_time_unit(traj.ts, locate(demo, Member::ts, -1));
+  } else if (!options.time_unit_given.empty()) {
+    check_given_unit(traj.ts, options.time_unit_given, locate(demo, Member::ts, -1));
+  }
   check_finite(traj.ps, Member::ps, demo, locate);
   for (const auto& [values, member] : derivatives) {
     if (*values) check_finite(**values, member, demo, locate);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -61,6 +62,9 @@ class CsvLines {
       std::string_view line(begin, length);
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       const std::size_t first = line.find_first_not_of(" \t");
+      if (line_ == 1 && first != std::string_view::npos && line[first] == '#') {
+        first_comment_ = std::string(line);
+      }
       if (first == std::string_view::npos || line[first] == '#') continue;
       out = line;
       return true;
@@ -70,6 +74,8 @@ class CsvLines {
 
   /// The 1-based number of the line next() returned last.
   std::size_t line() const { return line_; }
+  /// The file's first line when it is a comment, else empty.
+  const std::string& first_comment() const { return first_comment_; }
 
  private:
   /// What is left of the text followed by the input's next chunk; false at the input's end (and
@@ -100,7 +106,26 @@ class CsvLines {
   bool bom_checked_ = true;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
+  std::string first_comment_;
 };
+
+// Whether a file's first line is the provenance line a cdmp tool writes ("# cdmp-run 0.1.0",
+// WriteOptions::provenance): the file's time stamps are then seconds, whatever --time-unit says
+// of the other inputs (quat-diff of a cdmp-run output against a recording in ns).
+bool written_by_cdmp(std::string_view first) {
+  static constexpr std::string_view kTools[] = {"cdmp-fit",       "cdmp-run",  "lwr-generalize",
+                                                "make-synthetic", "quat-diff", "cdmp-plot"};
+  if (first.substr(0, 2) != "# ") return false;
+  first.remove_prefix(2);
+  for (const std::string_view tool : kTools) {
+    if (first.size() > tool.size() + 1 && first.substr(0, tool.size()) == tool &&
+        first[tool.size()] == ' ' &&
+        std::isdigit(static_cast<unsigned char>(first[tool.size() + 1]))) {
+      return true;
+    }
+  }
+  return false;
+}
 
 std::string_view trim(std::string_view s) {
   const std::size_t first = s.find_first_not_of(" \t");
@@ -312,6 +337,8 @@ struct Layout {
   /// theirs, in seconds, and not divided by ReadOptions::time_units_per_second.
   std::array<int, 3> stamp_field{-1, -1, -1};
   bool stamped() const { return stamp_field[kStampNs] >= 0 || stamp_field[kStampSec] >= 0; }
+  /// The file was written by a cdmp tool (written_by_cdmp): its column t is seconds.
+  bool cdmp_written = false;
   std::array<bool, kDerivatives.size()> has_derivative{};
   std::array<int, kDerivatives.size()> derivative_slot{};
   int query_slot = 0;
@@ -546,8 +573,9 @@ Trajectory make_trajectory(const DemoRows& rows, const Layout& layout, const Rea
   // Division, not a product with 1 / units: exact for seconds, and correctly rounded else.
   for (Eigen::Index j = 0; j < t; ++j) {
     traj.ts(j) = options.rate > 0.0 ? static_cast<double>(j) / options.rate
-                 : layout.stamped() ? at(j, kSlotTime)  // seconds already
-                                    : at(j, kSlotTime) / options.time_units_per_second;
+                 : layout.stamped() || layout.cdmp_written
+                     ? at(j, kSlotTime)  // seconds
+                     : at(j, kSlotTime) / options.time_units_per_second;
   }
   traj.ps = block3(kSlotPosition);
   traj.qs.reserve(static_cast<std::size_t>(t));
@@ -712,7 +740,8 @@ void read_csv_lines(CsvLines& lines, const std::string& name, const ReadOptions&
                     const DemoSink& sink) {
   std::string_view line;
   std::vector<Field> fields;
-  const Header header = read_header(lines, line, fields, name, options);
+  Header header = read_header(lines, line, fields, name, options);
+  header.layout.cdmp_written = written_by_cdmp(lines.first_comment());
   const Layout& layout = header.layout;
   const std::size_t header_line = header.line;
   const std::size_t field_count = layout.names.size();

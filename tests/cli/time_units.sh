@@ -98,4 +98,17 @@ expect_status 2 cdmp-fit --rate 0 notime.csv -o /dev/null
 make-synthetic slerp --count 2 -o db.h5
 expect_status 2 lwr-generalize --rate 100 db.h5 --query 10 -o /dev/null
 expect_err_match "--rate is for files without time stamps; the demos of db\.h5 have them"
+# A file written by cdmp's tools (its first line "# cdmp-run VERSION") is in seconds: --time-unit
+# is for the other inputs, as when a rollout is compared with a recording in nanoseconds.
+cdmp-run ns.json --dt 0.001 -o ns.prov.csv
+expect_status 0 quat-diff --time-unit ns ns.prov.csv ns.csv --tolerance-rad 1e-3 --tolerance-m 5e-4
+cdmp-run ns.json --dt 0.001 | quat-diff --time-unit ns - ns.csv --tolerance-rad 1e-3 --tolerance-m 5e-4 >prov.txt ||
+  { cat prov.txt >&2; fail "a cdmp-run rollout on stdin against a recording in ns"; }
+# Without that line the file is not known as cdmp's: its seconds divided by 1e9 step by 1e-12 s,
+# an error naming the file, not a movement a billion times too fast.
+expect_status 2 quat-diff --time-unit ns ns.rollout.csv ns.csv
+expect_err_match "^quat-diff: error: ns\.rollout\.csv.*: with --time-unit ns the median time step is 1e-12 s, under 10 us: these time stamps are not in ns"
+expect_status 1 cdmp-fit --time-unit us demo.csv -o bad.json
+expect_err_match "with --time-unit us the median time step is 1e-08 s"
+[ ! -e bad.json ] || fail "an output was left after the time unit error"
 echo "time_units: ok"

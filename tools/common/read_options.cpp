@@ -23,6 +23,9 @@ io::ReadOptions ReadArgs::options(NormalizationReport* normalized) const {
   read.layout = layout;
   // A unit or a rate given is known: only stamps taken as seconds by default are checked.
   read.validation.check_time_unit = !time_unit && rate == 0.0;
+  if (time_unit && *time_unit != 1.0) {
+    read.validation.time_unit_given = *time_unit == 1e3 ? "ms" : *time_unit == 1e6 ? "us" : "ns";
+  }
   return read;
 }
 
@@ -39,7 +42,8 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
                         "unit of the time stamps of input trajectories: s, ms, us or ns; they "
                         "are divided accordingly. Without it, stamps that do not look like "
                         "seconds (over an hour, or a median step under 10 us or over 10 s) are "
-                        "an error")
+                        "an error. Files written by cdmp's tools are seconds: it does not apply "
+                        "to them")
           ->type_name("UNIT")
           ->default_str("s");
   app.add_option("--rate", args.rate,
