@@ -137,8 +137,9 @@ Trajectory rollout(const CartesianDmp& dmp, const RunOptions& options,
                    const Overrides& overrides = {});
 
 /// The step rollout() takes from time t towards `end` at steps of dt: dt, or the shorter last
-/// step that ends exactly at `end`; 0 once `end` is reached (what is left below 1e-9 dt is
-/// rounding from accumulating t). For loops that must sample a run as rollout() does.
+/// step that ends exactly at `end`; 0 once `end` is reached (what is left below 1e-9 dt, or below
+/// four times the rounding that end / dt additions can accumulate, is rounding from accumulating
+/// t). For loops that must sample a run as rollout() does.
 double step_towards(double t, double end, double dt);
 
 }  // namespace cdmp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -202,8 +203,14 @@ void DmpRunner::step_rk4(double dt) {
 
 double step_towards(double t, double end, double dt) {
   const double remaining = end - t;
-  if (remaining <= kTimeRoundingShare * dt) return 0.0;
-  return remaining < dt * (1.0 + kTimeRoundingShare) ? remaining : dt;
+  // Each of the end / dt additions that made t rounds by up to eps |end| / 2: what is left
+  // below (a multiple of) their sum, or below 1e-9 dt, is that rounding, not a step (16650 steps
+  // of 1 ms leave 3e-11 s of 16.65).
+  const double rounding =
+      std::max(kTimeRoundingShare * dt,
+               4.0 * (std::abs(end) / dt) * std::numeric_limits<double>::epsilon() * std::abs(end));
+  if (remaining <= rounding) return 0.0;
+  return remaining < dt + rounding ? remaining : dt;
 }
 
 CartesianDmp apply_overrides(const CartesianDmp& dmp, const Overrides& overrides) {

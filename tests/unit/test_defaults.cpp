@@ -284,6 +284,25 @@ TEST_CASE("rollout time stamps are k dt exactly, the last at the end time", "[de
   CHECK(short_run.ts(11) == 0.0105);
 }
 
+TEST_CASE("long rollouts take no extra step for the rounding of accumulated time", "[defaults]") {
+  // 16650 steps of 1 ms add up to 16.65 - 3e-11 s: that remainder is rounding, not a step (the
+  // robotasks pouring demo's tau; a step of 3e-11 s wrote its last time stamp twice).
+  const cdmp::CartesianDmp dmp = cdmp::fit(slerp_demo(100.0), cdmp::FitOptions{});
+  cdmp::RunOptions run;
+  run.dt = 0.001;
+  for (const double end : {16.65, 33.3, 99.999, 600.0}) {
+    run.end_time = end;
+    const cdmp::Trajectory out = cdmp::rollout(dmp, run);
+    INFO("end " << end);
+    CHECK(out.size() == static_cast<Eigen::Index>(std::llround(end / 0.001)) + 1);
+    CHECK(out.ts(out.size() - 1) == end);
+    bool increasing = true;
+    for (Eigen::Index k = 1; k < out.size(); ++k)
+      increasing = increasing && out.ts(k) > out.ts(k - 1);
+    CHECK(increasing);
+  }
+}
+
 TEST_CASE("FitRecord: recorded derivatives only when the demo had them", "[defaults]") {
   const cdmp::Trajectory estimated = slerp_demo(500.0);
   cdmp::synthetic::SlerpFamily family;
