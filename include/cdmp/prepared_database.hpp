@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,23 @@ class PreparedDatabase {
   /// demo, or a demo that cannot be fitted.
   PreparedDatabase(const Database& db, const PrepareOptions& options, const std::string& where);
 
+  /// Called with each demo of a database in turn; the demo is not kept.
+  using DemoVisitor = std::function<void(const Trajectory& demo)>;
+  /// Hands every demo of a database to its visitor, in order, the same ones each time it is
+  /// called (a reader of a file, read again on each call).
+  using DemoSource = std::function<void(const DemoVisitor& visit)>;
+  /// The same preparation from demos read as they come, so that the raw database is never held:
+  /// each demo is prepared and dropped before the next is read, and the memory is the prepared
+  /// database's and one demo's. With options.fit.basis_search the source is read twice (each
+  /// demo's N first, then the fits with the largest of them, as Eq. 22 needs one N); a demo
+  /// that differs in the second read from the first (another count or name) is a DataError.
+  /// Alignment (options.align = dtw) needs the reference demo beside every other: the demos are
+  /// read once and held, as by the constructor above. The same errors as that constructor's;
+  /// a demo's query is checked when it comes, so with several faults the first demo's is
+  /// reported.
+  PreparedDatabase(const DemoSource& source, const PrepareOptions& options,
+                   const std::string& where);
+
   Eigen::Index size() const { return static_cast<Eigen::Index>(demos_.size()); }
   Eigen::Index dim() const { return queries_.rows(); }
   const PrepareOptions& options() const { return options_; }
@@ -122,6 +140,20 @@ class PreparedDatabase {
   const Rollout& rollout_of(Eigen::Index i, Rollout& scratch) const;
 
  private:
+  /// What the preparation gathers from the demos until it ends (prepared_database.cpp).
+  struct Build;
+  /// The preparation of demos held in a database.
+  void prepare_held(const Database& db);
+  /// Checks demo's query against the first demo's; adds its dense rollout to build's bytes.
+  void check_demo(const Trajectory& demo, Build& build) const;
+  /// Raises build's N to the one demo needs (options_.fit.basis_search).
+  void widen_basis(const Trajectory& demo, Build& build) const;
+  /// Fixes options_.fit at build's N, the largest the demos need.
+  void fix_basis(const Build& build);
+  /// Prepares demo (fit, phases, weights, right-hand side) and appends it to demos_.
+  void add_demo(const Trajectory& demo, Build& build);
+  /// The rollouts (when they fit in max_dense_bytes), the queries and their index.
+  void finish(const Build& build);
   /// The demos aligned to the reference (PrepareOptions::align); sets reference_ and warps_.
   Database align_demos(const Database& db);
   /// Integrate `dmp` from 0 to tau at dt as rollout() does, into `out`.

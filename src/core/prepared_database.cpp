@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
@@ -138,94 +140,167 @@ Database PreparedDatabase::align_demos(const Database& db) {
   return out;
 }
 
+struct PreparedDatabase::Build {
+  std::size_t checked = 0;         // demos checked
+  Eigen::Index dims = 0;           // the first demo's query dimension
+  std::string first;               // the first demo's name
+  double dense_bytes = 0.0;        // the demos' rollouts at dense_dt (max_dense_bytes)
+  int n_basis = 2;                 // the largest N the demos need (basis_search)
+  std::vector<std::string> names;  // of the first read, when the source is read twice
+  std::vector<Eigen::VectorXd> queries;
+};
+
 PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& options,
                                    const std::string& where)
     : options_(options), where_(where) {
-  if (db.empty()) throw DataError(where, "the database holds no demonstrations");
+  prepare_held(db);
+}
+
+PreparedDatabase::PreparedDatabase(const DemoSource& source, const PrepareOptions& options,
+                                   const std::string& where)
+    : options_(options), where_(where) {
   if (!(options.dense_dt > 0.0)) throw UsageError("the dense time step must be > 0");
-  const Eigen::Index dims = db.front().query.size();
-  double dense_bytes = 0.0;
-  // A CSV file without a demo column holds one unnamed demo: say so instead of "demo  has".
-  const auto label = [](const Trajectory& demo) {
-    return demo.name.empty() ? std::string("the unnamed demo")
-                             : "demo " + detail::printable(demo.name);
-  };
-  for (const Trajectory& demo : db) {
-    if (demo.query.size() == 0) {
-      throw DataError(where,
-                      fmt::format("{} has no query: give every demo a query "
-                                  "(an HDF5 query attribute, query columns or --query-table)",
-                                  label(demo)));
-    }
-    if (demo.query.size() != dims) {
-      throw DataError(where, fmt::format("demo {} has a {}-D query but demo {} a {}-D one: all "
-                                         "queries must have the same dimension",
-                                         detail::printable(demo.name), demo.query.size(),
-                                         detail::printable(db.front().name), dims));
-    }
-    dense_bytes += (demo.duration() / options.dense_dt + 2.0) *
-                   (sizeof(Quat) + sizeof(Eigen::Vector3d) + sizeof(double));
+  if (options.align == TimeAlignment::dtw) {
+    Database db;
+    source([&db](const Trajectory& demo) { db.push_back(demo); });
+    prepare_held(db);
+    return;
   }
-  keeps_rollouts_ = dense_bytes <= static_cast<double>(options.max_dense_bytes);
+  const std::string empty = "the database holds no demonstrations";
+  Build first;
+  if (options_.fit.basis_search) {
+    source([&](const Trajectory& demo) {
+      check_demo(demo, first);
+      widen_basis(demo, first);
+      first.names.push_back(demo.name);
+    });
+    if (first.names.empty()) throw DataError(where, empty);
+    fix_basis(first);
+    demos_.reserve(first.names.size());
+  }
+  // The second read is checked against the first: the N chosen is for these demos.
+  const bool again = !first.names.empty();
+  const auto changed = [&] {
+    return DataError(where, fmt::format("the demonstrations changed between the two reads of the "
+                                        "preparation ({} demos at first)",
+                                        first.names.size()));
+  };
+  Build build;
+  source([&](const Trajectory& demo) {
+    if (again && (demos_.size() >= first.names.size() || demo.name != first.names[demos_.size()])) {
+      throw changed();
+    }
+    check_demo(demo, build);
+    add_demo(demo, build);
+  });
+  if (demos_.empty()) throw DataError(where, empty);
+  if (again && demos_.size() != first.names.size()) throw changed();
+  finish(build);
+}
+
+void PreparedDatabase::prepare_held(const Database& db) {
+  if (db.empty()) throw DataError(where_, "the database holds no demonstrations");
+  if (!(options_.dense_dt > 0.0)) throw UsageError("the dense time step must be > 0");
+  Build build;
+  for (const Trajectory& demo : db) check_demo(demo, build);
   // With alignment, the demos at aligned phase take the recorded ones' place from here on.
   Database aligned;
-  if (options.align == TimeAlignment::dtw) aligned = align_demos(db);
-  const Database& demos = options.align == TimeAlignment::dtw ? aligned : db;
-  // Eq. 22 pools the demos' weights: with a basis search, one N for all, the largest any of them
-  // needs (issue 14); options() then holds that N.
+  if (options_.align == TimeAlignment::dtw) aligned = align_demos(db);
+  const Database& demos = options_.align == TimeAlignment::dtw ? aligned : db;
   if (options_.fit.basis_search) {
-    int n_basis = 2;
-    for (const Trajectory& demo : demos) {
-      try {
-        n_basis = std::max(n_basis, choose_basis(demo, options_.fit));
-      } catch (const DataError& e) {
-        throw DataError(where, e.what());
-      }
-    }
-    options_.fit.n_basis = n_basis;
-    options_.fit.basis_search.reset();
+    for (const Trajectory& demo : demos) widen_basis(demo, build);
+    fix_basis(build);
   }
-  queries_.resize(dims, static_cast<Eigen::Index>(db.size()));
   demos_.reserve(db.size());
-  const DmpConstants& constants = options.fit.constants;
-  for (std::size_t i = 0; i < db.size(); ++i) {
-    const Trajectory& raw = demos[i];
-    queries_.col(static_cast<Eigen::Index>(i)) = raw.query;
-    Demo d;
-    if (!warps_.empty()) d.warp = std::move(warps_[i]);
-    // Smoothing and derivative estimation once: the prepared demo records every derivative, so
-    // fitting it with them kept gives the DMP that fit(raw) would give. A demo that cannot be
-    // fitted is named with the database it is in.
-    Trajectory prepared;
-    try {
-      prepared = prepare_demo(raw, options_.fit);
-      FitOptions again = options_.fit;
-      again.smoothing.enabled = false;
-      again.use_recorded_derivatives = true;
-      d.dmp = fit(prepared, again);
-    } catch (const DataError& e) {
-      throw DataError(where, e.what());
-    }
-    d.xs = sample_phases(prepared.ts, d.dmp.tau, constants.alpha_x);  // Eq. 20
-    d.sample_w = options.weighting == SampleWeighting::duration
-                     ? duration_shares(prepared.ts)
-                     : Eigen::VectorXd::Ones(prepared.size());
-    // Position forcing targets with the demo's own tau and goal (Ude 2010), for Eq. 22.
-    const MatrixX3 targets = position_forcing_targets(prepared, d.dmp.tau, d.dmp.goal_p, constants);
-    d.rhs_p = weighted_rhs(d.dmp.basis, d.xs, d.sample_w, targets);
-    d.ts = prepared.ts.array() - prepared.ts(0);
-    d.qs = std::move(prepared.qs);
-    // rollout() refuses a dense_dt at which its integration is unstable: one step of it checks
-    // this now, whether the whole rollout is kept or integrated per query.
-    RunOptions check;
-    check.dt = options.dense_dt;
-    check.end_time = std::min(options.dense_dt, d.dmp.tau);
-    rollout(d.dmp, check);
-    if (keeps_rollouts_) integrate(d.dmp, options.dense_dt, d.rollout);
-    demos_.push_back(std::move(d));
+  for (const Trajectory& demo : demos) add_demo(demo, build);
+  finish(build);
+}
+
+void PreparedDatabase::check_demo(const Trajectory& demo, Build& build) const {
+  if (build.checked++ == 0) {
+    build.dims = demo.query.size();
+    build.first = demo.name;
+  }
+  // A CSV file without a demo column holds one unnamed demo: say so instead of "demo  has".
+  if (demo.query.size() == 0) {
+    throw DataError(where_,
+                    fmt::format("{} has no query: give every demo a query "
+                                "(an HDF5 query attribute, query columns or --query-table)",
+                                demo.name.empty() ? std::string("the unnamed demo")
+                                                  : "demo " + detail::printable(demo.name)));
+  }
+  if (demo.query.size() != build.dims) {
+    throw DataError(where_, fmt::format("demo {} has a {}-D query but demo {} a {}-D one: all "
+                                        "queries must have the same dimension",
+                                        detail::printable(demo.name), demo.query.size(),
+                                        detail::printable(build.first), build.dims));
+  }
+  build.dense_bytes += (demo.duration() / options_.dense_dt + 2.0) *
+                       (sizeof(Quat) + sizeof(Eigen::Vector3d) + sizeof(double));
+}
+
+void PreparedDatabase::widen_basis(const Trajectory& demo, Build& build) const {
+  try {
+    build.n_basis = std::max(build.n_basis, choose_basis(demo, options_.fit));
+  } catch (const DataError& e) {
+    throw DataError(where_, e.what());
+  }
+}
+
+// Eq. 22 pools the demos' weights: with a basis search, one N for all, the largest any of them
+// needs (issue 14); options() then holds that N.
+void PreparedDatabase::fix_basis(const Build& build) {
+  options_.fit.n_basis = build.n_basis;
+  options_.fit.basis_search.reset();
+}
+
+void PreparedDatabase::add_demo(const Trajectory& raw, Build& build) {
+  build.queries.push_back(raw.query);
+  Demo d;
+  if (!warps_.empty()) d.warp = std::move(warps_[demos_.size()]);
+  // Smoothing and derivative estimation once: the prepared demo records every derivative, so
+  // fitting it with them kept gives the DMP that fit(raw) would give. A demo that cannot be
+  // fitted is named with the database it is in.
+  Trajectory prepared;
+  try {
+    prepared = prepare_demo(raw, options_.fit);
+    FitOptions again = options_.fit;
+    again.smoothing.enabled = false;
+    again.use_recorded_derivatives = true;
+    d.dmp = fit(prepared, again);
+  } catch (const DataError& e) {
+    throw DataError(where_, e.what());
+  }
+  const DmpConstants& constants = options_.fit.constants;
+  d.xs = sample_phases(prepared.ts, d.dmp.tau, constants.alpha_x);  // Eq. 20
+  d.sample_w = options_.weighting == SampleWeighting::duration
+                   ? duration_shares(prepared.ts)
+                   : Eigen::VectorXd::Ones(prepared.size());
+  // Position forcing targets with the demo's own tau and goal (Ude 2010), for Eq. 22.
+  const MatrixX3 targets = position_forcing_targets(prepared, d.dmp.tau, d.dmp.goal_p, constants);
+  d.rhs_p = weighted_rhs(d.dmp.basis, d.xs, d.sample_w, targets);
+  d.ts = prepared.ts.array() - prepared.ts(0);
+  d.qs = std::move(prepared.qs);
+  // rollout() refuses a dense_dt at which its integration is unstable: one step of it checks
+  // this now, whether the whole rollout is kept or integrated per query.
+  RunOptions check;
+  check.dt = options_.dense_dt;
+  check.end_time = std::min(options_.dense_dt, d.dmp.tau);
+  rollout(d.dmp, check);
+  demos_.push_back(std::move(d));
+}
+
+void PreparedDatabase::finish(const Build& build) {
+  keeps_rollouts_ = build.dense_bytes <= static_cast<double>(options_.max_dense_bytes);
+  if (keeps_rollouts_) {
+    for (Demo& d : demos_) integrate(d.dmp, options_.dense_dt, d.rollout);
   }
   warps_.clear();
-  index_ = lwr::QueryIndex(queries_, options.query_scale);
+  queries_.resize(build.dims, static_cast<Eigen::Index>(build.queries.size()));
+  for (std::size_t i = 0; i < build.queries.size(); ++i) {
+    queries_.col(static_cast<Eigen::Index>(i)) = build.queries[i];
+  }
+  index_ = lwr::QueryIndex(queries_, options_.query_scale);
   median_spacing_ = index_.median_spacing();
 }
 

@@ -2,6 +2,7 @@
 // SLERP trajectories, computed here independently of the code under test; the locally linear
 // model at the edges; a 2-D family with positions; the end of a generalized movement at rest;
 // the errors a user can make. The [.table] test prints the table of the report.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -744,4 +745,107 @@ TEST_CASE("alignment: a re-timed generalization stays at its goal after tau",
   }
   INFO("largest distance from the goal position after tau: " << worst << " m");
   CHECK(worst < 2e-3);
+}
+
+namespace {
+
+// Demo by demo and field by field, whether two preparations hold exactly the same numbers.
+void check_same_preparation(const PreparedDatabase& a, const PreparedDatabase& b) {
+  REQUIRE(a.size() == b.size());
+  CHECK(a.options().fit.n_basis == b.options().fit.n_basis);
+  CHECK(a.keeps_rollouts() == b.keeps_rollouts());
+  CHECK(a.queries() == b.queries());
+  CHECK(a.median_spacing() == b.median_spacing());
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    const PreparedDatabase::Demo& x = a.demo(i);
+    const PreparedDatabase::Demo& y = b.demo(i);
+    CHECK(x.dmp.name == y.dmp.name);
+    CHECK(x.dmp.weights_p == y.dmp.weights_p);
+    CHECK(x.dmp.weights_o == y.dmp.weights_o);
+    CHECK(x.ts == y.ts);
+    CHECK(x.xs == y.xs);
+    CHECK(x.sample_w == y.sample_w);
+    CHECK(x.rhs_p == y.rhs_p);
+    REQUIRE(x.qs.size() == y.qs.size());
+    for (std::size_t j = 0; j < x.qs.size(); ++j) CHECK(x.qs[j].coeffs() == y.qs[j].coeffs());
+    CHECK(x.rollout.ts == y.rollout.ts);
+    CHECK(x.rollout.qs.size() == y.rollout.qs.size());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a database prepared as it streams is the one prepared from the held demos",
+          "[generalize][streaming]") {
+  const Database db = paper_database(paper_family());
+  int reads = 0;
+  const PreparedDatabase::DemoSource source = [&](const PreparedDatabase::DemoVisitor& visit) {
+    ++reads;
+    for (const Trajectory& demo : db) visit(demo);
+  };
+  SECTION("N given: one read") {
+    const PreparedDatabase streamed(source, paper_prepare(), "paper");
+    CHECK(reads == 1);
+    check_same_preparation(streamed, PreparedDatabase(db, paper_prepare(), "paper"));
+    CHECK(streamed.keeps_rollouts());
+  }
+  SECTION("a basis search: two reads, the largest N of all demos") {
+    PrepareOptions p = paper_prepare();
+    p.fit.basis_search = BasisSearch{};
+    p.fit.basis_search->smallest = 10;
+    const PreparedDatabase streamed(source, p, "paper");
+    CHECK(reads == 2);
+    const PreparedDatabase held(db, p, "paper");
+    check_same_preparation(streamed, held);
+    int largest = 0;
+    for (const Trajectory& demo : db) largest = std::max(largest, choose_basis(demo, p.fit));
+    CHECK(streamed.options().fit.n_basis == largest);
+  }
+  SECTION("rollouts beyond max_dense_bytes: none kept, the same answers") {
+    PrepareOptions p = paper_prepare();
+    p.max_dense_bytes = 1000;
+    const PreparedDatabase streamed(source, p, "paper");
+    CHECK_FALSE(streamed.keeps_rollouts());
+    check_same_preparation(streamed, PreparedDatabase(db, p, "paper"));
+    const CartesianDmp a = generalize(streamed, q1(31.5), GeneralizeOptions{});
+    const CartesianDmp b = generalize(paper_prepared(), q1(31.5), GeneralizeOptions{});
+    CHECK(a.weights_o == b.weights_o);
+    CHECK(a.weights_p == b.weights_p);
+  }
+}
+
+TEST_CASE("a streamed preparation refuses a source that changes or holds nothing",
+          "[generalize][streaming]") {
+  const Database db = paper_database(paper_family());
+  PrepareOptions p = paper_prepare();
+  p.fit.basis_search = BasisSearch{};
+  int reads = 0;
+  std::size_t second_count = db.size() - 1;  // the second read: one demo fewer
+  const PreparedDatabase::DemoSource shrinking = [&](const PreparedDatabase::DemoVisitor& visit) {
+    const std::size_t n = reads++ == 0 ? db.size() : second_count;
+    for (std::size_t i = 0; i < n; ++i) visit(db[i]);
+  };
+  CHECK_THROWS_WITH(PreparedDatabase(shrinking, p, "db.h5"),
+                    Catch::StartsWith("db.h5: the demonstrations changed between the two reads") &&
+                        Catch::Contains("11 demos at first"));
+  reads = 0;
+  second_count = db.size() + 1;  // one more (the first again)
+  const PreparedDatabase::DemoSource growing = [&](const PreparedDatabase::DemoVisitor& visit) {
+    const std::size_t n = reads++ == 0 ? db.size() : second_count;
+    for (std::size_t i = 0; i < n; ++i) visit(db[i % db.size()]);
+  };
+  CHECK_THROWS_WITH(PreparedDatabase(growing, p, "db.h5"), Catch::Contains("changed between"));
+  const PreparedDatabase::DemoSource nothing = [](const PreparedDatabase::DemoVisitor&) {};
+  CHECK_THROWS_WITH(PreparedDatabase(nothing, p, "empty.h5"),
+                    Catch::Equals("empty.h5: the database holds no demonstrations"));
+  CHECK_THROWS_WITH(PreparedDatabase(nothing, paper_prepare(), "empty.h5"),
+                    Catch::Equals("empty.h5: the database holds no demonstrations"));
+  // A demo without a query far into the source: named, after the ones before it.
+  Database mixed = db;
+  mixed[9].query.resize(0);
+  const PreparedDatabase::DemoSource faulty = [&](const PreparedDatabase::DemoVisitor& visit) {
+    for (const Trajectory& demo : mixed) visit(demo);
+  };
+  CHECK_THROWS_WITH(PreparedDatabase(faulty, paper_prepare(), "mixed.h5"),
+                    Catch::StartsWith("mixed.h5: demo") && Catch::Contains("has no query"));
 }
