@@ -1,6 +1,7 @@
 // Several trajectory files read as one database, and the manifest that lists them with their
 // names and queries (cdmp/io/trajectory_io.hpp, InputFile; man/cdmp-formats.5, "MANY FILES").
 #include <fmt/format.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <map>
@@ -10,6 +11,8 @@
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "input_stream.hpp"
+#include "layouts.hpp"
 
 namespace cdmp::io {
 
@@ -87,34 +90,77 @@ class Merged {
 
 }  // namespace
 
-void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
-                         const DemoSink& sink) {
+namespace {
+
+// for_each_trajectory of `inputs`, input i read from sources[i] when that is given and not empty
+// (its copy), else from its path; named by its path in messages either way.
+void for_each_input(const std::vector<InputFile>& inputs, const std::vector<std::string>& sources,
+                    const ReadOptions& options, const DemoSink& sink) {
   if (inputs.empty()) throw UsageError("no input files");
+  const auto source = [&](std::size_t i) {
+    return i < sources.size() && !sources[i].empty() ? sources[i] : inputs[i].path;
+  };
   const InputFile& first = inputs.front();
   if (inputs.size() == 1 && first.name.empty() && first.query.size() == 0) {
     // Streamed as the file is read; a file (not stdin) of one unnamed demo names it by its stem.
     // A CSV file streams with count 0: its first demo is unnamed only without a demo column, and
     // then it is the file's one demo.
-    for_each_trajectory(first.path, options,
-                        [&](std::size_t index, std::size_t count, Trajectory&& demo) {
-                          const bool only = count == 1 || (count == 0 && index == 0);
-                          if (only && demo.name.empty() && first.path != "-") {
-                            demo.name = stem_of(first.path);
-                          }
-                          sink(index, count, std::move(demo));
-                        });
+    for_each_trajectory_named(source(0), display_name(first.path), options,
+                              [&](std::size_t index, std::size_t count, Trajectory&& demo) {
+                                const bool only = count == 1 || (count == 0 && index == 0);
+                                if (only && demo.name.empty() && first.path != "-") {
+                                  demo.name = stem_of(first.path);
+                                }
+                                sink(index, count, std::move(demo));
+                              });
     return;
   }
   Merged merged;
   std::size_t index = 0;
-  for (const InputFile& input : inputs) {
-    Database db = read_trajectories(input.path, options);
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    const InputFile& input = inputs[k];
+    Database db;
+    for_each_trajectory_named(source(k), display_name(input.path), options,
+                              [&db](std::size_t, std::size_t count, Trajectory&& demo) {
+                                db.reserve(count);
+                                db.push_back(std::move(demo));
+                              });
     apply(input, inputs.size() > 1, db);
     for (Trajectory& demo : db) {
       merged.check(demo, input);
       sink(index++, 0, std::move(demo));
     }
   }
+}
+
+// Whether `path` is read as it streams only, so once: stdin, a pipe, a device.
+bool read_once(const std::string& path) {
+  if (path == "-") return true;
+  struct stat info {};
+  return ::stat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode) && !S_ISDIR(info.st_mode);
+}
+
+}  // namespace
+
+void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
+                         const DemoSink& sink) {
+  for_each_input(inputs, {}, options, sink);
+}
+
+ReplayableInputs::ReplayableInputs(std::vector<InputFile> inputs) : inputs_(std::move(inputs)) {
+  sources_.resize(inputs_.size());
+  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+    if (!read_once(inputs_[i].path)) continue;
+    InputStream in(inputs_[i].path);
+    spools_.push_back(std::make_unique<SpooledInput>(in));
+    sources_[i] = spools_.back()->path();
+  }
+}
+
+ReplayableInputs::~ReplayableInputs() = default;
+
+void ReplayableInputs::for_each_trajectory(const ReadOptions& options, const DemoSink& sink) const {
+  for_each_input(inputs_, sources_, options, sink);
 }
 
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options) {

@@ -242,7 +242,11 @@ void read_stream(const std::string& path, const std::string& name, const ReadOpt
 
 void for_each_trajectory(const std::string& path, const ReadOptions& options,
                          const DemoSink& sink) {
-  const std::string name = display_name(path);
+  for_each_trajectory_named(path, display_name(path), options, sink);
+}
+
+void for_each_trajectory_named(const std::string& path, const std::string& name,
+                               const ReadOptions& options, const DemoSink& sink) {
   const TrajectoryLayout* by_path = file_layout(path, file_head(path), options.layout);
   if (by_path != nullptr) {
     by_path->read_file_each(path, name, options, sink);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <iosfwd>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -246,6 +247,29 @@ std::vector<InputFile> read_manifest(const std::string& path);
 void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions& options,
                          const DemoSink& sink);
 Database read_trajectories(const std::vector<InputFile>& inputs, const ReadOptions& options);
+class SpooledInput;
+
+/// Inputs read more than once, for work in passes (lwr-generalize's preparation with a basis
+/// search: each demo's N first, then the fits with the largest): each input that is not a regular
+/// file or folder (stdin, a pipe, a device) is copied once, when the object is made, to a
+/// temporary file in $TMPDIR (else /tmp; removed with the object, or by the signal handlers of
+/// cdmp's tools), which every read then takes as the input, named as given in messages and in the
+/// names of its demos. Regular files are read from their paths each time.
+class ReplayableInputs {
+ public:
+  explicit ReplayableInputs(std::vector<InputFile> inputs);
+  ~ReplayableInputs();
+  ReplayableInputs(const ReplayableInputs&) = delete;
+  ReplayableInputs& operator=(const ReplayableInputs&) = delete;
+  /// for_each_trajectory(inputs, options, sink) of the inputs (their copies where made).
+  void for_each_trajectory(const ReadOptions& options, const DemoSink& sink) const;
+
+ private:
+  std::vector<InputFile> inputs_;
+  std::vector<std::string> sources_;  // where input i is read: its copy's path, or "" its own
+  std::vector<std::unique_ptr<SpooledInput>> spools_;
+};
+
 /// The inputs' names for messages: "a.csv, b.csv".
 std::string inputs_name(const std::vector<InputFile>& inputs);
 
