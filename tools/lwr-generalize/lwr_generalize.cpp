@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <tuple>
@@ -286,31 +287,74 @@ void check_usage(const Args& a) {
                               {"--difference-vectors", a.difference_vectors}});
 }
 
-// The database with its queries (from --query-table when given), in metres.
-Database read_database(const Args& a, cli::InputNotes& notes) {
-  Database db = io::read_trajectories(a.database.inputs, a.read.options(notes.normalized()));
-  const std::string where = a.database.display();
-  if (!a.query_table.empty()) {
-    const io::QueryTable table = io::read_query_table(a.query_table);
-    for (Trajectory& demo : db) {
-      const io::QueryRow* row = table.find(demo.name);
+// The demos of the database, each with its query from --query-table when given and in metres,
+// the first checked against --scale, measured for the notes on the first read only. Read again
+// on each call: with `replay`, stdin and pipes are copied once to temporary files for that.
+class DatabaseReader {
+ public:
+  DatabaseReader(const Args& a, cli::InputNotes& notes, bool replay) : a_(a), notes_(notes) {
+    if (!a.query_table.empty()) table_ = io::read_query_table(a.query_table);
+    if (replay) replay_.emplace(a.database.inputs);
+  }
+
+  // Each demo to `use`, which may move from it.
+  void read(const std::function<void(Trajectory&)>& use) {
+    const bool first = reads_++ == 0;
+    const io::ReadOptions options = a_.read.options(first ? notes_.normalized() : nullptr);
+    std::size_t count = 0;
+    const auto sink = [&](std::size_t, std::size_t, Trajectory&& demo) {
+      ready(demo, count++ == 0);
+      if (first) notes_.inspect(demo);
+      use(demo);
+    };
+    if (replay_) {
+      replay_->for_each_trajectory(options, sink);
+    } else {
+      io::for_each_trajectory(a_.database.inputs, options, sink);
+    }
+  }
+
+ private:
+  void ready(Trajectory& demo, bool first) const {
+    if (table_) {
+      const io::QueryRow* row = table_->find(demo.name);
       if (row == nullptr) {
-        throw DataError(
-            io::display_name(a.query_table),
-            fmt::format("no row for demo '{}' of {}", detail::printable(demo.name), where));
+        throw DataError(io::display_name(a_.query_table),
+                        fmt::format("no row for demo '{}' of {}", detail::printable(demo.name),
+                                    a_.database.display()));
       }
       demo.query = row->query;
     }
+    cli::scale_positions(demo, a_.position_scale);
+    if (first && a_.query_scale.size() && a_.query_scale.size() != demo.query.size()) {
+      throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
+                                   a_.query_scale.size(), demo.query.size()));
+    }
   }
-  for (Trajectory& demo : db) {
-    cli::scale_positions(demo, a.position_scale);
-    notes.inspect(demo);
+
+  const Args& a_;
+  cli::InputNotes& notes_;
+  std::optional<io::QueryTable> table_;
+  std::optional<io::ReplayableInputs> replay_;
+  int reads_ = 0;
+};
+
+// The prepared database. The raw demos go to `held` when given (to compare with, or for the
+// alignment, which needs them all); else each is prepared as it is read and dropped, read twice
+// for a basis search (each demo's N, then the fits), so that the memory is the prepared
+// database's and one demo's.
+PreparedDatabase prepare(const Args& a, const PrepareOptions& prep, cli::InputNotes& notes,
+                         Database* held) {
+  DatabaseReader reader(a, notes, held == nullptr && prep.fit.basis_search.has_value());
+  if (held != nullptr) {
+    reader.read([held](Trajectory& demo) { held->push_back(std::move(demo)); });
+    return PreparedDatabase(*held, prep, a.database.display());
   }
-  if (a.query_scale.size() && !db.empty() && a.query_scale.size() != db.front().query.size()) {
-    throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
-                                 a.query_scale.size(), db.front().query.size()));
-  }
-  return db;
+  return PreparedDatabase(
+      [&reader](const PreparedDatabase::DemoVisitor& visit) {
+        reader.read([&visit](Trajectory& demo) { visit(demo); });
+      },
+      prep, a.database.display());
 }
 
 GeneralizeOptions generalize_options(const Args& a) {
@@ -633,12 +677,13 @@ int run(const Args& a, cli::Streams& streams) {
   prep.align = a.align;
   prep.dtw.length_scale = a.align_scale;
   cli::InputNotes notes;
-  Database db = read_database(a, notes);
-  const PreparedDatabase prepared(db, prep, a.database.display());
-  // The prepared database holds what queries need; the demos themselves are needed again only
-  // to compare with them (leave-one-out, the automatic bandwidth). Freed now, the raw and the
-  // prepared database are never both alive while queries are answered.
+  // The prepared database holds what queries need; the demos themselves are needed only to
+  // compare with them (leave-one-out, the automatic bandwidth) or to align them. Otherwise they
+  // are never held together (bench/memory.sh).
   const bool compares = a.leave_one_out || a.bandwidth == "auto";
+  Database db;
+  const PreparedDatabase prepared =
+      prepare(a, prep, notes, compares || a.align == TimeAlignment::dtw ? &db : nullptr);
   if (!compares) Database().swap(db);
 
   GeneralizeOptions options = generalize_options(a);
