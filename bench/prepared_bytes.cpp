@@ -1,7 +1,8 @@
 // The heap a prepared database holds (cdmp/prepared_database.hpp), for bench/memory.sh: reads the
 // trajectory file given, prepares it with lwr-generalize's default options and prints the bytes
-// the PreparedDatabase added to the heap (mallinfo2, in use after minus before), one integer.
-//   cdmp_prepared_bytes DATABASE
+// the PreparedDatabase added to the heap (mallinfo2, in use after minus before), one integer;
+// with N, with -N N instead of --basis auto.
+//   cdmp_prepared_bytes DATABASE [N]
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -12,15 +13,17 @@
 #include "common/fit_options.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: cdmp_prepared_bytes DATABASE\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: cdmp_prepared_bytes DATABASE [N]\n");
     return 2;
   }
   try {
     std::unique_ptr<cdmp::Database> db =
         std::make_unique<cdmp::Database>(cdmp::io::read_trajectories(argv[1]));
     cdmp::PrepareOptions options;
-    options.fit = cdmp::cli::FitArgs{}.resolve();  // lwr-generalize's defaults
+    cdmp::cli::FitArgs fit;  // lwr-generalize's defaults
+    if (argc == 3) fit.basis = argv[2];
+    options.fit = fit.resolve();
     const std::size_t before = cdmp::bench::heap_in_use();
     const auto prepared = std::make_unique<cdmp::PreparedDatabase>(*db, options, argv[1]);
     const std::size_t after = cdmp::bench::heap_in_use();
