@@ -310,7 +310,7 @@ class Database:
         blend: float = 0.05,
         max_spread: float = 3.141592653589793,
         start_fade: float = 1.0,
-        loo_start: LooStart = "generalized",
+        loo_start: LooStart = "recorded",
         loo_timed: bool = False,
         loo_shape: bool = False,
         integrator: Integrator = "euler",

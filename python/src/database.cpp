@@ -354,8 +354,9 @@ GIL is released.
       std::string(R"(Every demo generalized from the others and compared with its recording and
 with the nearest other demo, as lwr-generalize --leave-one-out: a list of dicts with the keys
 demo, query, ok, max_orientation_rad, max_position_m, nearest, nearest_max_orientation_rad,
-nearest_max_position_m, error (the columns of its CSV report). loo_start: "generalized" (the
-paper's) or "recorded" (each demo generalized for its own recorded start pose, --loo-start);
+nearest_max_position_m, error (the columns of its CSV report). loo_start: "recorded" (the
+default: each demo generalized for its own recorded start pose, --loo-start) or "generalized"
+(the paper's generalized start);
 loo_timed: add the timed errors (on the demo's own time stamps) of the generalization and of
 three baselines, the keys timed_*, nearest_timed_*, kernel_mean_timed_*, mean_timed_* for
 rms_orientation_rad, rms_position_m, max_orientation_rad, max_position_m (--loo-timed);
@@ -403,7 +404,7 @@ GIL is released.
                                        k);
           },
           py::kw_only(), CDMP_PYTHON_QUERY_ARGS, "start_fade"_a = GeneralizeOptions{}.start_fade,
-          "loo_start"_a = "generalized", "loo_timed"_a = false, "loo_shape"_a = false,
+          "loo_start"_a = "recorded", "loo_timed"_a = false, "loo_shape"_a = false,
           "integrator"_a = "euler", loo_doc.c_str());
 }
 

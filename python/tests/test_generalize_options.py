@@ -161,8 +161,8 @@ def mean_of(rows, key):
 
 def test_the_recorded_start_lowers_the_leave_one_out_error(valve):
     db = cdmp.Database(cdmp.read(valve))
-    paper = db.leave_one_out(loo_timed=True)
-    started = db.leave_one_out(loo_timed=True, loo_start="recorded")
+    paper = db.leave_one_out(loo_timed=True, loo_start="generalized")
+    started = db.leave_one_out(loo_timed=True)  # the default, as lwr-generalize's
     for key in ("timed_rms_position_m", "timed_rms_orientation_rad"):
         assert mean_of(started, key) < mean_of(paper, key), key
     # the baselines do not depend on the start
@@ -178,7 +178,8 @@ def test_alignment_lowers_the_timed_leave_one_out_error(valve):
     assert dtw.generalize(10.0).to_json() != none.generalize(10.0).to_json()
     # averaged at aligned phase and re-timed by the generalized warp, the demos' uneven speeds
     # blur the prediction less (measured here: 0.126 against 0.132 rad, 15.3 against 16.2 mm)
-    aligned, plain = dtw.leave_one_out(loo_timed=True), none.leave_one_out(loo_timed=True)
+    aligned = dtw.leave_one_out(loo_timed=True, loo_start="generalized")
+    plain = none.leave_one_out(loo_timed=True, loo_start="generalized")
     for key in ("timed_rms_orientation_rad", "timed_rms_position_m"):
         assert mean_of(aligned, key) < mean_of(plain, key), key
 
