@@ -611,10 +611,13 @@ int search_basis(const Trajectory& demo, const Prepared& prepared, const FitOpti
 
 Reproduction reproduction_error(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
                                 const MatrixX3& ps, const std::vector<Quat>& qs) {
-  // RK4's error at a step of tau / 20000 is far below any fit error worth measuring; 1 ms keeps
-  // short movements at servo rate, the share of tau keeps a long one (an hour) from taking
-  // billions of steps.
-  const double max_step = std::max(1e-3, dmp.tau / 20000.0);
+  // RK4 at a tenth of the kernels' spacing in time (about tau / N) and at most tau / 2000 (the
+  // transformation system's time constant is tau / alpha_z, tau / 48) integrates far below any
+  // fit error worth measuring: its global error goes as (h / time constant)^4, 2e-7 at tau /
+  // 2000. Steps of a fixed 1 ms made a 16 s demo's basis search take 16000 RK4 steps per
+  // candidate N, most of the default fit of a real recording.
+  const auto kernels = static_cast<double>(dmp.weights_p.rows());
+  const double max_step = dmp.tau / std::max(2000.0, 10.0 * kernels);
   DmpRunner runner(dmp, Integrator::rk4);
   Reproduction r;
   double sum_p = 0.0;
