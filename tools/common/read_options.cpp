@@ -12,6 +12,14 @@
 
 namespace cdmp::cli {
 
+namespace {
+
+// The units of --time-unit and their time units per second.
+const std::pair<const char*, double> kTimeUnits[] = {
+    {"s", 1.0}, {"ms", 1e3}, {"us", 1e6}, {"ns", 1e9}};
+
+}  // namespace
+
 io::ReadOptions ReadArgs::options(NormalizationReport* normalized) const {
   io::ReadOptions read;
   read.quat_order = quat_order;
@@ -23,8 +31,10 @@ io::ReadOptions ReadArgs::options(NormalizationReport* normalized) const {
   read.layout = layout;
   // A unit or a rate given is known: only stamps taken as seconds by default are checked.
   read.validation.check_time_unit = !time_unit && rate == 0.0;
-  if (time_unit && *time_unit != 1.0) {
-    read.validation.time_unit_given = *time_unit == 1e3 ? "ms" : *time_unit == 1e6 ? "us" : "ns";
+  for (const auto& [name, per_second] : kTimeUnits) {
+    if (time_unit && *time_unit != 1.0 && *time_unit == per_second) {
+      read.validation.time_unit_given = name;
+    }
   }
   return read;
 }
@@ -35,8 +45,8 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
                     "quaternions of input trajectories within this of unit norm (| |q| - 1 | <= "
                     "TOL) are normalized, with a note on stderr; beyond it they are an error",
                     "TOL", CLI::NonNegativeNumber);
-  const std::vector<std::pair<std::string, std::optional<double>>> units = {
-      {"s", 1.0}, {"ms", 1e3}, {"us", 1e6}, {"ns", 1e9}};
+  std::vector<std::pair<std::string, std::optional<double>>> units;
+  for (const auto& [name, per_second] : kTimeUnits) units.emplace_back(name, per_second);
   CLI::Option* unit =
       add_choice_option(app, "--time-unit", args.time_unit, units,
                         "unit of the time stamps of input trajectories: s, ms, us or ns; they "
