@@ -54,6 +54,12 @@ struct LeaveOneOutResult {
   /// aligned to each prediction by dynamic time warping (CompareOptions::align), each of its
   /// samples compared with the prediction at the time it matches.
   TimedError shape, nearest_shape, kernel_mean_shape, mean_shape;
+  /// A reference of timing alone, timed and shape only: the left-out demo's own recording (its
+  /// path and speed profile) re-timed uniformly to the duration the other demos predict, the
+  /// kernel-weighted mean of their durations (kernel_mean's). A prediction of perfect shape whose
+  /// one error is that duration: zero when it equals the demo's own. NaN with no demo in the
+  /// kernel.
+  TimedError own_path_timed, own_path_shape;
 };
 
 /// For every demo of `db` (the same database `prepared` was built from): generalize its query

@@ -123,7 +123,7 @@ LooStart loo_start_of(const std::string& name) {
 // The keys of the four errors of `kind` (timed, shape) in a row, as the columns of
 // lwr-generalize's --loo-timed and --loo-shape.
 void put_errors(py::dict& row, const char* kind, std::initializer_list<const TimedError*> errors) {
-  const char* const who[] = {"", "nearest_", "kernel_mean_", "mean_"};
+  const char* const who[] = {"", "nearest_", "kernel_mean_", "mean_", "own_path_"};
   std::size_t i = 0;
   for (const TimedError* e : errors) {
     const auto key = [&](const char* what) { return fmt::format("{}{}_{}", who[i], kind, what); };
@@ -154,9 +154,13 @@ py::dict loo_row(const LeaveOneOutResult& r, const LooKeywords& k) {
   row["nearest_max_orientation_rad"] = r.nearest_max_orientation_rad;
   row["nearest_max_position_m"] = r.nearest_max_position_m;
   if (k.timed)
-    put_errors(row, "timed", {&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed});
+    put_errors(
+        row, "timed",
+        {&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed, &r.own_path_timed});
   if (k.shape)
-    put_errors(row, "shape", {&r.shape, &r.nearest_shape, &r.kernel_mean_shape, &r.mean_shape});
+    put_errors(
+        row, "shape",
+        {&r.shape, &r.nearest_shape, &r.kernel_mean_shape, &r.mean_shape, &r.own_path_shape});
   row["error"] = r.error;
   return row;
 }
@@ -357,10 +361,11 @@ demo, query, ok, max_orientation_rad, max_position_m, nearest, nearest_max_orien
 nearest_max_position_m, error (the columns of its CSV report). loo_start: "recorded" (the
 default: each demo generalized for its own recorded start pose, --loo-start) or "generalized"
 (the paper's generalized start);
-loo_timed: add the timed errors (on the demo's own time stamps) of the generalization and of
-three baselines, the keys timed_*, nearest_timed_*, kernel_mean_timed_*, mean_timed_* for
-rms_orientation_rad, rms_position_m, max_orientation_rad, max_position_m (--loo-timed);
-loo_shape: the same four shape only, shape_* (the demo aligned to each by dynamic time warping
+loo_timed: add the timed errors (on the demo's own time stamps) of the generalization, of
+three baselines and of the demo's own recording re-timed to the kernel-weighted mean duration
+(timing alone), the keys timed_*, nearest_timed_*, kernel_mean_timed_*, mean_timed_*,
+own_path_timed_* for rms_orientation_rad, rms_position_m, max_orientation_rad, max_position_m
+(--loo-timed); loo_shape: the same five shape only, shape_* (the demo aligned to each by dynamic time warping
 at the database's align_scale, --loo-shape); integrator: "euler" or "rk4" of the rollouts. The
 GIL is released.
 

@@ -70,6 +70,23 @@ void pose_at_phase(const Trajectory& t, double u, Eigen::Vector3d& p, Quat& q) {
   q = slerp(t.qs[static_cast<std::size_t>(lo)], t.qs[static_cast<std::size_t>(hi)], a);
 }
 
+// The weighted mean of the durations of the demos `which` (weights cs, summing to 1).
+double mean_duration(const Database& db, const std::vector<std::size_t>& which,
+                     const Eigen::VectorXd& cs) {
+  double duration = 0.0;
+  for (std::size_t i = 0; i < which.size(); ++i) {
+    duration += cs(static_cast<Eigen::Index>(i)) * db[which[i]].duration();
+  }
+  return duration;
+}
+
+// `t` with its time stamps from its start scaled uniformly to last `duration` s.
+Trajectory retimed(const Trajectory& t, double duration) {
+  Trajectory out = t;
+  out.ts = (t.ts.array() - t.ts(0)) * (duration / t.duration());
+  return out;
+}
+
 // The weighted mean of the demos `which` (weights cs, summing to 1) at equal phase: the duration
 // and positions averaged, the orientations by the Karcher mean on S^3 (lwr::sphere_mean), on
 // `samples` phases.
@@ -77,12 +94,9 @@ Trajectory mean_of_demos(const Database& db, const std::vector<std::size_t>& whi
                          const Eigen::VectorXd& cs, Eigen::Index samples) {
   Trajectory out;
   out.name = "mean";
-  double duration = 0.0;
+  const double duration = mean_duration(db, which, cs);
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < which.size(); ++i) {
-    duration += cs(static_cast<Eigen::Index>(i)) * db[which[i]].duration();
-    names.push_back(db[which[i]].name);
-  }
+  for (const std::size_t k : which) names.push_back(db[k].name);
   out.ts = Eigen::VectorXd::LinSpaced(samples, 0.0, duration);
   out.ps.resize(samples, 3);
   out.qs.resize(static_cast<std::size_t>(samples));
@@ -104,9 +118,28 @@ Trajectory mean_of_demos(const Database& db, const std::vector<std::size_t>& whi
   return out;
 }
 
+// The baselines of demo i at bandwidth h > 0: the kernel-weighted mean of the others, and its
+// duration given to the demo's own recording (the reference of timing alone), timed.
+void kernel_baselines(const PreparedDatabase& prepared, const Database& db, std::size_t i, double h,
+                      const std::optional<DtwOptions>& shape, LeaveOneOutResult& res) {
+  const Trajectory& demo = db[i];
+  const auto nb = prepared.index().kernel_weights(demo.query, h, static_cast<Eigen::Index>(i));
+  if (nb.empty()) return;
+  std::vector<std::size_t> inside;
+  Eigen::VectorXd ks(static_cast<Eigen::Index>(nb.size()));
+  for (std::size_t k = 0; k < nb.size(); ++k) {
+    inside.push_back(static_cast<std::size_t>(nb[k].index));
+    ks(static_cast<Eigen::Index>(k)) = nb[k].weight;  // Eq. 17
+  }
+  const Eigen::VectorXd cs = ks / ks.sum();
+  errors(demo, mean_of_demos(db, inside, cs, demo.size()), shape, res.kernel_mean_timed,
+         res.kernel_mean_shape);
+  errors(demo, retimed(demo, mean_duration(db, inside, cs)), shape, res.own_path_timed,
+         res.own_path_shape);
+}
+
 // The baselines of demo i: the nearest other demo (Eq. 15, scaled query distance), at equal phase
-// and timed; unless h < 0, the plain mean of the others and (for h > 0) their kernel-weighted
-// mean at bandwidth h, timed.
+// and timed; unless h < 0, the plain mean of the others and (for h > 0) kernel_baselines, timed.
 void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t i, double h,
                const std::optional<DtwOptions>& shape, LeaveOneOutResult& res) {
   const Trajectory& demo = db[i];
@@ -124,8 +157,7 @@ void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t
   }
   if (nearest < 0) return;
   const Trajectory& other = db[static_cast<std::size_t>(nearest)];
-  Trajectory scaled = demo;
-  scaled.ts = (demo.ts.array() - demo.ts(0)) * (other.duration() / demo.duration());
+  const Trajectory scaled = retimed(demo, other.duration());
   Trajectory from_zero = other;
   from_zero.ts = other.ts.array() - other.ts(0);
   const Comparison cmp = compare_trajectories(scaled, from_zero);
@@ -140,17 +172,7 @@ void baselines(const PreparedDatabase& prepared, const Database& db, std::size_t
          mean_of_demos(db, others, Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n)),
                        samples),
          shape, res.mean_timed, res.mean_shape);
-  if (!(h > 0.0)) return;
-  const auto nb = prepared.index().kernel_weights(demo.query, h, static_cast<Eigen::Index>(i));
-  if (nb.empty()) return;
-  std::vector<std::size_t> inside;
-  Eigen::VectorXd ks(static_cast<Eigen::Index>(nb.size()));
-  for (std::size_t k = 0; k < nb.size(); ++k) {
-    inside.push_back(static_cast<std::size_t>(nb[k].index));
-    ks(static_cast<Eigen::Index>(k)) = nb[k].weight;  // Eq. 17
-  }
-  errors(demo, mean_of_demos(db, inside, ks / ks.sum(), samples), shape, res.kernel_mean_timed,
-         res.kernel_mean_shape);
+  if (h > 0.0) kernel_baselines(prepared, db, i, h, shape, res);
 }
 
 // Demo i generalized from the others. With alignment (PreparedDatabase::reference() >= 0) the
@@ -188,9 +210,7 @@ void generalized_error(const PreparedDatabase& prepared, const Database& db, std
     run.dt = options.servo_dt;
     run.integrator = integrator;
     const Trajectory rolled = rollout(dmp, run);
-    Trajectory scaled = demo;
-    scaled.ts = (demo.ts.array() - demo.ts(0)) * (dmp.tau / demo.duration());
-    const Comparison cmp = compare_trajectories(scaled, rolled);
+    const Comparison cmp = compare_trajectories(retimed(demo, dmp.tau), rolled);
     res.ok = true;
     res.max_orientation_rad = cmp.orientation.max;
     res.max_position_m = cmp.position.max;

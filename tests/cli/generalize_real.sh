@@ -59,7 +59,7 @@ expect_err_match "norm\.csv:2: the start orientation \(0\.5,0,0,0\) is not a uni
 # Leave-one-out for each demo's own recorded start, with the timed errors and baselines.
 expect_status 0 lwr-generalize valve.h5 --leave-one-out --loo-start recorded --loo-timed \
   --bandwidth 130 -o loo_start.csv
-head -1 loo_start.csv | grep -q ',timed_rms_orientation_rad,.*,kernel_mean_timed_rms_orientation_rad,.*,mean_timed_max_position_m,error$' ||
+head -1 loo_start.csv | grep -q ',timed_rms_orientation_rad,.*,kernel_mean_timed_rms_orientation_rad,.*,mean_timed_max_position_m,own_path_timed_rms_orientation_rad,.*,own_path_timed_max_position_m,error$' ||
   fail "the --loo-timed columns are missing: $(head -1 loo_start.csv)"
 [ "$(awk -F, 'NR > 1' loo_start.csv | wc -l)" -eq 3 ] || fail "leave-one-out rows"
 # The recorded start is the default; the paper's generalized start gives other errors.

@@ -149,3 +149,62 @@ TEST_CASE("leave-one-out's shape-only errors: none without DTW options, at most 
     CHECK(std::isfinite(r.mean_shape.rms_orientation_rad));
   }
 }
+
+namespace {
+
+// A turn by `angle` rad about z and a move by `length` m along x, both at a constant rate over
+// `duration` s, sampled at 201 stamps, at the 1-D query s.
+Trajectory even_turn(const std::string& name, double s, double duration, double angle,
+                     double length) {
+  Trajectory t;
+  t.name = name;
+  t.query = Eigen::VectorXd::Constant(1, s);
+  const Eigen::Index n = 201;
+  t.ts = Eigen::VectorXd::LinSpaced(n, 0.0, duration);
+  t.ps = MatrixX3::Zero(n, 3);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double u = static_cast<double>(j) / static_cast<double>(n - 1);
+    t.ps(j, 0) = length * u;
+    t.qs.push_back(from_rotation_vector(Eigen::Vector3d(0.0, 0.0, angle * u)));
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("leave-one-out's own-path reference costs the duration the others predict, no more",
+          "[evaluate]") {
+  // Three demos of one path at queries -1, 0, 1; the middle one left out sees the other two at
+  // equal distances, so their kernel weights are equal and the duration they predict is the mean
+  // of theirs, 1.4 s. Its own path re-timed to 1.4 s lags behind it by angle * t * (1/T - 1/1.4)
+  // at each of its stamps t <= T: the most at its end, angle * (1 - T / 1.4), and as much in
+  // position.
+  const double angle = 1.0, length = 0.2;
+  for (const double own : {1.0, 1.4}) {
+    const Database db = {even_turn("a", -1.0, 1.2, angle, length),
+                         even_turn("b", 0.0, own, angle, length),
+                         even_turn("c", 1.0, 1.6, angle, length)};
+    PrepareOptions p;
+    p.fit.n_basis = 10;
+    const PreparedDatabase prepared(db, p, "turns");
+    GeneralizeOptions options;
+    options.bandwidth = 2.0;
+    const auto results = leave_one_out(prepared, db, options, LooStart::generalized,
+                                       Integrator::euler, DtwOptions{});
+    const LeaveOneOutResult& r = results[1];
+    INFO("own duration " << own);
+    const double lag = 1.0 - own / 1.4;
+    CHECK(r.own_path_timed.max_orientation_rad == Approx(angle * lag).margin(1e-9));
+    CHECK(r.own_path_timed.max_position_m == Approx(length * lag).margin(1e-9));
+    double sum2 = 0.0;
+    for (Eigen::Index j = 0; j < db[1].size(); ++j) {
+      const double e = angle * db[1].ts(j) * (1.0 / own - 1.0 / 1.4);
+      sum2 += e * e;
+    }
+    CHECK(r.own_path_timed.rms_orientation_rad ==
+          Approx(std::sqrt(sum2 / static_cast<double>(db[1].size()))).margin(1e-9));
+    // Shape only it is the demo itself.
+    CHECK(r.own_path_shape.max_orientation_rad < 1e-9);
+    CHECK(r.own_path_shape.max_position_m < 1e-9);
+  }
+}

@@ -214,9 +214,10 @@ void add_start_options(CLI::App& app, Args& a) {
   app.add_flag("--loo-timed", a.loo_full,
                "With --leave-one-out: add the timed errors (RMS and max on the demo's own time "
                "stamps) of the generalization, the nearest demo, the kernel-weighted mean and "
-               "the plain mean of the other demos");
+               "the plain mean of the other demos, and of the demo's own recording re-timed to "
+               "the kernel-weighted mean duration (what timing alone costs)");
   app.add_flag("--loo-shape", a.loo_shape,
-               "With --leave-one-out: add the shape-only errors of the same four: the left-out "
+               "With --leave-one-out: add the shape-only errors of the same five: the left-out "
                "demo aligned to each by dynamic time warping (see --align-scale), each of its "
                "samples compared with the prediction at the time it matches");
 }
@@ -424,7 +425,7 @@ std::string error_columns(std::initializer_list<const TimedError*> errors) {
 // Their header: the four errors' columns, named after `kind` (timed or shape).
 std::string error_header(const char* kind) {
   std::string out;
-  for (const char* who : {"", "nearest_", "kernel_mean_", "mean_"}) {
+  for (const char* who : {"", "nearest_", "kernel_mean_", "mean_", "own_path_"}) {
     out += fmt::format(
         ",{0}{1}_rms_orientation_rad,{0}{1}_rms_position_m,{0}{1}_max_orientation_rad,"
         "{0}{1}_max_position_m",
@@ -460,10 +461,12 @@ std::string leave_one_out_table(const Args& a, const PreparedDatabase& prepared,
                        io::csv_field(r.nearest), r.nearest_max_orientation_rad,
                        r.nearest_max_position_m);
     if (a.loo_full) {
-      csv += error_columns({&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed});
+      csv += error_columns(
+          {&r.timed, &r.nearest_timed, &r.kernel_mean_timed, &r.mean_timed, &r.own_path_timed});
     }
     if (a.loo_shape) {
-      csv += error_columns({&r.shape, &r.nearest_shape, &r.kernel_mean_shape, &r.mean_shape});
+      csv += error_columns(
+          {&r.shape, &r.nearest_shape, &r.kernel_mean_shape, &r.mean_shape, &r.own_path_shape});
     }
     csv += fmt::format(",{}\n", r.ok ? "" : io::csv_field(r.error));
   }
