@@ -45,9 +45,9 @@ expect_err_match -- '--overlap does not apply'
 # --- lwr-generalize --loo-shape -----------------------------------------------------------------
 make-synthetic slerp --count 7 --angle-max 54 --rate 100 -o db.csv
 expect_status 0 lwr-generalize db.csv --leave-one-out --loo-timed --loo-shape -q -o loo.csv
-head -1 loo.csv | grep -q ',mean_timed_max_position_m,shape_rms_orientation_rad,shape_rms_position_m,' ||
+head -1 loo.csv | grep -q ',mean_timed_max_position_m,own_path_timed_rms_orientation_rad,.*,own_path_timed_max_position_m,shape_rms_orientation_rad,shape_rms_position_m,' ||
   { head -1 loo.csv >&2; fail "--loo-shape columns"; }
-head -1 loo.csv | grep -q ',mean_shape_max_position_m,error$' || fail "--loo-shape last columns"
+head -1 loo.csv | grep -q ',mean_shape_max_position_m,own_path_shape_rms_orientation_rad,.*,own_path_shape_max_position_m,error$' || fail "--loo-shape last columns"
 # Every inner demo: a finite shape error no larger than its timed one (one shared timing here).
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
   $1 != "demo_00" && $1 != "demo_06" && !($c["shape_rms_orientation_rad"] + 0 <= $c["timed_rms_orientation_rad"] + 1e-4 &&
