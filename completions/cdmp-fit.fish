@@ -26,7 +26,7 @@ complete -c cdmp-fit -l input-layout -x -a 'auto csv hdf5 npy robomimic' -d 'lay
 complete -c cdmp-fit -l columns -x -d 'map the columns of input CSV files to cdmp\'s: NAME=COLUMN,... (e.g. time=t,x=px), or a preset: ros-pose (geometry_msgs/PoseStamped as rostopic echo -p and ros2 topic echo write it); repeatable'
 complete -c cdmp-fit -l ignore-columns -x -d 'skip these columns of input CSV files (NAME,...), or every column that is not cdmp\'s or mapped (all); without it an unknown column is an error; repeatable'
 complete -c cdmp-fit -s q -l quiet -d 'Do not print notes on stderr (normalized quaternions, positions beyond 10 m, recorded derivatives that disagree with the samples)'
-complete -c cdmp-fit -l residuals -d 'Report per-demo fit residuals on stderr: the fitted DMP run from the recorded start (RK4, steps <= max(1 ms, tau / 20000)) against the recording, and the forcing-term residuals'
+complete -c cdmp-fit -l residuals -d 'Report per-demo fit residuals on stderr: the fitted DMP run from the recorded start (RK4, steps of about tau / max(500, 10 N)) against the recording, and the forcing-term residuals'
 complete -c cdmp-fit -l residuals-file -r -F -d 'Write the per-demo residuals as CSV to this file instead of stderr'
 complete -c cdmp-fit -s v -l verbose -d 'Say on stderr, per demo, what the fit used: N, the smoothing bandwidths chosen and the noise estimated, recorded derivatives'
 complete -c cdmp-fit -s j -l jobs -x -d 'Fit this many demos at the same time (threads); the output does not depend on it'

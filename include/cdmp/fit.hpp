@@ -123,8 +123,8 @@ struct FitRecord {
 };
 
 /// How far a DMP's own path is from sampled poses: the DMP run with RK4 from t = 0 in steps of
-/// at most max(1 ms, tau / 20000) that land on every t_j - t_0 (ts from the demo), compared at
-/// each sample.
+/// about tau / max(500, 10 N) (at least one per sample interval) that land on every t_j - t_0 (ts
+/// from the demo), compared at each sample.
 struct Reproduction {
   double rms_position = 0.0;  ///< m
   double max_position = 0.0;

@@ -540,6 +540,52 @@ CartesianDmp fit_prepared(const Trajectory& demo, const Prepared& prepared,
   return dmp;
 }
 
+// RK4 at about a tenth of the kernels' spacing in time (tau / N) and at most about tau / 500
+// (between two compared samples, the whole number of equal steps nearest to it; the
+// transformation system's time constant is tau / alpha_z, tau / 48): its global error goes as
+// (h / time constant)^4; on the 36 robotasks demos and a 1000-sample synthetic demo RK4 at these
+// steps (one per sample there) differs from steps of tau / 20000 by at most 6e-10 rad and 1e-11 m
+// RMS, seven orders below the basis search's tolerances. Steps of a fixed 1 ms made a 16 s demo's
+// basis search take 16000 RK4 steps per candidate N, most of the default fit of a real recording;
+// steps of tau / 2000 still took three per sample of a 1000-sample demo.
+int reproduction_steps(const CartesianDmp& dmp) {
+  return std::max(500, 10 * static_cast<int>(dmp.weights_p.rows()));
+}
+
+// reproduction_error compared at every `stride`-th sample and the last (the RMS over those),
+// stepping straight over the samples in between.
+Reproduction reproduce_every(const CartesianDmp& dmp, const Eigen::VectorXd& ts, const MatrixX3& ps,
+                             const std::vector<Quat>& qs, Eigen::Index stride) {
+  const double step = dmp.tau / reproduction_steps(dmp);
+  DmpRunner runner(dmp, Integrator::rk4);
+  Reproduction r;
+  double sum_p = 0.0;
+  double sum_o = 0.0;
+  Eigen::Index compared = 0;
+  const Eigen::Index last = ts.size() - 1;
+  const auto next = [&](Eigen::Index j) {
+    return j == last ? last + 1 : std::min(j + stride, last);
+  };
+  for (Eigen::Index j = 0, previous = 0; j <= last; previous = j, j = next(j)) {
+    if (j > 0) {
+      const double span = ts(j) - ts(previous);
+      const auto steps = std::max(1L, std::lround(span / step));
+      for (long k = 0; k < steps; ++k) runner.step(span / static_cast<double>(steps));
+    }
+    const double ep = (runner.state().p - ps.row(j).transpose()).norm();
+    const double eo = distance(runner.state().q, qs[static_cast<std::size_t>(j)]);
+    sum_p += ep * ep;
+    sum_o += eo * eo;
+    ++compared;
+    r.max_position = std::max(r.max_position, ep);
+    r.max_orientation = std::max(r.max_orientation, eo);
+  }
+  const auto n = static_cast<double>(compared);
+  r.rms_position = std::sqrt(sum_p / n);
+  r.rms_orientation = std::sqrt(sum_o / n);
+  return r;
+}
+
 void report_residuals(const Trajectory& demo, const Prepared& prepared, const CartesianDmp& dmp,
                       FitReport& report) {
   const Eigen::Index count = demo.size();
@@ -558,10 +604,16 @@ void report_residuals(const Trajectory& demo, const Prepared& prepared, const Ca
   report.max_orientation = max[1];
 }
 
-// The poses the fit's reproduction is measured against: the prepared (smoothed) ones.
+// The basis search's check: the prepared (smoothed) poses, compared where the RK4 steps fall when
+// the samples are denser than the steps (stride: the samples per step, rounded; a 1 kHz recording
+// of 10 s at N = 50: every 20th sample), which estimates the RMS of an error that varies no faster
+// than the kernels do (it is smoothed when the demo was) from at least 2/3 of the steps, 333
+// samples or more; at every sample when the samples are sparser.
 Reproduction reproduce_prepared(const CartesianDmp& dmp, const Trajectory& demo,
                                 const Prepared& prepared) {
-  return reproduction_error(dmp, demo.ts, *prepared.ps, *prepared.qs);
+  const double intervals = static_cast<double>(demo.size() - 1);
+  const auto stride = std::max<Eigen::Index>(1, std::lround(intervals / reproduction_steps(dmp)));
+  return reproduce_every(dmp, demo.ts, *prepared.ps, *prepared.qs, stride);
 }
 
 bool within(const Reproduction& r, const BasisSearch& search) {
@@ -611,34 +663,7 @@ int search_basis(const Trajectory& demo, const Prepared& prepared, const FitOpti
 
 Reproduction reproduction_error(const CartesianDmp& dmp, const Eigen::VectorXd& ts,
                                 const MatrixX3& ps, const std::vector<Quat>& qs) {
-  // RK4 at a tenth of the kernels' spacing in time (about tau / N) and at most tau / 2000 (the
-  // transformation system's time constant is tau / alpha_z, tau / 48) integrates far below any
-  // fit error worth measuring: its global error goes as (h / time constant)^4, 2e-7 at tau /
-  // 2000. Steps of a fixed 1 ms made a 16 s demo's basis search take 16000 RK4 steps per
-  // candidate N, most of the default fit of a real recording.
-  const auto kernels = static_cast<double>(dmp.weights_p.rows());
-  const double max_step = dmp.tau / std::max(2000.0, 10.0 * kernels);
-  DmpRunner runner(dmp, Integrator::rk4);
-  Reproduction r;
-  double sum_p = 0.0;
-  double sum_o = 0.0;
-  for (Eigen::Index j = 0; j < ts.size(); ++j) {
-    if (j > 0) {
-      const double span = ts(j) - ts(j - 1);
-      const int steps = static_cast<int>(std::ceil(span / max_step));
-      for (int k = 0; k < steps; ++k) runner.step(span / steps);
-    }
-    const double ep = (runner.state().p - ps.row(j).transpose()).norm();
-    const double eo = distance(runner.state().q, qs[static_cast<std::size_t>(j)]);
-    sum_p += ep * ep;
-    sum_o += eo * eo;
-    r.max_position = std::max(r.max_position, ep);
-    r.max_orientation = std::max(r.max_orientation, eo);
-  }
-  const double n = static_cast<double>(ts.size());
-  r.rms_position = std::sqrt(sum_p / n);
-  r.rms_orientation = std::sqrt(sum_o / n);
-  return r;
+  return reproduce_every(dmp, ts, ps, qs, 1);
 }
 
 CartesianDmp fit(const Trajectory& demo, const FitOptions& options, FitReport* report,

@@ -127,10 +127,14 @@ bool written_by_cdmp(std::string_view first) {
   return false;
 }
 
+bool blank(char c) { return c == ' ' || c == '\t'; }
+
+// The field without surrounding blanks: a character test, not find_first_not_of, which looks
+// every character up in its set (a tenth of reading a CSV of numbers).
 std::string_view trim(std::string_view s) {
-  const std::size_t first = s.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  return s;
 }
 
 /// One field of a line: its text without surrounding blanks and quotes. A field in double quotes

@@ -94,8 +94,7 @@ Errors against_truth(const cdmp::CartesianDmp& dmp, const cdmp::Trajectory& trut
 
 // Ten out-and-back strokes of different amplitude, 3 s each, 30 s at 100 Hz: each half a
 // minimum-jerk movement, 10 cm and 30 degrees at amplitude 1.
-cdmp::Trajectory strokes() {
-  const double rate = 100.0;
+cdmp::Trajectory strokes(double rate = 100.0) {
   const double period = 3.0;
   const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 2.0, 2.0).normalized();
   const Quat start = cdmp::quat_wxyz(0.8, 0.2, -0.4, 0.4);
@@ -241,6 +240,25 @@ TEST_CASE("accuracy: 30 s of ten strokes at 100 Hz with noise, basis auto", "[de
   CHECK(e.rms_rad <= 0.2 * kDeg);
   CHECK(e.rms_m <= 0.5e-3);
   CHECK(e50.rms_m > 0.5e-3);
+}
+
+TEST_CASE("basis auto on a dense recording: the N chosen reproduces every sample", "[defaults]") {
+  // 30 s of strokes at 1 kHz: the search compares its candidates every 44th to 60th sample
+  // (about tau / (10 N) apart); the N it takes must hold the tolerance at every one of the 30001
+  // samples (N = 56 misses it: 7.1e-3 rad, 1.4 mm).
+  const cdmp::Trajectory demo = strokes(1000.0);
+  cdmp::FitOptions options = tool_defaults();
+  options.smoothing.enabled = false;
+  const cdmp::BasisSearch search;
+  const int n = cdmp::choose_basis(demo, options);
+  options.basis_search.reset();
+  options.n_basis = n;
+  const cdmp::Reproduction r =
+      cdmp::reproduction_error(cdmp::fit(demo, options), demo.ts, demo.ps, demo.qs);
+  INFO("N " << n << ": " << r.rms_orientation << " rad, " << r.rms_position << " m");
+  CHECK(n > 50);
+  CHECK(r.rms_orientation <= search.tolerance_rad);
+  CHECK(r.rms_position <= search.tolerance_m);
 }
 
 TEST_CASE("the banded solve of a large basis gives the dense solve's weights", "[defaults]") {

@@ -35,8 +35,8 @@ namespace {
 constexpr int kMaxJobs = 1024;
 
 // --residuals: the fitted DMP against the recording (cdmp::reproduction_error, RK4 in steps of
-// at most max(1 ms, tau / 20000): its integration error is far below any fit error worth
-// reporting).
+// about tau / max(500, 10 N), one per sample interval or more: its integration error is far below
+// any fit error worth reporting).
 Reproduction reproduction_error(const CartesianDmp& dmp, const Trajectory& demo) {
   return cdmp::reproduction_error(dmp, demo.ts, demo.ps, demo.qs);
 }
@@ -77,11 +77,11 @@ void add_options(CLI::App& app, Args& a) {
   app.add_flag("-q,--quiet", a.quiet,
                "Do not print notes on stderr (normalized quaternions, positions beyond 10 m, "
                "recorded derivatives that disagree with the samples)");
-  app.add_flag(
-      "--residuals", a.residuals,
-      "Report per-demo fit residuals on stderr: the fitted DMP run from the recorded "
-      "start (RK4, steps <= max(1 ms, tau / 20000)) against the recording, and the forcing-term "
-      "residuals");
+  app.add_flag("--residuals", a.residuals,
+               "Report per-demo fit residuals on stderr: the fitted DMP run from the recorded "
+               "start (RK4, steps of about tau / max(500, 10 N)) against the recording, and the "
+               "forcing-term "
+               "residuals");
   app.add_option("--residuals-file", a.residuals_file,
                  "Write the per-demo residuals as CSV to this file instead of stderr")
       ->type_name("FILE");
