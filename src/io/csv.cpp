@@ -49,17 +49,13 @@ class CsvLines {
   /// The next data line, without its end; false at the end of the text. The line is valid
   /// until the next call.
   bool next(std::string_view& out) {
-    if (!bom_checked_) skip_bom();
-    while (pos_ < text_.size() || refill()) {
-      const char* begin = text_.data() + pos_;
-      const std::size_t rest = text_.size() - pos_;
-      const void* newline = std::memchr(begin, '\n', rest);
-      if (newline == nullptr && refill()) continue;  // the line goes on in the next chunk
-      const std::size_t length =
-          newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : rest;
-      pos_ += newline ? length + 1 : length;
+    std::string_view line;
+    while (raw_line(line)) {
       ++line_;
-      std::string_view line(begin, length);
+      if (!bom_checked_) {
+        line = without_utf8_bom(line);
+        bom_checked_ = true;
+      }
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       const std::size_t first = line.find_first_not_of(" \t");
       if (line_ == 1 && first != std::string_view::npos && line[first] == '#') {
@@ -78,31 +74,46 @@ class CsvLines {
   const std::string& first_comment() const { return first_comment_; }
 
  private:
-  /// What is left of the text followed by the input's next chunk; false at the input's end (and
-  /// for a text given whole).
+  /// The next line without its '\n', false at the end: a view into the chunk being read, or into
+  /// carry_ for a line that runs on into the next chunk (only such a line is copied: a chunk's
+  /// bytes are not copied again, each page of a copy being a first touch).
+  bool raw_line(std::string_view& line) {
+    if (carried_) carry_.clear();  // the line handed out last lived there
+    carried_ = false;
+    while (true) {
+      const char* begin = text_.data() + pos_;
+      const std::size_t rest = text_.size() - pos_;
+      const void* newline = rest > 0 ? std::memchr(begin, '\n', rest) : nullptr;
+      const std::size_t length =
+          newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : rest;
+      pos_ += newline ? length + 1 : length;
+      if (newline != nullptr && carry_.empty()) {
+        line = std::string_view(begin, length);
+        return true;
+      }
+      carry_.append(begin, length);
+      if (newline != nullptr || !refill()) {
+        line = carry_;
+        carried_ = true;
+        return newline != nullptr || !carry_.empty();
+      }
+    }
+  }
+
+  /// The input's next chunk in place of the read one; false at the input's end (and for a text
+  /// given whole).
   bool refill() {
     if (in_ == nullptr) return false;
-    const std::string_view chunk = in_->read();
-    if (chunk.empty()) {
-      in_ = nullptr;
-      return false;
-    }
-    buffer_.erase(0, pos_);
-    buffer_.append(chunk);
-    text_ = buffer_;
+    text_ = in_->read();
     pos_ = 0;
-    return true;
-  }
-  void skip_bom() {
-    while (buffer_.size() < 3 && refill()) {
-    }
-    if (without_utf8_bom(text_).size() != text_.size()) pos_ = 3;
-    bom_checked_ = true;
+    if (text_.empty()) in_ = nullptr;
+    return in_ != nullptr;
   }
 
   std::string_view text_;
   InputStream* in_ = nullptr;
-  std::string buffer_;  // the unread part of the input's chunks
+  std::string carry_;     // the start of a line that runs on into the next chunk
+  bool carried_ = false;  // the last line handed out is carry_
   bool bom_checked_ = true;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
@@ -829,49 +840,57 @@ std::string csv_field(const std::string& text) {
   return out;
 }
 
-std::string format_csv(const Database& db, const WriteOptions& options) {
-  if (db.empty()) throw DataError("", "no demonstrations to write");
-  for (std::size_t i = 0; i < db.size(); ++i) check_shapes(db[i], i);
-  const bool demo_column = db.size() > 1 || !db.front().name.empty();
-  if (demo_column) {
-    for (std::size_t i = 0; i < db.size(); ++i) {
-      if (db[i].name.empty()) throw DataError("", fmt::format("demo {} has no name", i));
-      if (db[i].name.find_first_of("\r\n") != std::string::npos) {
-        throw DataError("", fmt::format("demo {}: a name with a line break cannot be written to "
-                                        "CSV",
-                                        i));
-      }
+namespace {
+
+// What a CSV of `db` holds: checked before any byte is written.
+struct CsvPlan {
+  bool demo_column = false;
+  std::array<bool, kDerivatives.size()> write_group{};  // written when every demo has it
+  Eigen::Index query_dims = 0;
+  std::size_t columns = 0;
+};
+
+void check_demo_names(const Database& db) {
+  for (std::size_t i = 0; i < db.size(); ++i) {
+    if (db[i].name.empty()) throw DataError("", fmt::format("demo {} has no name", i));
+    if (db[i].name.find_first_of("\r\n") != std::string::npos) {
+      throw DataError("", fmt::format("demo {}: a name with a line break cannot be written to "
+                                      "CSV",
+                                      i));
     }
   }
+}
+
+CsvPlan plan_csv(const Database& db, const WriteOptions& options) {
+  if (db.empty()) throw DataError("", "no demonstrations to write");
+  for (std::size_t i = 0; i < db.size(); ++i) check_shapes(db[i], i);
+  CsvPlan plan;
+  plan.demo_column = db.size() > 1 || !db.front().name.empty();
+  if (plan.demo_column) check_demo_names(db);
   // A derivative group is written when every demo has it (a CSV has one set of columns).
-  std::array<bool, kDerivatives.size()> write_group{};
   for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
-    write_group[g] =
+    plan.write_group[g] =
         options.derivatives && std::all_of(db.begin(), db.end(), [&](const Trajectory& traj) {
           return (traj.*kDerivatives[g].values).has_value();
         });
   }
-  const Eigen::Index query_dims = db.front().query.size();
+  plan.query_dims = db.front().query.size();
   for (const Trajectory& traj : db) {
-    if (traj.query.size() != query_dims) {
-      throw DataError("", fmt::format("demo '{}' has a query of dimension {}, demo '{}' of {}; a "
-                                      "CSV holds one query dimension for all demos",
-                                      traj.name, traj.query.size(), db.front().name, query_dims));
+    if (traj.query.size() != plan.query_dims) {
+      throw DataError("",
+                      fmt::format("demo '{}' has a query of dimension {}, demo '{}' of {}; a "
+                                  "CSV holds one query dimension for all demos",
+                                  traj.name, traj.query.size(), db.front().name, plan.query_dims));
     }
   }
+  plan.columns =
+      kSlotsFixed + static_cast<std::size_t>(plan.query_dims) + (plan.demo_column ? 1 : 0);
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) plan.columns += plan.write_group[g] ? 3 : 0;
+  return plan;
+}
 
-  std::size_t columns = kSlotsFixed + static_cast<std::size_t>(query_dims) + (demo_column ? 1 : 0);
-  std::size_t rows = 0;
-  for (std::size_t g = 0; g < kDerivatives.size(); ++g) columns += write_group[g] ? 3 : 0;
-  std::size_t names = 0;  // a quoted name doubles its quotes at most
-  for (const Trajectory& traj : db) {
-    rows += static_cast<std::size_t>(traj.size());
-    if (demo_column) names += static_cast<std::size_t>(traj.size()) * (2 * traj.name.size() + 3);
-  }
-  std::string out;
-  // At most 24 characters and a separator a number: the text never grows by copying. Pages that
-  // stay unused are never touched.
-  out.reserve(rows * columns * 25 + names + 4096);
+// The provenance comment lines and the header line.
+void append_csv_head(std::string& out, const CsvPlan& plan, const WriteOptions& options) {
   auto it = std::back_inserter(out);
   for (const std::string& text : options.provenance) {
     std::size_t pos = 0;
@@ -881,45 +900,87 @@ std::string format_csv(const Database& db, const WriteOptions& options) {
       pos = end == std::string::npos ? end : end + 1;
     } while (pos != std::string::npos);
   }
-  if (demo_column) out += "demo,";
+  if (plan.demo_column) out += "demo,";
   out +=
       options.quat_order == QuatOrder::xyzw ? "t,px,py,pz,qx,qy,qz,qw" : "t,px,py,pz,qw,qx,qy,qz";
   for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
-    if (write_group[g]) fmt::format_to(it, ",{0}x,{0}y,{0}z", kDerivatives[g].prefix);
+    if (plan.write_group[g]) fmt::format_to(it, ",{0}x,{0}y,{0}z", kDerivatives[g].prefix);
   }
-  for (Eigen::Index d = 0; d < query_dims; ++d) fmt::format_to(it, ",s{}", d);
+  for (Eigen::Index d = 0; d < plan.query_dims; ++d) fmt::format_to(it, ",s{}", d);
   out += '\n';
+}
 
-  for (const Trajectory& traj : db) {
-    for (Eigen::Index j = 0; j < traj.size(); ++j) {
-      if (demo_column) {
-        append_name(out, traj.name);
-        out += ',';
-      }
-      const std::array<double, 4> q =
-          quat_components(traj.qs[static_cast<std::size_t>(j)], options.quat_order);
-      const double fixed[kSlotsFixed] = {traj.ts(j), traj.ps(j, 0), traj.ps(j, 1), traj.ps(j, 2),
-                                         q[0],       q[1],          q[2],          q[3]};
-      for (int k = 0; k < kSlotsFixed; ++k) {
-        if (k > 0) out += ',';
-        append_number(out, fixed[k]);
-      }
-      for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
-        if (!write_group[g]) continue;
-        const MatrixX3& values = *(traj.*kDerivatives[g].values);
-        for (int k = 0; k < 3; ++k) {
-          out += ',';
-          append_number(out, values(j, k));
-        }
-      }
-      for (Eigen::Index d = 0; d < query_dims; ++d) {
-        out += ',';
-        append_number(out, traj.query(d));
-      }
-      out += '\n';
+// The line of sample j of `traj`.
+void append_csv_row(std::string& out, const Trajectory& traj, Eigen::Index j, const CsvPlan& plan,
+                    const WriteOptions& options) {
+  if (plan.demo_column) {
+    append_name(out, traj.name);
+    out += ',';
+  }
+  const std::array<double, 4> q =
+      quat_components(traj.qs[static_cast<std::size_t>(j)], options.quat_order);
+  const double fixed[kSlotsFixed] = {traj.ts(j), traj.ps(j, 0), traj.ps(j, 1), traj.ps(j, 2),
+                                     q[0],       q[1],          q[2],          q[3]};
+  for (int k = 0; k < kSlotsFixed; ++k) {
+    if (k > 0) out += ',';
+    append_number(out, fixed[k]);
+  }
+  for (std::size_t g = 0; g < kDerivatives.size(); ++g) {
+    if (!plan.write_group[g]) continue;
+    const MatrixX3& values = *(traj.*kDerivatives[g].values);
+    for (int k = 0; k < 3; ++k) {
+      out += ',';
+      append_number(out, values(j, k));
     }
   }
+  for (Eigen::Index d = 0; d < plan.query_dims; ++d) {
+    out += ',';
+    append_number(out, traj.query(d));
+  }
+  out += '\n';
+}
+
+}  // namespace
+
+std::string format_csv(const Database& db, const WriteOptions& options) {
+  const CsvPlan plan = plan_csv(db, options);
+  std::size_t rows = 0;
+  std::size_t names = 0;  // a quoted name doubles its quotes at most
+  for (const Trajectory& traj : db) {
+    rows += static_cast<std::size_t>(traj.size());
+    if (plan.demo_column)
+      names += static_cast<std::size_t>(traj.size()) * (2 * traj.name.size() + 3);
+  }
+  std::string out;
+  // At most 24 characters and a separator a number: the text never grows by copying. Pages that
+  // stay unused are never touched.
+  out.reserve(rows * plan.columns * 25 + names + 4096);
+  append_csv_head(out, plan, options);
+  for (const Trajectory& traj : db) {
+    for (Eigen::Index j = 0; j < traj.size(); ++j) append_csv_row(out, traj, j, plan, options);
+  }
   return out;
+}
+
+void write_csv(std::ostream& stream, const Database& db, const WriteOptions& options) {
+  // In pieces of about 64 KiB through one buffer: the memory is a piece's, not the file's, and
+  // its pages are touched once however long the output.
+  constexpr std::size_t kPiece = std::size_t{1} << 16;
+  const CsvPlan plan = plan_csv(db, options);
+  std::string out;
+  out.reserve(2 * kPiece);
+  append_csv_head(out, plan, options);
+  const auto flush = [&] {
+    stream.write(out.data(), static_cast<std::streamsize>(out.size()));
+    out.clear();
+  };
+  for (const Trajectory& traj : db) {
+    for (Eigen::Index j = 0; j < traj.size(); ++j) {
+      append_csv_row(out, traj, j, plan, options);
+      if (out.size() >= kPiece) flush();
+    }
+  }
+  flush();
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "cdmp/io/file.hpp"
 
+#include <algorithm>
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/stat.h>
@@ -199,6 +200,9 @@ InputStream::~InputStream() {
 }
 
 std::string_view InputStream::peek(std::size_t n) {
+  // Room for all of it at once (a regular file: its size, if smaller): a string grown by
+  // doubling would copy the bytes into every larger block, each page of it a first touch.
+  peeked_.reserve(size_hint_ > 0 ? std::min(n, size_hint_) : n);
   while (!peeked_out_ && peeked_.size() < n) {
     const std::string_view got = read_fd();
     if (got.empty()) break;

@@ -89,6 +89,7 @@ const std::vector<TrajectoryLayout> kLayouts = {
      nullptr,
      nullptr,
      nullptr,
+     nullptr,
      nullptr},
     {TrajectoryFormat::robomimic,
      "robomimic",
@@ -96,6 +97,7 @@ const std::vector<TrajectoryLayout> kLayouts = {
      never,
      watched<read_robomimic>,
      watched_file<read_robomimic_file_each>,
+     nullptr,
      nullptr,
      nullptr,
      nullptr},
@@ -107,7 +109,8 @@ const std::vector<TrajectoryLayout> kLayouts = {
      watched_file<read_hdf5_file_each>,
      nullptr,
      format_hdf5,
-     write_hdf5_file_named},
+     write_hdf5_file_named,
+     nullptr},
     {TrajectoryFormat::csv,
      "csv",
      {},
@@ -116,7 +119,8 @@ const std::vector<TrajectoryLayout> kLayouts = {
      nullptr,
      nullptr,
      format_csv,
-     nullptr},
+     nullptr,
+     write_csv},
 };
 
 // The head of a regular file given by path, enough to tell a layout that reads by path (an HDF5
@@ -257,7 +261,7 @@ void for_each_trajectory_named(const std::string& path, const std::string& name,
 
 void write_trajectories(const std::string& path, const Database& db, const WriteOptions& options) {
   const TrajectoryLayout& layout = writable_layout(resolve_format(options.format, path));
-  if (layout.write_file == nullptr) {
+  if (layout.write_file == nullptr && layout.write_stream == nullptr) {
     write_file_atomically(path, layout.to_bytes(db, options));  // formatted before any file
     return;
   }
@@ -279,6 +283,10 @@ void write_trajectories(AtomicOutput& out, const Database& db, const WriteOption
   if (layout.write_file != nullptr && out.replaces()) {
     // straight into the temporary file, with no image of the file in memory
     layout.write_file(out.temp_path(), db, options, out.path());
+    return;
+  }
+  if (layout.write_stream != nullptr) {
+    layout.write_stream(out.stream(), db, options);
     return;
   }
   const std::string bytes = layout.to_bytes(db, options);

@@ -50,13 +50,15 @@ TMPDIR=$PWD/missing expect_status 1 cdmp-fit - -o out.json < db.h5
 expect_err_match "^cdmp-fit: error: cannot create a temporary file in $PWD/missing for <stdin>: No such file or directory$"
 
 # After SIGINT and SIGTERM: while the pipe is being copied (half the file written, the writer
-# waiting) and while the demos are fitted (the whole file given).
+# waiting) and while the demos are fitted (the whole file given). The fits estimate derivatives
+# with a wide fixed smoothing so that they take seconds, not a time near the signal's 0.5 s
+# (400 default fits take about that since the basis search got cheaper).
 make-synthetic slerp --count 400 --rate 500 --no-provenance -o big.h5
 for signal in INT TERM; do
   for part in half whole; do
     rm -f fifo && mkfifo fifo
     set -m  # job control: a background job that does not ignore SIGINT
-    cdmp-fit - -o out.json < fifo 2> signal.err &
+    cdmp-fit - --no-recorded-derivatives --smooth 0.5 -o out.json < fifo 2> signal.err &
     pid=$!
     set +m
     exec 3> fifo

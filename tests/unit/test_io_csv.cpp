@@ -10,6 +10,7 @@
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "scratch.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
@@ -478,4 +479,31 @@ TEST_CASE("a UTF-8 byte-order mark before a query table is skipped", "[io_csv]")
     CHECK_THAT(e.what(), Contains("column \\x7fs0: 'x' is not a number"));
   }
   std::remove(path.c_str());
+}
+
+TEST_CASE("a CSV read by path as it streams reads as the same text whole", "[io_csv]") {
+  // Over 1 MiB (the bytes peeked to tell the layout), then chunks of 64 KiB: lines of uneven
+  // length (blanks, comments, CRLF) run on from one chunk into the next at many places.
+  std::string text = "\xEF\xBB\xBF# first line a comment\r\n";
+  text += "demo,t,px,py,pz,qw,qx,qy,qz\n";
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> pad(0, 40);
+  for (int d = 0; d < 3; ++d) {
+    for (int j = 0; j < 9000; ++j) {
+      if (j % 97 == 0) text += "#" + std::string(static_cast<std::size_t>(pad(random)), 'c') + "\n";
+      text += "d" + std::to_string(d) + "," + std::to_string(0.01 * j) + "," +
+              std::to_string(0.001 * j) + std::string(static_cast<std::size_t>(pad(random)), ' ') +
+              ",0.5,-0.25,1,0,0,0" + (j % 3 == 0 ? "\r\n" : "\n");
+    }
+  }
+  text += "d9,0,1,2,3,1,0,0,0\nd9,1,1,2,3,1,0,0,0";  // no end of line after the last
+  REQUIRE(text.size() > (std::size_t{1} << 20) + 4 * (std::size_t{1} << 16));
+  const cdmp_test::Scratch scratch;
+  const std::string path = (scratch.dir / "long.csv").string();
+  std::ofstream(path, std::ios::binary) << text;
+  const cdmp::Database streamed = cdmp::io::read_trajectories(path);
+  REQUIRE(streamed.size() == 4);
+  CHECK(streamed[0].size() == 9000);
+  CHECK(streamed[3].ts(1) == 1.0);
+  require_same_bits(streamed, read(text));
 }

@@ -194,6 +194,9 @@ struct TrajectoryLayout {
   /// layout's bytes are formatted first.
   void (*write_file)(const std::string& path, const Database& db, const WriteOptions& options,
                      const std::string& name);
+  /// Writing to_bytes's bytes to a stream piece by piece, everything checked first; null when
+  /// they are formatted whole first.
+  void (*write_stream)(std::ostream& stream, const Database& db, const WriteOptions& options);
 };
 
 /// Every layout, most specific first; the last one (CSV) takes any content.
@@ -283,6 +286,8 @@ void write_trajectories(AtomicOutput& out, const Database& db, const WriteOption
 
 /// The bytes of the file write_trajectories would write.
 std::string format_csv(const Database& db, const WriteOptions& options);
+/// format_csv's bytes written to `stream` in pieces, each demo checked before the first byte.
+void write_csv(std::ostream& stream, const Database& db, const WriteOptions& options);
 /// `text` as one field of a CSV line, as format_csv writes a demo name: in double quotes (inner
 /// quotes doubled) when it holds a comma, a quote or a line break, starts with '#' or has blanks
 /// around it, so that the CSV reader reads it back as itself; else as it is.
