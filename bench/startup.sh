@@ -139,13 +139,16 @@ for label, ms in med.items():
     if label not in faults:
         print(f"| `{label}` | {ms:.2f} | {cpu[label]:.2f} |")
 print(f"| peer in-process (fit + rollout, warm, median of 21) | {peer_ms:.2f} | {peer_cpu:.2f} |")
-print("\n| pipeline | peer in-process / pipeline | the same, CPU | peer process / pipeline | issue's 405 ms / pipeline |")
-print("|---|---|---|---|---|")
+# The issue measured its Python DMP library at 405 ms in-process beside jq --version at 4.6 ms on
+# its own machine: the last column scales that figure by this run's jq (a stated assumption: the
+# two machines differ in speed as their process start-ups do).
+print("\n| pipeline | peer in-process / pipeline | the same, CPU | peer process / pipeline | issue's 405 ms / pipeline | 405 ms x (jq / 4.6 ms) / pipeline |")
+print("|---|---|---|---|---|---|")
 peer_process = med["python3 bench/peer_dmp.py (process)"]
 for label, ms in med.items():
     if "|" in label:
         print(f"| `{label}` | {peer_ms / ms:.1f}x | {peer_cpu / cpu[label]:.1f}x | "
-              f"{peer_process / ms:.1f}x | {405 / ms:.1f}x |")
+              f"{peer_process / ms:.1f}x | {405 / ms:.1f}x | {405 * jq / 4.6 / ms:.1f}x |")
 print("\n| build | cdmp-fit (bytes) | cdmp-run (bytes) |")
 print("|---|---|---|")
 for line in open("sizes.tsv"):
