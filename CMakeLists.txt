@@ -80,7 +80,8 @@ endif()
 # cdmp::core, the maths: Eigen in its public headers, fmt privately for messages.
 set(CDMP_CORE_SOURCES
   src/core/alignment.cpp
-  src/core/basis.cpp src/core/coefficient_model.cpp src/core/compare.cpp src/core/differentiate.cpp
+  src/core/basis.cpp src/core/coefficient_model.cpp src/core/compare.cpp src/core/correlate.cpp
+  src/core/differentiate.cpp
   src/core/dmp.cpp src/core/gaussian_process.cpp
   src/core/evaluate.cpp src/core/fit.cpp src/core/gaussian_kernels.cpp src/core/generalize.cpp
   src/core/lwr.cpp src/core/min_jerk.cpp src/core/orientation_method.cpp

@@ -10,6 +10,7 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "correlate.hpp"
 
 namespace cdmp {
 
@@ -183,6 +184,41 @@ class Smoother {
   Eigen::VectorXd offsets_;  // scratch: scaled times of a window
 };
 
+// The smoothed values at the samples first..last of `source` (rows j - first of out): each run
+// of interior samples by sliding the shared row over the run's windows (detail::correlate, the
+// same sums as row by row), the other samples row by row. `cover(lo, hi)` is called before rows
+// lo..hi of source are read; `diagonal` (if given) gets the sum of each row's own weight.
+template <class Cover>
+void smooth_range(Smoother& smoother, const MatrixX3& source, Eigen::Index first, Eigen::Index last,
+                  MatrixX3& out, double* diagonal, Cover&& cover) {
+  const Eigen::Index h = smoother.half();
+  Eigen::Index lo = 0;
+  Eigen::Index hi = 0;
+  for (Eigen::Index j = first; j <= last;) {
+    if (smoother.interior(j)) {
+      Eigen::Index end = j;
+      while (end < last && smoother.interior(end + 1)) ++end;
+      cover(j - h, end + h);
+      for (int c = 0; c < 3; ++c) {
+        detail::correlate(smoother.shared_row(), 2 * h + 1, source.col(c).data() + (j - h),
+                          end - j + 1, out.col(c).data() + (j - first));
+      }
+      for (; j <= end; ++j) {
+        if (diagonal != nullptr) *diagonal += smoother.shared_row()[h];
+      }
+      continue;
+    }
+    const double* row = smoother.row(j, lo, hi);
+    cover(lo, hi);
+    if (diagonal != nullptr) *diagonal += row[j - lo];
+    const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
+    for (int c = 0; c < 3; ++c) {
+      out(j - first, c) = weights.dot(source.col(c).segment(lo, hi - lo + 1));
+    }
+    ++j;
+  }
+}
+
 // Fades from 1 at s = 0 to 0 at s >= 1, (1 - s^2)^3: C2 at s = 1, and even in s, so that every
 // odd derivative is zero at s = 0: a correction by it adds no velocity at the end it keeps, not
 // even to the one-sided difference stencils (cdmp/differentiate.hpp), exact to O(dt^3).
@@ -225,13 +261,18 @@ Eigen::VectorXd reflected_times(const Eigen::VectorXd& ts, const Mirror& mirror)
   return out;
 }
 
+// The largest range of the axes of ys, max_c (max_k y_kc - min_k y_kc).
+double range_of(const MatrixX3& ys) {
+  return (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
+}
+
 // Whether one end (`first` true: the start) is at rest: the slope at the end of the cubic
 // fitted by least squares to the samples within `reach` (and 5 % of the duration) of it (at
 // least 5) is within 3 standard
 // errors of zero for white noise of standard deviation `noise` per axis (its norm against
 // 3 sqrt(3) times the standard error of one axis).
-bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double reach,
-             double noise) {
+bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double reach, double noise,
+             double range) {
   const Eigen::Index count = ts.size();
   const double duration = ts(count - 1) - ts(0);
   // The test looks at most 5 % of the movement into it: further in, a movement that starts at
@@ -255,8 +296,7 @@ bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double r
   const Eigen::Matrix<double, 4, 3> coefficients =
       inverse * (design.transpose() * ys.middleRows(lo, size));
   // Within 3 standard errors of zero, or below 1 % of the movement's mean speed (its largest
-  // range over the duration), what is left of a start at rest in a clean recording.
-  const double range = (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
+  // range over the duration, range_of), what is left of a start at rest in a clean recording.
   return coefficients.row(1).norm() <=
          3.0 * std::sqrt(3.0) * noise * std::sqrt(inverse(1, 1)) + 0.01 * range / duration;
 }
@@ -309,9 +349,16 @@ struct Ends {
   bool rest_end = false;
 };
 
-Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise) {
+// `range` is range_of(ys), given by a caller that tests many sigmas.
+Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise,
+             double range) {
   const double reach = kWindowSigmas * sigma;
-  return Ends{at_rest(ts, ys, true, reach, noise), at_rest(ts, ys, false, reach, noise)};
+  return Ends{at_rest(ts, ys, true, reach, noise, range),
+              at_rest(ts, ys, false, reach, noise, range)};
+}
+
+Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise) {
+  return ends_of(ts, ys, sigma, noise, range_of(ys));
 }
 
 Mirror mirror_of(const Eigen::VectorXd& ts, double sigma, const Ends& ends) {
@@ -328,16 +375,8 @@ MatrixX3 smooth_reflected(const Eigen::VectorXd& ts, const MatrixX3& ps, double 
   const MatrixX3 ext = mirrored_positions(ps, mirror);
   MatrixX3 out(count, 3);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
-  Eigen::Index lo = 0;
-  Eigen::Index hi = 0;
   double diagonal = 0.0;
-  for (Eigen::Index j = 0; j < count; ++j) {
-    const double* row = smoother.row(m + j, lo, hi);
-    diagonal += row[m + j - lo];
-    // Three dot products of the row with the window's columns, by Eigen's vectorized kernels.
-    const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
-    for (int c = 0; c < 3; ++c) out(j, c) = weights.dot(ext.col(c).segment(lo, hi - lo + 1));
-  }
+  smooth_range(smoother, ext, m, m + count - 1, out, &diagonal, [](Eigen::Index, Eigen::Index) {});
   if (trace != nullptr) *trace = diagonal;
   return out;
 }
@@ -424,16 +463,8 @@ class ChartSmoother {
     have_lo_ = 1;
     have_hi_ = 0;
     out.resize(last - first + 1, 3);
-    Eigen::Index lo = 0;
-    Eigen::Index hi = 0;
-    for (Eigen::Index j = first; j <= last; ++j) {
-      const double* row = smoother_.row(j, lo, hi);
-      cover(lo, hi);
-      const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
-      for (int c = 0; c < 3; ++c) {
-        out(j - first, c) = weights.dot(coords_.col(c).segment(lo, hi - lo + 1));
-      }
-    }
+    smooth_range(smoother_, coords_, first, last, out, nullptr,
+                 [this](Eigen::Index lo, Eigen::Index hi) { cover(lo, hi); });
   }
 
  private:
@@ -531,14 +562,68 @@ std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother&
 // + e_0^2 + e_{T-1}^2) / 2, with e_0 and e_{T-1} computed directly. The same value as
 // smoothing the recording (to rounding; tested), in O(h^2 + h) per candidate instead of
 // O(T h). Otherwise the recording is smoothed (smooth_reflected).
+// What MallowsCp's periodic extension needs of the smoother at one sigma, the same for every
+// curve on the same time stamps (both ends mirrored), so that the position and orientation
+// searches (same stamps, same candidates) compute it once: whether it applies (every sample has
+// the shared row), the row and c_l = sum_d g_d g_{d+l}, g = delta - row, l = 0..2h.
+class PeriodicRows {
+ public:
+  struct Entry {
+    double sigma = 0.0;
+    bool usable = false;
+    Eigen::VectorXd row;  // (2h + 1) row[d + h], d = -h..h
+    Eigen::VectorXd c;    // (2h + 1) c_l
+  };
+
+  PeriodicRows(const Eigen::VectorXd& ts, int degree) : ts_(ts), degree_(degree) {}
+
+  const Entry& at(double sigma) {
+    for (const Entry& e : entries_) {
+      if (e.sigma == sigma) return e;
+    }
+    entries_.push_back(make(sigma));
+    return entries_.back();
+  }
+
+ private:
+  Entry make(double sigma) const {
+    Entry out;
+    out.sigma = sigma;
+    const Eigen::Index count = ts_.size();
+    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
+    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+    const Eigen::Index h = smoother.half();
+    if (h < 0 || h > mirror.before || h > count - 2) return out;
+    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+      if (!smoother.interior(j)) return out;
+    }
+    out.usable = true;
+    out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
+    // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros.
+    Eigen::VectorXd padded = Eigen::VectorXd::Zero(4 * h + 1);
+    padded.head(2 * h + 1) = -out.row;
+    padded(h) += 1.0;
+    out.c.resize(2 * h + 1);
+    detail::correlate(padded.data(), 2 * h + 1, padded.data(), 2 * h + 1, out.c.data());
+    return out;
+  }
+
+  const Eigen::VectorXd& ts_;
+  int degree_;
+  std::vector<Entry> entries_;  // one per sigma asked for (a score of candidates at most)
+};
+
 class MallowsCp {
  public:
-  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree)
-      : ts_(ts), ys_(ys), noise_(noise), degree_(degree) {}
+  // `rows` (not owned) may be shared by the MallowsCp of other curves on the same ts and degree.
+  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree,
+            PeriodicRows& rows)
+      : ts_(ts), ys_(ys), noise_(noise), degree_(degree), range_(range_of(ys)), rows_(rows) {}
 
   // `periodic` (if given) says whether the periodic extension was used.
   double operator()(double sigma, bool direct, bool* periodic = nullptr) {
-    const Ends ends = ends_of(ts_, ys_, sigma, noise_);
+    const Ends ends = ends_of(ts_, ys_, sigma, noise_, range_);
     const double n = 3.0 * static_cast<double>(ts_.size());
     const double variance = noise_ * noise_;
     double trace = 0.0;
@@ -557,23 +642,15 @@ class MallowsCp {
   // |y - L y|^2 and tr(L) by the periodic extension, if it applies at sigma (false: not).
   bool by_period(double sigma, double& squares, double& trace) {
     const Eigen::Index count = ts_.size();
-    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
-    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
-    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
-    const Eigen::Index h = smoother.half();
-    if (h < 0 || h > mirror.before || h > count - 2) return false;
-    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
-      if (!smoother.interior(j)) return false;
-    }
+    const PeriodicRows::Entry& entry = rows_.at(sigma);
+    if (!entry.usable) return false;
+    const Eigen::Index h = (entry.row.size() - 1) / 2;
     if (lags_.size() == 0) autocorrelation();
-    const double* row = smoother.shared_row() + h;  // row[d], d = -h..h
-    // c_l = sum_d g_d g_{d+l}, g_d = delta_d - row[d]; P = c_0 R_0 + 2 sum_{l>0} c_l R_l.
-    Eigen::VectorXd g = -Eigen::Map<const Eigen::VectorXd>(row - h, 2 * h + 1);
-    g(h) += 1.0;
+    const double* row = entry.row.data() + h;  // row[d], d = -h..h
+    // P = c_0 R_0 + 2 sum_{l>0} c_l R_l (c: PeriodicRows).
     double period = 0.0;
     for (Eigen::Index l = 0; l <= 2 * h; ++l) {
-      const double c = g.head(2 * h + 1 - l).dot(g.tail(2 * h + 1 - l));
-      period += (l == 0 ? 1.0 : 2.0) * c * lags_(l);
+      period += (l == 0 ? 1.0 : 2.0) * entry.c(l) * lags_(l);
     }
     // e_0 = y_0 - row[0] y_0 - sum_{d>0} row[d] (y_d + y_d), and the mirror image at the end.
     Eigen::RowVector3d e0 = (1.0 - row[0]) * ys_.row(0);
@@ -620,6 +697,8 @@ class MallowsCp {
   const MatrixX3& ys_;
   double noise_;
   int degree_;
+  double range_;  // range_of(ys_)
+  PeriodicRows& rows_;
   Eigen::VectorXd lags_;  // R_l, computed at the first candidate that uses them
 };
 
@@ -663,9 +742,11 @@ double noise_level(const Eigen::VectorXd& ts, const std::vector<Quat>& qs) {
   return noise_level(ts, orientation_curve(qs));
 }
 
-double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree) {
-  check_sizes(ts, ys.rows());
-  check_options(SmoothingOptions{true, false, 1.0, degree});
+namespace {
+
+// choose_bandwidth with the rows of the periodic C_p shared with other curves on ts.
+double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree,
+                        PeriodicRows& rows) {
   // Mallows' C_p (Technometrics 15, 1973) for the linear smoother L_sigma, the unbiased
   // estimate of its mean squared error: |y - L y|^2 + 2 noise^2 tr(L) - n noise^2 per axis,
   // minimized over the candidates and sigma = 0 (no smoothing: L = I, C_p = n noise^2). The
@@ -673,15 +754,14 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   // Noise below this share of the movement's range is the rounding of the file's digits (or
   // the leak of a smooth movement into the differences), nothing that smoothing should average.
   constexpr double kCleanShare = 1e-7;
-  const double range = (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
-  if (!(noise > kCleanShare * range)) return 0.0;
+  if (!(noise > kCleanShare * range_of(ys))) return 0.0;
   const double n = 3.0 * static_cast<double>(ts.size());
   const double variance = noise * noise;
   double best = 0.0;
   double best_cp = n * variance;
   int rises = 0;
   double previous = best_cp;
-  MallowsCp mallows(ts, ys, noise, degree);
+  MallowsCp mallows(ts, ys, noise, degree, rows);
   for (const double sigma : candidate_bandwidths(ts)) {
     const double cp = mallows(sigma, false);
     if (cp < best_cp) {
@@ -695,6 +775,15 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   return best;
 }
 
+}  // namespace
+
+double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, 1.0, degree});
+  PeriodicRows rows(ts, degree);
+  return choose_bandwidth(ts, ys, noise, degree, rows);
+}
+
 SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
                                  const std::vector<Quat>& qs, const SmoothingOptions& options) {
   SmoothingChoice out;
@@ -706,8 +795,9 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
   const MatrixX3 curve = orientation_curve(qs);
   out.noise_orientation = noise_level(ts, curve);
   if (options.automatic) {
-    out.position_s = choose_bandwidth(ts, ps, out.noise_position, options.degree);
-    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree);
+    PeriodicRows rows(ts, options.degree);
+    out.position_s = choose_bandwidth(ts, ps, out.noise_position, options.degree, rows);
+    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree, rows);
   } else {
     out.position_s = options.bandwidth_s;
     out.orientation_s = options.bandwidth_s;
@@ -757,7 +847,8 @@ double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, d
                   int degree, bool direct, bool* periodic) {
   check_sizes(ts, ys.rows());
   check_options(SmoothingOptions{true, false, sigma, degree});
-  return MallowsCp(ts, ys, noise, degree)(sigma, direct, periodic);
+  PeriodicRows rows(ts, degree);
+  return MallowsCp(ts, ys, noise, degree, rows)(sigma, direct, periodic);
 }
 
 std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
