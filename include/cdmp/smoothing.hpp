@@ -100,6 +100,14 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
 std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
                                       const SmoothingOptions& options);
 
+/// smooth_positions and smooth_orientations at the sigmas and with the ends of `choice` (what
+/// choose_smoothing returned for this recording and options with this degree): the same result,
+/// without estimating the noise and testing the ends again. A sigma of 0 returns the input.
+MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
+                          const SmoothingChoice& choice, int degree);
+std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                      const SmoothingChoice& choice, int degree);
+
 namespace detail {
 /// Mallows' C_p of smoothing ys at sigma, the quantity choose_bandwidth minimizes: by the even
 /// periodic extension's autocorrelation where both ends are at rest on an even grid

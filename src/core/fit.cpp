@@ -137,14 +137,10 @@ void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
     if (smoothing.enabled && (out.estimated_p || out.estimated_o)) {
       out.smoothing = choose_smoothing(demo.ts, demo.ps, demo.qs, smoothing);
     }
-    // The smoothing of one part at the sigma chosen for it (0: none).
-    const auto at = [&](double sigma) {
-      return SmoothingOptions{sigma > 0.0, false, sigma > 0.0 ? sigma : 1.0, smoothing.degree};
-    };
     if (!out.estimated_p) out.smoothing.position_s = 0.0;
     if (!out.estimated_o) out.smoothing.orientation_s = 0.0;
     if (out.estimated_p) {
-      out.own_ps = smooth_positions(demo.ts, demo.ps, at(out.smoothing.position_s));
+      out.own_ps = smooth_positions(demo.ts, demo.ps, out.smoothing, smoothing.degree);
       out.own_vs = first_derivative(demo.ts, out.own_ps);
       out.own_as = second_derivative(demo.ts, out.own_ps);
       at_rest(out.own_vs, out.smoothing.position_rest);
@@ -161,7 +157,7 @@ void prepare(const Trajectory& demo, const FitOptions& options, Prepared& out) {
     if (out.estimated_o) {
       out.own_qs = demo.qs;
       make_sign_continuous(out.own_qs);
-      out.own_qs = smooth_orientations(demo.ts, out.own_qs, at(out.smoothing.orientation_s));
+      out.own_qs = smooth_orientations(demo.ts, out.own_qs, out.smoothing, smoothing.degree);
       AngularDerivatives angular = angular_derivatives(demo.ts, out.own_qs);
       out.own_omegas = std::move(angular.omegas_world);
       out.own_domegas = std::move(angular.domegas_world);

@@ -600,12 +600,17 @@ class PeriodicRows {
     }
     out.usable = true;
     out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
-    // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros.
+    // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros, in blocks
+    // of lags l0.. whose sums stop at k = 2h - l0 (the terms beyond are the padding's zeros).
     Eigen::VectorXd padded = Eigen::VectorXd::Zero(4 * h + 1);
     padded.head(2 * h + 1) = -out.row;
     padded(h) += 1.0;
     out.c.resize(2 * h + 1);
-    detail::correlate(padded.data(), 2 * h + 1, padded.data(), 2 * h + 1, out.c.data());
+    constexpr Eigen::Index kLagBlock = 32;
+    for (Eigen::Index l0 = 0; l0 <= 2 * h; l0 += kLagBlock) {
+      detail::correlate(padded.data(), 2 * h + 1 - l0, padded.data() + l0,
+                        std::min(kLagBlock, 2 * h + 1 - l0), out.c.data() + l0);
+    }
     return out;
   }
 
@@ -813,17 +818,13 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
   return out;
 }
 
-MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
-                          const SmoothingOptions& options) {
-  if (!options.enabled) return ps;
-  check_options(options);
-  check_sizes(ts, ps.rows());
-  const double noise = noise_level(ts, ps);
-  const double sigma =
-      options.automatic ? choose_bandwidth(ts, ps, noise, options.degree) : options.bandwidth_s;
-  if (sigma == 0.0) return ps;
-  const Ends ends = ends_of(ts, ps, sigma, noise);
-  MatrixX3 out = smooth_reflected(ts, ps, sigma, options.degree, ends, nullptr);
+namespace {
+
+// Positions smoothed at sigma (> 0) with the ends `ends`: smooth_reflected, and each moving end
+// kept as recorded (keep_ends).
+MatrixX3 smooth_positions_at(const Eigen::VectorXd& ts, const MatrixX3& ps, double sigma,
+                             int degree, const Ends& ends) {
+  MatrixX3 out = smooth_reflected(ts, ps, sigma, degree, ends, nullptr);
   const Eigen::Index last = ts.size() - 1;
   keep_ends(ts, kWindowSigmas * sigma,
             ends.rest_start ? Eigen::Vector3d::Zero()
@@ -836,40 +837,17 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
   return out;
 }
 
-std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
-                                      const SmoothingOptions& options) {
-  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
-}
-
-namespace detail {
-
-double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
-                  int degree, bool direct, bool* periodic) {
-  check_sizes(ts, ys.rows());
-  check_options(SmoothingOptions{true, false, sigma, degree});
-  PeriodicRows rows(ts, degree);
-  return MallowsCp(ts, ys, noise, degree, rows)(sigma, direct, periodic);
-}
-
-std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
-                                                const std::vector<Quat>& qs,
-                                                const SmoothingOptions& options,
-                                                Eigen::Index block) {
-  if (!options.enabled) return qs;
-  check_options(options);
+// Orientations smoothed at sigma (> 0) with the ends `ends` (of their orientation_curve) in charts
+// every `block` samples (smooth_orientations_in_charts), each moving end kept as recorded.
+std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                         double sigma, int degree, const Ends& ends,
+                                         Eigen::Index block) {
   const auto count = static_cast<Eigen::Index>(qs.size());
-  check_sizes(ts, count);
-  const MatrixX3 curve = orientation_curve(qs);
-  const double noise = noise_level(ts, curve);
-  const double sigma =
-      options.automatic ? choose_bandwidth(ts, curve, noise, options.degree) : options.bandwidth_s;
-  if (sigma == 0.0) return qs;
   const double reach = kWindowSigmas * sigma;
-  const Ends ends = ends_of(ts, curve, sigma, noise);
   const Mirror mirror = mirror_of(ts, sigma, ends);
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
-  Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, options.degree});
+  Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
   // The default spacing of the charts: the shared row's half width (the window's half), or one
   // chart per sample where there is no shared row (an uneven grid: each sample has its own row
   // anyway, the logs are not what dominates).
@@ -893,6 +871,69 @@ std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
   if (!ends.rest_start) out.front() = qs.front();
   if (!ends.rest_end) out.back() = qs.back();
   return out;
+}
+
+}  // namespace
+
+MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
+                          const SmoothingOptions& options) {
+  if (!options.enabled) return ps;
+  check_options(options);
+  check_sizes(ts, ps.rows());
+  const double noise = noise_level(ts, ps);
+  const double sigma =
+      options.automatic ? choose_bandwidth(ts, ps, noise, options.degree) : options.bandwidth_s;
+  if (sigma == 0.0) return ps;
+  return smooth_positions_at(ts, ps, sigma, options.degree, ends_of(ts, ps, sigma, noise));
+}
+
+MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
+                          const SmoothingChoice& choice, int degree) {
+  if (choice.position_s == 0.0) return ps;
+  check_options(SmoothingOptions{true, false, choice.position_s, degree});
+  check_sizes(ts, ps.rows());
+  return smooth_positions_at(ts, ps, choice.position_s, degree,
+                             Ends{choice.position_rest[0], choice.position_rest[1]});
+}
+
+std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                      const SmoothingOptions& options) {
+  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
+}
+
+std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                      const SmoothingChoice& choice, int degree) {
+  if (choice.orientation_s == 0.0) return qs;
+  check_options(SmoothingOptions{true, false, choice.orientation_s, degree});
+  check_sizes(ts, static_cast<Eigen::Index>(qs.size()));
+  return smooth_orientations_at(ts, qs, choice.orientation_s, degree,
+                                Ends{choice.orientation_rest[0], choice.orientation_rest[1]}, 0);
+}
+
+namespace detail {
+
+double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
+                  int degree, bool direct, bool* periodic) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, sigma, degree});
+  PeriodicRows rows(ts, degree);
+  return MallowsCp(ts, ys, noise, degree, rows)(sigma, direct, periodic);
+}
+
+std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
+                                                const std::vector<Quat>& qs,
+                                                const SmoothingOptions& options,
+                                                Eigen::Index block) {
+  if (!options.enabled) return qs;
+  check_options(options);
+  check_sizes(ts, static_cast<Eigen::Index>(qs.size()));
+  const MatrixX3 curve = orientation_curve(qs);
+  const double noise = noise_level(ts, curve);
+  const double sigma =
+      options.automatic ? choose_bandwidth(ts, curve, noise, options.degree) : options.bandwidth_s;
+  if (sigma == 0.0) return qs;
+  return smooth_orientations_at(ts, qs, sigma, options.degree, ends_of(ts, curve, sigma, noise),
+                                block);
 }
 
 }  // namespace detail
