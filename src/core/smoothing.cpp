@@ -669,33 +669,46 @@ class MallowsCp {
     return true;
   }
 
-  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, by the
-  // linear autocorrelation of one period zero-padded to a power of two M >= 2 N (no wrap),
-  // R_l = R^lin_l + R^lin_{N-l}. Each axis has its mean removed first: L reproduces constants,
-  // so the residual is the same, and the sums lose fewer digits.
+  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, from the
+  // recording itself (K = T - 1, N = 2 K): one period is y_0..y_K followed by y_{K-1}..y_1, and
+  // sorting its products by the pairs of recorded samples they take gives, for 0 <= l <= K,
+  //   R_l = 2 a_l + s_l + s_{2K-l} - 2 y_0 . y_l - 2 y_K . y_{K-l},
+  // a_l = sum_i y_i . y_{i+l} the linear autocorrelation of y and s_m = sum_i y_i . y_{m-i} its
+  // linear self-convolution (both over 0..K), and R_{N-l} = R_l. Both come from one FFT Y of y
+  // zero-padded to a power of two M >= 2 T - 1 (no wrap): a = F^-1 |Y|^2, s = F^-1 Y^2 (half the
+  // size the period itself would need). Each axis has its mean removed first: L reproduces
+  // constants, so the residual is the same, and the sums lose fewer digits.
   void autocorrelation() {
     const Eigen::Index count = ts_.size();
-    const Eigen::Index period = 2 * (count - 1);
+    const Eigen::Index last = count - 1;
+    const Eigen::Index period = 2 * last;
     Eigen::Index size = 1;
-    while (size < 2 * period) size *= 2;
+    while (size < 2 * count - 1) size *= 2;
     // One FFT object per thread keeps its plans (twiddles) from recording to recording; the
-    // half spectrum of a real input is all it needs.
+    // half spectrum of a real input is all it needs (Y^2 is the half spectrum of a real s too).
     thread_local Eigen::FFT<double> fft(Eigen::FFT<double>::impl_type(),
                                         Eigen::FFT<double>::HalfSpectrum);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(size);
     Eigen::VectorXcd spectrum;
     Eigen::VectorXcd power = Eigen::VectorXcd::Zero(size / 2 + 1);
+    Eigen::VectorXcd square = Eigen::VectorXcd::Zero(size / 2 + 1);
+    Eigen::VectorXd ends = Eigen::VectorXd::Zero(last + 1);  // y_0 . y_l + y_K . y_{K-l}
     for (int c = 0; c < 3; ++c) {
-      const double mean = ys_.col(c).mean();
-      for (Eigen::Index i = 0; i < period; ++i) x(i) = ys_(i < count ? i : period - i, c) - mean;
+      x.head(count) = ys_.col(c).array() - ys_.col(c).mean();
+      for (Eigen::Index l = 0; l <= last; ++l) ends(l) += x(0) * x(l) + x(last) * x(last - l);
       fft.fwd(spectrum, x);
       power.real() += spectrum.cwiseAbs2();
+      square += spectrum.cwiseProduct(spectrum);
     }
-    Eigen::VectorXd linear;
-    fft.inv(linear, power, size);
+    Eigen::VectorXd a;
+    Eigen::VectorXd convolution;
+    fft.inv(a, power, size);
+    fft.inv(convolution, square, size);
     lags_.resize(period);
-    lags_(0) = linear(0);
-    for (Eigen::Index l = 1; l < period; ++l) lags_(l) = linear(l) + linear(period - l);
+    for (Eigen::Index l = 0; l <= last; ++l) {
+      lags_(l) = 2.0 * a(l) + convolution(l) + convolution(period - l) - 2.0 * ends(l);
+    }
+    for (Eigen::Index l = last + 1; l < period; ++l) lags_(l) = lags_(period - l);
   }
 
   const Eigen::VectorXd& ts_;
@@ -733,11 +746,16 @@ double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
     w /= w.norm();
   }
   double squares = 0.0;
-  for (Eigen::Index j = 0; j + points <= count; ++j) {
-    if (!even) {
-      stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
-      w /= w.norm();
+  if (even) {  // the same weights slid along each axis
+    Eigen::VectorXd e(count - kNoiseOrder);
+    for (int c = 0; c < 3; ++c) {
+      detail::correlate(w.data(), points, ys.col(c).data(), count - kNoiseOrder, e.data());
+      squares += e.squaredNorm();
     }
+  }
+  for (Eigen::Index j = 0; !even && j + points <= count; ++j) {
+    stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
+    w /= w.norm();
     squares += (w.transpose() * ys.middleRows(j, points)).squaredNorm();
   }
   return std::sqrt(squares / (3.0 * static_cast<double>(count - kNoiseOrder)));
