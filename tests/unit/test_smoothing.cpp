@@ -304,3 +304,34 @@ TEST_CASE("Mallows' C_p by the periodic extension equals C_p by smoothing", "[sm
   }
   CHECK(periodic_count == 15);
 }
+
+TEST_CASE("smoothing at a SmoothingChoice gives what the options give", "[smoothing]") {
+  // The fit smooths at choose_smoothing's sigmas with its noise estimates and rest tests; the
+  // result must be the one smooth_positions / smooth_orientations compute from scratch.
+  const cdmp::Trajectory truth =
+      cdmp::test::analytic_movement(Eigen::VectorXd::LinSpaced(801, 0.0, 4.0));
+  UniformNoise noise(20261218);
+  MatrixX3 ps = truth.ps;
+  std::vector<Quat> qs = truth.qs;
+  for (Eigen::Index j = 0; j < ps.rows(); ++j) {
+    for (int c = 0; c < 3; ++c) ps(j, c) += noise(5e-4);
+    const Eigen::Vector3d r(noise(5e-3), noise(5e-3), noise(5e-3));
+    qs[static_cast<std::size_t>(j)] =
+        cdmp::qmul(cdmp::from_rotation_vector(r), qs[static_cast<std::size_t>(j)]);
+  }
+  cdmp::SmoothingOptions automatic;
+  automatic.automatic = true;
+  for (const cdmp::SmoothingOptions& options : {automatic, cdmp::SmoothingOptions{}}) {
+    const cdmp::SmoothingChoice choice = cdmp::choose_smoothing(truth.ts, ps, qs, options);
+    CHECK(choice.position_s > 0.0);
+    CHECK(choice.orientation_s > 0.0);
+    CHECK(cdmp::smooth_positions(truth.ts, ps, choice, options.degree) ==
+          cdmp::smooth_positions(truth.ts, ps, options));
+    const std::vector<Quat> a = cdmp::smooth_orientations(truth.ts, qs, choice, options.degree);
+    const std::vector<Quat> b = cdmp::smooth_orientations(truth.ts, qs, options);
+    REQUIRE(a.size() == b.size());
+    for (std::size_t j = 0; j < a.size(); ++j) CHECK(a[j].coeffs() == b[j].coeffs());
+  }
+  cdmp::SmoothingChoice none;  // sigma 0: the input back
+  CHECK(cdmp::smooth_positions(truth.ts, ps, none, 2) == ps);
+}
