@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <string>
@@ -148,17 +149,24 @@ class Smoother {
       return m > 0.0 ? m * m * m : 0.0;
     };
     const double edge_weight = 1e-2;
-    Gram gram = Gram::Zero(terms, terms);
-    Moments powers(terms);
+    // The Gram matrix B^T W B is a Hankel matrix of the weighted power sums sum_k w_k u_k^p,
+    // p = 0..2 (terms - 1).
+    std::array<double, 2 * kMaxDegree + 1> sums{};
     for (Eigen::Index k = 0; k < size; ++k) {
       // Samples taken in beyond the window weigh like its edge, not (almost) nothing.
       const double weight = std::abs(u(k)) <= kWindowSigmas * (1.0 + kReachTolerance)
                                 ? std::max(kernel(u(k)), 1e-12)
                                 : edge_weight;
-      powers(0) = 1.0;
-      for (int d = 1; d < terms; ++d) powers(d) = powers(d - 1) * u(k);
-      gram.noalias() += weight * powers * powers.transpose();
+      double power = weight;
+      for (int p = 0; p < 2 * terms - 1; ++p) {
+        sums[static_cast<std::size_t>(p)] += power;
+        power *= u(k);
+      }
       row(k) = weight;
+    }
+    Gram gram(terms, terms);
+    for (int a = 0; a < terms; ++a) {
+      for (int b = 0; b < terms; ++b) gram(a, b) = sums[static_cast<std::size_t>(a + b)];
     }
     Moments e0 = Moments::Zero(terms);
     e0(0) = 1.0;
@@ -628,7 +636,7 @@ class MallowsCp {
 
   // `periodic` (if given) says whether the periodic extension was used.
   double operator()(double sigma, bool direct, bool* periodic = nullptr) {
-    const Ends ends = ends_of(ts_, ys_, sigma, noise_, range_);
+    const Ends ends = ends_at(sigma);
     const double n = 3.0 * static_cast<double>(ts_.size());
     const double variance = noise_ * noise_;
     double trace = 0.0;
@@ -644,6 +652,18 @@ class MallowsCp {
   }
 
  private:
+  // ends_of at sigma. at_rest sees sigma only through its reach capped at 5 % of the duration,
+  // the same for every candidate beyond the cap: the last answer is kept for it.
+  Ends ends_at(double sigma) {
+    const double duration = ts_(ts_.size() - 1) - ts_(0);
+    const double capped = std::min(kWindowSigmas * sigma, 0.05 * duration);
+    if (!(capped == ends_reach_)) {
+      ends_ = ends_of(ts_, ys_, sigma, noise_, range_);
+      ends_reach_ = capped;
+    }
+    return ends_;
+  }
+
   // |y - L y|^2 and tr(L) by the periodic extension, if it applies at sigma (false: not).
   bool by_period(double sigma, double& squares, double& trace) {
     const Eigen::Index count = ts_.size();
@@ -715,7 +735,9 @@ class MallowsCp {
   const MatrixX3& ys_;
   double noise_;
   int degree_;
-  double range_;  // range_of(ys_)
+  double range_;              // range_of(ys_)
+  double ends_reach_ = -1.0;  // the capped reach of ends_ (ends_at), -1: none yet
+  Ends ends_;
   PeriodicRows& rows_;
   Eigen::VectorXd lags_;  // R_l, computed at the first candidate that uses them
 };
