@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <complex>
 #include <string>
@@ -149,24 +148,17 @@ class Smoother {
       return m > 0.0 ? m * m * m : 0.0;
     };
     const double edge_weight = 1e-2;
-    // The Gram matrix B^T W B is a Hankel matrix of the weighted power sums sum_k w_k u_k^p,
-    // p = 0..2 (terms - 1).
-    std::array<double, 2 * kMaxDegree + 1> sums{};
+    Gram gram = Gram::Zero(terms, terms);
+    Moments powers(terms);
     for (Eigen::Index k = 0; k < size; ++k) {
       // Samples taken in beyond the window weigh like its edge, not (almost) nothing.
       const double weight = std::abs(u(k)) <= kWindowSigmas * (1.0 + kReachTolerance)
                                 ? std::max(kernel(u(k)), 1e-12)
                                 : edge_weight;
-      double power = weight;
-      for (int p = 0; p < 2 * terms - 1; ++p) {
-        sums[static_cast<std::size_t>(p)] += power;
-        power *= u(k);
-      }
+      powers(0) = 1.0;
+      for (int d = 1; d < terms; ++d) powers(d) = powers(d - 1) * u(k);
+      gram.noalias() += weight * powers * powers.transpose();
       row(k) = weight;
-    }
-    Gram gram(terms, terms);
-    for (int a = 0; a < terms; ++a) {
-      for (int b = 0; b < terms; ++b) gram(a, b) = sums[static_cast<std::size_t>(a + b)];
     }
     Moments e0 = Moments::Zero(terms);
     e0(0) = 1.0;
