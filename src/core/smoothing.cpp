@@ -10,6 +10,7 @@
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
+#include "correlate.hpp"
 
 namespace cdmp {
 
@@ -183,6 +184,41 @@ class Smoother {
   Eigen::VectorXd offsets_;  // scratch: scaled times of a window
 };
 
+// The smoothed values at the samples first..last of `source` (rows j - first of out): each run
+// of interior samples by sliding the shared row over the run's windows (detail::correlate, the
+// same sums as row by row), the other samples row by row. `cover(lo, hi)` is called before rows
+// lo..hi of source are read; `diagonal` (if given) gets the sum of each row's own weight.
+template <class Cover>
+void smooth_range(Smoother& smoother, const MatrixX3& source, Eigen::Index first, Eigen::Index last,
+                  MatrixX3& out, double* diagonal, Cover&& cover) {
+  const Eigen::Index h = smoother.half();
+  Eigen::Index lo = 0;
+  Eigen::Index hi = 0;
+  for (Eigen::Index j = first; j <= last;) {
+    if (smoother.interior(j)) {
+      Eigen::Index end = j;
+      while (end < last && smoother.interior(end + 1)) ++end;
+      cover(j - h, end + h);
+      for (int c = 0; c < 3; ++c) {
+        detail::correlate(smoother.shared_row(), 2 * h + 1, source.col(c).data() + (j - h),
+                          end - j + 1, out.col(c).data() + (j - first));
+      }
+      for (; j <= end; ++j) {
+        if (diagonal != nullptr) *diagonal += smoother.shared_row()[h];
+      }
+      continue;
+    }
+    const double* row = smoother.row(j, lo, hi);
+    cover(lo, hi);
+    if (diagonal != nullptr) *diagonal += row[j - lo];
+    const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
+    for (int c = 0; c < 3; ++c) {
+      out(j - first, c) = weights.dot(source.col(c).segment(lo, hi - lo + 1));
+    }
+    ++j;
+  }
+}
+
 // Fades from 1 at s = 0 to 0 at s >= 1, (1 - s^2)^3: C2 at s = 1, and even in s, so that every
 // odd derivative is zero at s = 0: a correction by it adds no velocity at the end it keeps, not
 // even to the one-sided difference stencils (cdmp/differentiate.hpp), exact to O(dt^3).
@@ -225,13 +261,18 @@ Eigen::VectorXd reflected_times(const Eigen::VectorXd& ts, const Mirror& mirror)
   return out;
 }
 
+// The largest range of the axes of ys, max_c (max_k y_kc - min_k y_kc).
+double range_of(const MatrixX3& ys) {
+  return (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
+}
+
 // Whether one end (`first` true: the start) is at rest: the slope at the end of the cubic
 // fitted by least squares to the samples within `reach` (and 5 % of the duration) of it (at
 // least 5) is within 3 standard
 // errors of zero for white noise of standard deviation `noise` per axis (its norm against
 // 3 sqrt(3) times the standard error of one axis).
-bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double reach,
-             double noise) {
+bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double reach, double noise,
+             double range) {
   const Eigen::Index count = ts.size();
   const double duration = ts(count - 1) - ts(0);
   // The test looks at most 5 % of the movement into it: further in, a movement that starts at
@@ -255,8 +296,7 @@ bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double r
   const Eigen::Matrix<double, 4, 3> coefficients =
       inverse * (design.transpose() * ys.middleRows(lo, size));
   // Within 3 standard errors of zero, or below 1 % of the movement's mean speed (its largest
-  // range over the duration), what is left of a start at rest in a clean recording.
-  const double range = (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
+  // range over the duration, range_of), what is left of a start at rest in a clean recording.
   return coefficients.row(1).norm() <=
          3.0 * std::sqrt(3.0) * noise * std::sqrt(inverse(1, 1)) + 0.01 * range / duration;
 }
@@ -309,9 +349,16 @@ struct Ends {
   bool rest_end = false;
 };
 
-Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise) {
+// `range` is range_of(ys), given by a caller that tests many sigmas.
+Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise,
+             double range) {
   const double reach = kWindowSigmas * sigma;
-  return Ends{at_rest(ts, ys, true, reach, noise), at_rest(ts, ys, false, reach, noise)};
+  return Ends{at_rest(ts, ys, true, reach, noise, range),
+              at_rest(ts, ys, false, reach, noise, range)};
+}
+
+Ends ends_of(const Eigen::VectorXd& ts, const MatrixX3& ys, double sigma, double noise) {
+  return ends_of(ts, ys, sigma, noise, range_of(ys));
 }
 
 Mirror mirror_of(const Eigen::VectorXd& ts, double sigma, const Ends& ends) {
@@ -328,16 +375,8 @@ MatrixX3 smooth_reflected(const Eigen::VectorXd& ts, const MatrixX3& ps, double 
   const MatrixX3 ext = mirrored_positions(ps, mirror);
   MatrixX3 out(count, 3);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
-  Eigen::Index lo = 0;
-  Eigen::Index hi = 0;
   double diagonal = 0.0;
-  for (Eigen::Index j = 0; j < count; ++j) {
-    const double* row = smoother.row(m + j, lo, hi);
-    diagonal += row[m + j - lo];
-    // Three dot products of the row with the window's columns, by Eigen's vectorized kernels.
-    const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
-    for (int c = 0; c < 3; ++c) out(j, c) = weights.dot(ext.col(c).segment(lo, hi - lo + 1));
-  }
+  smooth_range(smoother, ext, m, m + count - 1, out, &diagonal, [](Eigen::Index, Eigen::Index) {});
   if (trace != nullptr) *trace = diagonal;
   return out;
 }
@@ -424,16 +463,8 @@ class ChartSmoother {
     have_lo_ = 1;
     have_hi_ = 0;
     out.resize(last - first + 1, 3);
-    Eigen::Index lo = 0;
-    Eigen::Index hi = 0;
-    for (Eigen::Index j = first; j <= last; ++j) {
-      const double* row = smoother_.row(j, lo, hi);
-      cover(lo, hi);
-      const Eigen::Map<const Eigen::VectorXd> weights(row, hi - lo + 1);
-      for (int c = 0; c < 3; ++c) {
-        out(j - first, c) = weights.dot(coords_.col(c).segment(lo, hi - lo + 1));
-      }
-    }
+    smooth_range(smoother_, coords_, first, last, out, nullptr,
+                 [this](Eigen::Index lo, Eigen::Index hi) { cover(lo, hi); });
   }
 
  private:
@@ -531,14 +562,73 @@ std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother&
 // + e_0^2 + e_{T-1}^2) / 2, with e_0 and e_{T-1} computed directly. The same value as
 // smoothing the recording (to rounding; tested), in O(h^2 + h) per candidate instead of
 // O(T h). Otherwise the recording is smoothed (smooth_reflected).
+// What MallowsCp's periodic extension needs of the smoother at one sigma, the same for every
+// curve on the same time stamps (both ends mirrored), so that the position and orientation
+// searches (same stamps, same candidates) compute it once: whether it applies (every sample has
+// the shared row), the row and c_l = sum_d g_d g_{d+l}, g = delta - row, l = 0..2h.
+class PeriodicRows {
+ public:
+  struct Entry {
+    double sigma = 0.0;
+    bool usable = false;
+    Eigen::VectorXd row;  // (2h + 1) row[d + h], d = -h..h
+    Eigen::VectorXd c;    // (2h + 1) c_l
+  };
+
+  PeriodicRows(const Eigen::VectorXd& ts, int degree) : ts_(ts), degree_(degree) {}
+
+  const Entry& at(double sigma) {
+    for (const Entry& e : entries_) {
+      if (e.sigma == sigma) return e;
+    }
+    entries_.push_back(make(sigma));
+    return entries_.back();
+  }
+
+ private:
+  Entry make(double sigma) const {
+    Entry out;
+    out.sigma = sigma;
+    const Eigen::Index count = ts_.size();
+    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
+    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+    const Eigen::Index h = smoother.half();
+    if (h < 0 || h > mirror.before || h > count - 2) return out;
+    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+      if (!smoother.interior(j)) return out;
+    }
+    out.usable = true;
+    out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
+    // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros, in blocks
+    // of lags l0.. whose sums stop at k = 2h - l0 (the terms beyond are the padding's zeros).
+    Eigen::VectorXd padded = Eigen::VectorXd::Zero(4 * h + 1);
+    padded.head(2 * h + 1) = -out.row;
+    padded(h) += 1.0;
+    out.c.resize(2 * h + 1);
+    constexpr Eigen::Index kLagBlock = 32;
+    for (Eigen::Index l0 = 0; l0 <= 2 * h; l0 += kLagBlock) {
+      detail::correlate(padded.data(), 2 * h + 1 - l0, padded.data() + l0,
+                        std::min(kLagBlock, 2 * h + 1 - l0), out.c.data() + l0);
+    }
+    return out;
+  }
+
+  const Eigen::VectorXd& ts_;
+  int degree_;
+  std::vector<Entry> entries_;  // one per sigma asked for (a score of candidates at most)
+};
+
 class MallowsCp {
  public:
-  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree)
-      : ts_(ts), ys_(ys), noise_(noise), degree_(degree) {}
+  // `rows` (not owned) may be shared by the MallowsCp of other curves on the same ts and degree.
+  MallowsCp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree,
+            PeriodicRows& rows)
+      : ts_(ts), ys_(ys), noise_(noise), degree_(degree), range_(range_of(ys)), rows_(rows) {}
 
   // `periodic` (if given) says whether the periodic extension was used.
   double operator()(double sigma, bool direct, bool* periodic = nullptr) {
-    const Ends ends = ends_of(ts_, ys_, sigma, noise_);
+    const Ends ends = ends_at(sigma);
     const double n = 3.0 * static_cast<double>(ts_.size());
     const double variance = noise_ * noise_;
     double trace = 0.0;
@@ -554,26 +644,30 @@ class MallowsCp {
   }
 
  private:
+  // ends_of at sigma. at_rest sees sigma only through its reach capped at 5 % of the duration,
+  // the same for every candidate beyond the cap: the last answer is kept for it.
+  Ends ends_at(double sigma) {
+    const double duration = ts_(ts_.size() - 1) - ts_(0);
+    const double capped = std::min(kWindowSigmas * sigma, 0.05 * duration);
+    if (!(capped == ends_reach_)) {
+      ends_ = ends_of(ts_, ys_, sigma, noise_, range_);
+      ends_reach_ = capped;
+    }
+    return ends_;
+  }
+
   // |y - L y|^2 and tr(L) by the periodic extension, if it applies at sigma (false: not).
   bool by_period(double sigma, double& squares, double& trace) {
     const Eigen::Index count = ts_.size();
-    const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
-    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
-    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
-    const Eigen::Index h = smoother.half();
-    if (h < 0 || h > mirror.before || h > count - 2) return false;
-    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
-      if (!smoother.interior(j)) return false;
-    }
+    const PeriodicRows::Entry& entry = rows_.at(sigma);
+    if (!entry.usable) return false;
+    const Eigen::Index h = (entry.row.size() - 1) / 2;
     if (lags_.size() == 0) autocorrelation();
-    const double* row = smoother.shared_row() + h;  // row[d], d = -h..h
-    // c_l = sum_d g_d g_{d+l}, g_d = delta_d - row[d]; P = c_0 R_0 + 2 sum_{l>0} c_l R_l.
-    Eigen::VectorXd g = -Eigen::Map<const Eigen::VectorXd>(row - h, 2 * h + 1);
-    g(h) += 1.0;
+    const double* row = entry.row.data() + h;  // row[d], d = -h..h
+    // P = c_0 R_0 + 2 sum_{l>0} c_l R_l (c: PeriodicRows).
     double period = 0.0;
     for (Eigen::Index l = 0; l <= 2 * h; ++l) {
-      const double c = g.head(2 * h + 1 - l).dot(g.tail(2 * h + 1 - l));
-      period += (l == 0 ? 1.0 : 2.0) * c * lags_(l);
+      period += (l == 0 ? 1.0 : 2.0) * entry.c(l) * lags_(l);
     }
     // e_0 = y_0 - row[0] y_0 - sum_{d>0} row[d] (y_d + y_d), and the mirror image at the end.
     Eigen::RowVector3d e0 = (1.0 - row[0]) * ys_.row(0);
@@ -587,39 +681,56 @@ class MallowsCp {
     return true;
   }
 
-  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, by the
-  // linear autocorrelation of one period zero-padded to a power of two M >= 2 N (no wrap),
-  // R_l = R^lin_l + R^lin_{N-l}. Each axis has its mean removed first: L reproduces constants,
-  // so the residual is the same, and the sums lose fewer digits.
+  // R_l = sum_i y~_i . y~_{i+l} (indices mod N, the three axes summed), l = 0..N-1, from the
+  // recording itself (K = T - 1, N = 2 K): one period is y_0..y_K followed by y_{K-1}..y_1, and
+  // sorting its products by the pairs of recorded samples they take gives, for 0 <= l <= K,
+  //   R_l = 2 a_l + s_l + s_{2K-l} - 2 y_0 . y_l - 2 y_K . y_{K-l},
+  // a_l = sum_i y_i . y_{i+l} the linear autocorrelation of y and s_m = sum_i y_i . y_{m-i} its
+  // linear self-convolution (both over 0..K), and R_{N-l} = R_l. Both come from one FFT Y of y
+  // zero-padded to a power of two M >= 2 T - 1 (no wrap): a = F^-1 |Y|^2, s = F^-1 Y^2 (half the
+  // size the period itself would need). Each axis has its mean removed first: L reproduces
+  // constants, so the residual is the same, and the sums lose fewer digits.
   void autocorrelation() {
     const Eigen::Index count = ts_.size();
-    const Eigen::Index period = 2 * (count - 1);
+    const Eigen::Index last = count - 1;
+    const Eigen::Index period = 2 * last;
     Eigen::Index size = 1;
-    while (size < 2 * period) size *= 2;
+    while (size < 2 * count - 1) size *= 2;
     // One FFT object per thread keeps its plans (twiddles) from recording to recording; the
-    // half spectrum of a real input is all it needs.
+    // half spectrum of a real input is all it needs (Y^2 is the half spectrum of a real s too).
     thread_local Eigen::FFT<double> fft(Eigen::FFT<double>::impl_type(),
                                         Eigen::FFT<double>::HalfSpectrum);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(size);
     Eigen::VectorXcd spectrum;
     Eigen::VectorXcd power = Eigen::VectorXcd::Zero(size / 2 + 1);
+    Eigen::VectorXcd square = Eigen::VectorXcd::Zero(size / 2 + 1);
+    Eigen::VectorXd ends = Eigen::VectorXd::Zero(last + 1);  // y_0 . y_l + y_K . y_{K-l}
     for (int c = 0; c < 3; ++c) {
-      const double mean = ys_.col(c).mean();
-      for (Eigen::Index i = 0; i < period; ++i) x(i) = ys_(i < count ? i : period - i, c) - mean;
+      x.head(count) = ys_.col(c).array() - ys_.col(c).mean();
+      for (Eigen::Index l = 0; l <= last; ++l) ends(l) += x(0) * x(l) + x(last) * x(last - l);
       fft.fwd(spectrum, x);
       power.real() += spectrum.cwiseAbs2();
+      square += spectrum.cwiseProduct(spectrum);
     }
-    Eigen::VectorXd linear;
-    fft.inv(linear, power, size);
+    Eigen::VectorXd a;
+    Eigen::VectorXd convolution;
+    fft.inv(a, power, size);
+    fft.inv(convolution, square, size);
     lags_.resize(period);
-    lags_(0) = linear(0);
-    for (Eigen::Index l = 1; l < period; ++l) lags_(l) = linear(l) + linear(period - l);
+    for (Eigen::Index l = 0; l <= last; ++l) {
+      lags_(l) = 2.0 * a(l) + convolution(l) + convolution(period - l) - 2.0 * ends(l);
+    }
+    for (Eigen::Index l = last + 1; l < period; ++l) lags_(l) = lags_(period - l);
   }
 
   const Eigen::VectorXd& ts_;
   const MatrixX3& ys_;
   double noise_;
   int degree_;
+  double range_;              // range_of(ys_)
+  double ends_reach_ = -1.0;  // the capped reach of ends_ (ends_at), -1: none yet
+  Ends ends_;
+  PeriodicRows& rows_;
   Eigen::VectorXd lags_;  // R_l, computed at the first candidate that uses them
 };
 
@@ -649,11 +760,16 @@ double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
     w /= w.norm();
   }
   double squares = 0.0;
-  for (Eigen::Index j = 0; j + points <= count; ++j) {
-    if (!even) {
-      stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
-      w /= w.norm();
+  if (even) {  // the same weights slid along each axis
+    Eigen::VectorXd e(count - kNoiseOrder);
+    for (int c = 0; c < 3; ++c) {
+      detail::correlate(w.data(), points, ys.col(c).data(), count - kNoiseOrder, e.data());
+      squares += e.squaredNorm();
     }
+  }
+  for (Eigen::Index j = 0; !even && j + points <= count; ++j) {
+    stencil_weights(ts(j + kNoiseOrder / 2), ts.segment(j, points), kNoiseOrder, w);
+    w /= w.norm();
     squares += (w.transpose() * ys.middleRows(j, points)).squaredNorm();
   }
   return std::sqrt(squares / (3.0 * static_cast<double>(count - kNoiseOrder)));
@@ -663,9 +779,11 @@ double noise_level(const Eigen::VectorXd& ts, const std::vector<Quat>& qs) {
   return noise_level(ts, orientation_curve(qs));
 }
 
-double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree) {
-  check_sizes(ts, ys.rows());
-  check_options(SmoothingOptions{true, false, 1.0, degree});
+namespace {
+
+// choose_bandwidth with the rows of the periodic C_p shared with other curves on ts.
+double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree,
+                        PeriodicRows& rows) {
   // Mallows' C_p (Technometrics 15, 1973) for the linear smoother L_sigma, the unbiased
   // estimate of its mean squared error: |y - L y|^2 + 2 noise^2 tr(L) - n noise^2 per axis,
   // minimized over the candidates and sigma = 0 (no smoothing: L = I, C_p = n noise^2). The
@@ -673,15 +791,14 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   // Noise below this share of the movement's range is the rounding of the file's digits (or
   // the leak of a smooth movement into the differences), nothing that smoothing should average.
   constexpr double kCleanShare = 1e-7;
-  const double range = (ys.colwise().maxCoeff() - ys.colwise().minCoeff()).maxCoeff();
-  if (!(noise > kCleanShare * range)) return 0.0;
+  if (!(noise > kCleanShare * range_of(ys))) return 0.0;
   const double n = 3.0 * static_cast<double>(ts.size());
   const double variance = noise * noise;
   double best = 0.0;
   double best_cp = n * variance;
   int rises = 0;
   double previous = best_cp;
-  MallowsCp mallows(ts, ys, noise, degree);
+  MallowsCp mallows(ts, ys, noise, degree, rows);
   for (const double sigma : candidate_bandwidths(ts)) {
     const double cp = mallows(sigma, false);
     if (cp < best_cp) {
@@ -695,6 +812,15 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   return best;
 }
 
+}  // namespace
+
+double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, 1.0, degree});
+  PeriodicRows rows(ts, degree);
+  return choose_bandwidth(ts, ys, noise, degree, rows);
+}
+
 SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
                                  const std::vector<Quat>& qs, const SmoothingOptions& options) {
   SmoothingChoice out;
@@ -706,8 +832,9 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
   const MatrixX3 curve = orientation_curve(qs);
   out.noise_orientation = noise_level(ts, curve);
   if (options.automatic) {
-    out.position_s = choose_bandwidth(ts, ps, out.noise_position, options.degree);
-    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree);
+    PeriodicRows rows(ts, options.degree);
+    out.position_s = choose_bandwidth(ts, ps, out.noise_position, options.degree, rows);
+    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree, rows);
   } else {
     out.position_s = options.bandwidth_s;
     out.orientation_s = options.bandwidth_s;
@@ -723,17 +850,13 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
   return out;
 }
 
-MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
-                          const SmoothingOptions& options) {
-  if (!options.enabled) return ps;
-  check_options(options);
-  check_sizes(ts, ps.rows());
-  const double noise = noise_level(ts, ps);
-  const double sigma =
-      options.automatic ? choose_bandwidth(ts, ps, noise, options.degree) : options.bandwidth_s;
-  if (sigma == 0.0) return ps;
-  const Ends ends = ends_of(ts, ps, sigma, noise);
-  MatrixX3 out = smooth_reflected(ts, ps, sigma, options.degree, ends, nullptr);
+namespace {
+
+// Positions smoothed at sigma (> 0) with the ends `ends`: smooth_reflected, and each moving end
+// kept as recorded (keep_ends).
+MatrixX3 smooth_positions_at(const Eigen::VectorXd& ts, const MatrixX3& ps, double sigma,
+                             int degree, const Ends& ends) {
+  MatrixX3 out = smooth_reflected(ts, ps, sigma, degree, ends, nullptr);
   const Eigen::Index last = ts.size() - 1;
   keep_ends(ts, kWindowSigmas * sigma,
             ends.rest_start ? Eigen::Vector3d::Zero()
@@ -746,39 +869,17 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
   return out;
 }
 
-std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
-                                      const SmoothingOptions& options) {
-  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
-}
-
-namespace detail {
-
-double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
-                  int degree, bool direct, bool* periodic) {
-  check_sizes(ts, ys.rows());
-  check_options(SmoothingOptions{true, false, sigma, degree});
-  return MallowsCp(ts, ys, noise, degree)(sigma, direct, periodic);
-}
-
-std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
-                                                const std::vector<Quat>& qs,
-                                                const SmoothingOptions& options,
-                                                Eigen::Index block) {
-  if (!options.enabled) return qs;
-  check_options(options);
+// Orientations smoothed at sigma (> 0) with the ends `ends` (of their orientation_curve) in charts
+// every `block` samples (smooth_orientations_in_charts), each moving end kept as recorded.
+std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                         double sigma, int degree, const Ends& ends,
+                                         Eigen::Index block) {
   const auto count = static_cast<Eigen::Index>(qs.size());
-  check_sizes(ts, count);
-  const MatrixX3 curve = orientation_curve(qs);
-  const double noise = noise_level(ts, curve);
-  const double sigma =
-      options.automatic ? choose_bandwidth(ts, curve, noise, options.degree) : options.bandwidth_s;
-  if (sigma == 0.0) return qs;
   const double reach = kWindowSigmas * sigma;
-  const Ends ends = ends_of(ts, curve, sigma, noise);
   const Mirror mirror = mirror_of(ts, sigma, ends);
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
-  Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, options.degree});
+  Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
   // The default spacing of the charts: the shared row's half width (the window's half), or one
   // chart per sample where there is no shared row (an uneven grid: each sample has its own row
   // anyway, the logs are not what dominates).
@@ -802,6 +903,69 @@ std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
   if (!ends.rest_start) out.front() = qs.front();
   if (!ends.rest_end) out.back() = qs.back();
   return out;
+}
+
+}  // namespace
+
+MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
+                          const SmoothingOptions& options) {
+  if (!options.enabled) return ps;
+  check_options(options);
+  check_sizes(ts, ps.rows());
+  const double noise = noise_level(ts, ps);
+  const double sigma =
+      options.automatic ? choose_bandwidth(ts, ps, noise, options.degree) : options.bandwidth_s;
+  if (sigma == 0.0) return ps;
+  return smooth_positions_at(ts, ps, sigma, options.degree, ends_of(ts, ps, sigma, noise));
+}
+
+MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
+                          const SmoothingChoice& choice, int degree) {
+  if (choice.position_s == 0.0) return ps;
+  check_options(SmoothingOptions{true, false, choice.position_s, degree});
+  check_sizes(ts, ps.rows());
+  return smooth_positions_at(ts, ps, choice.position_s, degree,
+                             Ends{choice.position_rest[0], choice.position_rest[1]});
+}
+
+std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                      const SmoothingOptions& options) {
+  return detail::smooth_orientations_in_charts(ts, qs, options, 0);
+}
+
+std::vector<Quat> smooth_orientations(const Eigen::VectorXd& ts, const std::vector<Quat>& qs,
+                                      const SmoothingChoice& choice, int degree) {
+  if (choice.orientation_s == 0.0) return qs;
+  check_options(SmoothingOptions{true, false, choice.orientation_s, degree});
+  check_sizes(ts, static_cast<Eigen::Index>(qs.size()));
+  return smooth_orientations_at(ts, qs, choice.orientation_s, degree,
+                                Ends{choice.orientation_rest[0], choice.orientation_rest[1]}, 0);
+}
+
+namespace detail {
+
+double mallows_cp(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, double sigma,
+                  int degree, bool direct, bool* periodic) {
+  check_sizes(ts, ys.rows());
+  check_options(SmoothingOptions{true, false, sigma, degree});
+  PeriodicRows rows(ts, degree);
+  return MallowsCp(ts, ys, noise, degree, rows)(sigma, direct, periodic);
+}
+
+std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
+                                                const std::vector<Quat>& qs,
+                                                const SmoothingOptions& options,
+                                                Eigen::Index block) {
+  if (!options.enabled) return qs;
+  check_options(options);
+  check_sizes(ts, static_cast<Eigen::Index>(qs.size()));
+  const MatrixX3 curve = orientation_curve(qs);
+  const double noise = noise_level(ts, curve);
+  const double sigma =
+      options.automatic ? choose_bandwidth(ts, curve, noise, options.degree) : options.bandwidth_s;
+  if (sigma == 0.0) return qs;
+  return smooth_orientations_at(ts, qs, sigma, options.degree, ends_of(ts, curve, sigma, noise),
+                                block);
 }
 
 }  // namespace detail
