@@ -48,10 +48,24 @@ void check_sizes(const Eigen::VectorXd& ts, Eigen::Index rows) {
 // sample exactly at the edge of an evenly spaced grid (0.15 s at 1 kHz) is in or out for every
 // sample alike, whichever way its time stamps round.
 constexpr double kReachTolerance = 1e-9;
-// A grid whose time stamps all lie within this share of sigma of t_0 + j (t_T - t_0) / (T - 1)
-// is evenly spaced: its interior samples share one smoother row (computed on the exact grid),
-// which changes a smoothed value by less than this share of the signal's change over a window.
-constexpr double kEvenGridTolerance = 1e-10;
+// A grid whose time stamps all lie within this share of a step of t_0 + j step, step =
+// (t_T - t_0) / (T - 1), is evenly spaced: the weights of the exact grid serve all its samples
+// (the smoother's interior row, noise_level's differences), which changes a result by less than
+// this share of the signal's change over a step. A deviation this small is the rounding of the
+// stamps as written, not timing: 10 significant digits over 16 s leave the data/robotasks stamps
+// 2e-7 of their 60 Hz step off the grid, while a real clock's jitter is 1e-3 of a step and more.
+constexpr double kEvenGridTolerance = 1e-6;
+
+bool evenly_spaced(const Eigen::VectorXd& ts) {
+  const Eigen::Index count = ts.size();
+  const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    if (!(std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= kEvenGridTolerance * step)) {
+      return false;
+    }
+  }
+  return true;
+}
 
 // The rows of the linear smoother of local polynomial regression: the smoothed value at t_j is
 // sum_{k=lo}^{hi} row(k - lo) y_k. On an evenly spaced grid, every interior sample (its window
@@ -65,12 +79,7 @@ class Smoother {
         degree_(options.degree) {
     const Eigen::Index count = ts.size();
     const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
-    bool even = true;
-    for (Eigen::Index j = 0; j < count && even; ++j) {
-      even =
-          std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= kEvenGridTolerance * sigma_;
-    }
-    if (!even) return;
+    if (!evenly_spaced(ts)) return;
     half_ = static_cast<Eigen::Index>(std::floor(reach_ / step));
     if (2 * half_ + 1 < degree_ + 1 || 2 * half_ + 1 > count) {
       half_ = -1;  // no sample has a full window without widening
@@ -746,14 +755,11 @@ double noise_level(const Eigen::VectorXd& ts, const MatrixX3& ys) {
   // variance sigma^2 on any grid. The mean of e^2 over the samples and axes estimates sigma^2
   // (Rice 1984 and Hall, Kay & Titterington 1990 use differences of this kind; the binomial
   // weights (1, -4, 6, -4, 1) / sqrt(70) of an even grid are the ones here).
-  // On an even grid (stamps within 1e-10 of a step of t_0 + j step) every window has the weights
-  // of the exact grid, computed once.
+  // On an even grid (evenly_spaced) every window has the weights of the exact grid, computed
+  // once.
   Eigen::Matrix<double, kNoiseOrder + 1, 1> w;
   const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
-  bool even = true;
-  for (Eigen::Index j = 0; j < count && even; ++j) {
-    even = std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= 1e-10 * step;
-  }
+  const bool even = evenly_spaced(ts);
   if (even) {
     const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(points, 0.0, kNoiseOrder * step);
     stencil_weights(grid(kNoiseOrder / 2), grid, kNoiseOrder, w);

@@ -147,16 +147,17 @@ TEST_CASE("smoothing options are checked; disabled smoothing passes the poses th
 TEST_CASE("an even grid's shared smoother row gives what each sample's own row gives",
           "[smoothing]") {
   // On an evenly spaced grid the interior samples share one row and one log per pair of samples;
-  // moving one time stamp by 1e-9 sigma (beyond the even-grid tolerance) makes every sample
-  // compute its own row and logs. The two agree to what that move changes, far below any error
-  // in an index or a sign of the shared path.
+  // moving one time stamp by 1e-5 of a step (beyond the even-grid tolerance, 1e-6 of a step)
+  // makes every sample compute its own row and logs. The two agree to what that move changes
+  // (the moved sample's value, by its speed times 2e-8 s: about 4e-8 here), far below any error
+  // in an index or a sign of the shared path (of the order of the 1e-3 noise).
   const Eigen::VectorXd even = Eigen::VectorXd::LinSpaced(1501, 0.0, 3.0);
   UniformNoise noise(41);
   for (const double bandwidth : {0.05, 0.0123}) {
     cdmp::SmoothingOptions options;
     options.bandwidth_s = bandwidth;
     Eigen::VectorXd uneven = even;
-    uneven(700) += 1e-9 * bandwidth;
+    uneven(700) += 1e-5 * (even(1) - even(0));
     cdmp::Trajectory truth = cdmp::test::analytic_movement(even);
     MatrixX3 ps = truth.ps;
     std::vector<Quat> qs = truth.qs;
@@ -168,12 +169,12 @@ TEST_CASE("an even grid's shared smoother row gives what each sample's own row g
     }
     INFO("sigma " << bandwidth);
     CHECK(cdmp::test::max_row_error(cdmp::smooth_positions(even, ps, options),
-                                    cdmp::smooth_positions(uneven, ps, options)) < 1e-9);
+                                    cdmp::smooth_positions(uneven, ps, options)) < 1e-7);
     // Orientations in the chart of each sample on both grids (the even grid's default, charts
     // shared by blocks of samples, is compared with this below).
     CHECK(cdmp::test::max_orientation_error(
               cdmp::detail::smooth_orientations_in_charts(even, qs, options, 1),
-              cdmp::smooth_orientations(uneven, qs, options)) < 1e-9);
+              cdmp::smooth_orientations(uneven, qs, options)) < 1e-7);
   }
 }
 
@@ -334,4 +335,41 @@ TEST_CASE("smoothing at a SmoothingChoice gives what the options give", "[smooth
   }
   cdmp::SmoothingChoice none;  // sigma 0: the input back
   CHECK(cdmp::smooth_positions(truth.ts, ps, none, 2) == ps);
+}
+
+TEST_CASE("stamps rounded as written are an even grid; a clock's jitter is not", "[smoothing]") {
+  // 60 Hz over 16.65 s written with 10 significant digits (data/robotasks: 2e-7 of a step off
+  // the grid) take the even grid's paths, the periodic C_p among them, with the result of the
+  // exact grid to 1e-6 of C_p's scale; a jitter of 1e-3 of a step takes the per-sample paths.
+  const Eigen::Index count = 1000;
+  const Eigen::VectorXd exact = Eigen::VectorXd::LinSpaced(count, 1.0 / 60.0, 16.65);
+  Eigen::VectorXd written(count), jittered(count);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", exact(j));
+    written(j) = std::strtod(text, nullptr);
+    jittered(j) = exact(j) + (j % 2 == 0 ? 1e-3 : -1e-3) / 60.0;
+  }
+  REQUIRE((written - exact).cwiseAbs().maxCoeff() > 1e-9);  // the rounding is there
+  UniformNoise noise(5);
+  MatrixX3 ys(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double s = (exact(j) - exact(0)) / (exact(count - 1) - exact(0));
+    const double shape = s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+    for (int c = 0; c < 3; ++c) ys(j, c) = 0.1 * (c + 1) * shape + noise(0.5e-3 * std::sqrt(3.0));
+  }
+  const double sigma_noise = cdmp::noise_level(exact, ys);
+  const double scale = 3.0 * count * sigma_noise * sigma_noise;
+  const double sigma = 0.1;
+  bool on_exact = false, on_written = false, on_jittered = true;
+  const double cp_exact =
+      cdmp::detail::mallows_cp(exact, ys, sigma_noise, sigma, 2, false, &on_exact);
+  const double cp_written =
+      cdmp::detail::mallows_cp(written, ys, sigma_noise, sigma, 2, false, &on_written);
+  cdmp::detail::mallows_cp(jittered, ys, sigma_noise, sigma, 2, false, &on_jittered);
+  CHECK(on_exact);
+  CHECK(on_written);
+  CHECK_FALSE(on_jittered);
+  CHECK(std::abs(cp_written - cp_exact) <= 1e-6 * scale);
+  CHECK(std::abs(cdmp::noise_level(written, ys) - sigma_noise) <= 1e-6 * sigma_noise);
 }
