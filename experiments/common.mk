@@ -5,6 +5,10 @@
 BIN ?=
 GNUPLOT ?= gnuplot
 tool = $(if $(BIN),$(BIN)/)$(1)
+# The tools' executables when BIN names their folder: a prerequisite of each experiment's first
+# outputs, so that rebuilt tools make everything again (tools from PATH are not tracked).
+TOOLS = $(if $(BIN),$(wildcard $(addprefix $(BIN)/,make-synthetic cdmp-fit cdmp-run lwr-generalize \
+  quat-diff cdmp-plot)))
 MAKE_SYNTHETIC = $(call tool,make-synthetic)
 CDMP_FIT = $(call tool,cdmp-fit)
 CDMP_RUN = $(call tool,cdmp-run)

@@ -57,24 +57,24 @@ figures: $(foreach t,$(TASKS),$(OUT)/fig-$(t).png) $(foreach v,$(VALVES),$(OUT)/
 # The demonstrations as they were recorded: rotation angle from the start and to the goal,
 # and position components, one curve per demo (cdmp-plot; the task CSVs are in cm).
 FIG_VIEWS ?= angle,position
-$(OUT)/fig-%.png: $(DATA)/%.csv
+$(OUT)/fig-%.png: $(DATA)/%.csv $(TOOLS)
 	@mkdir -p $(@D)
 	$(CDMP_PLOT) $< --position-scale 0.01 --what $(FIG_VIEWS) --title '$* (data/robotasks)' -q -o $@
 $(OUT)/fig-valve-%.png: $(OUT)/valve/db.h5 $(OUT)/valve/flat.h5
 	$(CDMP_PLOT) $(call valve_db,valve-$*) --what $(FIG_VIEWS) --title 'valve stand-in ($*)' -q -o $@
 
 # The query tables of the robotasks tasks (demo,s0,s1,s2).
-$(OUT)/queries/%.csv: $(DATA)/endpoints.csv $(HERE)/queries.awk
+$(OUT)/queries/%.csv: $(DATA)/endpoints.csv $(HERE)/queries.awk $(TOOLS)
 	@mkdir -p $(@D)
 	awk -v task=$(call task_of,$*) -v kind=$(call kind_of,$*) -f $(HERE)/queries.awk $< > $@.tmp && mv $@.tmp $@
 
 # The valve stand-in with its human variation (own durations, uneven speed, tremor, noise), and
 # without it (--no-variation: one duration and speed profile, no tremor or noise).
-$(OUT)/valve/db.h5:
+$(OUT)/valve/db.h5: $(TOOLS)
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) valve --angles=$(VALVE_ANGLES) --rate $(VALVE_RATE) --seed $(SEED) \
 	  --query-table $(OUT)/valve/db-queries.csv -o $@
-$(OUT)/valve/flat.h5:
+$(OUT)/valve/flat.h5: $(TOOLS)
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) valve --angles=$(VALVE_ANGLES) --rate $(VALVE_RATE) --seed $(SEED) \
 	  --no-variation --query-table $(OUT)/valve/flat-queries.csv -o $@

@@ -41,7 +41,7 @@ GEN_FLAGS = -N $(BASIS) --no-provenance --quiet
 .SECONDARY:
 all: $(OUT)/dmps.json $(OUT)/generalized.json
 
-$(OUT)/shards/shard-%.csv:
+$(OUT)/shards/shard-%.csv: $(TOOLS)
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) slerp --rate $(RATE) --count $(PER_SHARD) --name-prefix s$*_ \
 	  --angle-min $(call angle,$* * $(PER_SHARD)) \
@@ -64,7 +64,7 @@ $(OUT)/db.csv: $(SHARD_FILES)
 	$(UNION) $^ >$@.tmp && mv $@.tmp $@
 $(OUT)/db-queries.csv: $(SHARD_FILES)
 	$(UNION) $(foreach k,$(SHARD_IDS),$(OUT)/shards/shard-$(k)-queries.csv) >$@.tmp && mv $@.tmp $@
-$(OUT)/queries.csv:
+$(OUT)/queries.csv: $(TOOLS)
 	@mkdir -p $(@D)
 	awk 'BEGIN { print "name,s0"; for (i = 0; i < $(QUERIES); i++) \
 	  printf "query_%02d,%.17g\n", i, 1 + 88 * i / ($(QUERIES) - 1) }' >$@

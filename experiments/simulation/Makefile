@@ -53,7 +53,7 @@ table: $(OUT)/results.csv $(OUT)/table.txt
 figures: $(foreach f,fig2-quaternions fig3-difference-vectors fig4-errors fig-methods,$(OUT)/$(f).png)
 
 # The database (HDF5 for the tools, CSV for the plots) and its query table.
-$(OUT)/db.h5:
+$(OUT)/db.h5: $(TOOLS)
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) $(SYNTH) --rate $(RATE) --query-table $(OUT)/db-queries.csv -o $@
 $(OUT)/db.csv: $(OUT)/db.h5
@@ -61,7 +61,7 @@ $(OUT)/db.csv: $(OUT)/db.h5
 $(OUT)/db-queries.csv: $(OUT)/db.h5
 
 # The queries: the midpoints between neighbouring demos.
-$(OUT)/queries.csv:
+$(OUT)/queries.csv: $(TOOLS)
 	@mkdir -p $(@D)
 	awk 'BEGIN { print "name,angle"; for (i = 0; i < $(COUNT) - 1; i++) \
 	  printf "q%02d,%.17g\n", i, $(ANGLE_MIN) + (i + 0.5) * $(SPACING) }' > $@.tmp && mv $@.tmp $@

@@ -49,14 +49,14 @@ table: $(OUT)/results.csv $(OUT)/table.txt
 	@cat $(OUT)/table.txt
 figures: $(foreach f,fig6-orientation fig8-difference-vectors fig9-positions fig-errors,$(OUT)/$(f).png)
 
-$(OUT)/db.h5:
+$(OUT)/db.h5: $(TOOLS)
 	@mkdir -p $(@D)
 	$(MAKE_SYNTHETIC) $(VALVE) $(DB_OPTS) --query-table $(OUT)/db-queries.csv -o $@
 $(OUT)/db.csv: $(OUT)/db.h5
 	$(MAKE_SYNTHETIC) $(VALVE) $(DB_OPTS) -o $@
 $(OUT)/db-queries.csv: $(OUT)/db.h5
 
-$(OUT)/queries.csv:
+$(OUT)/queries.csv: $(TOOLS)
 	@mkdir -p $(@D)
 	awk 'BEGIN { print "name,angle"; n = split("$(QUERIES_DEG)", a, " "); \
 	  for (i = 1; i <= n; i++) printf "q%02d,%s\n", i - 1, a[i] }' > $@.tmp && mv $@.tmp $@
