@@ -31,12 +31,13 @@ namespace {
 enum SlotState : int { kFree, kFilling, kLive, kRemoving, kRemoved };
 constexpr std::size_t kTemporarySlots = 16;      // a tool has at most three outputs open at once
 constexpr std::size_t kTemporaryPathMax = 4096;  // PATH_MAX on Linux
-struct TemporarySlot {
-  std::atomic<int> state{kFree};
-  char path[kTemporaryPathMax];
-};
 static_assert(std::atomic<int>::is_always_lock_free, "the handler's atomics must not lock");
-TemporarySlot temporary_slots[kTemporarySlots];
+// States and paths apart and without initializers: objects of static storage are zeroed (kFree)
+// before the program starts, so neither array is written at start-up. (A struct with an
+// initialized state made g++ write all 16 states at start, one fresh 4 KiB page each.)
+static_assert(kFree == 0, "the slots' states start zeroed");
+std::atomic<int> slot_states[kTemporarySlots];
+char slot_paths[kTemporarySlots][kTemporaryPathMax];
 
 /// The slot now holding `path`, or -1 when it is too long or every slot is taken (the file is
 /// then still removed by ~AtomicOutput, only not by a signal).
@@ -44,9 +45,9 @@ int register_temporary(const std::string& path) {
   if (path.size() >= kTemporaryPathMax) return -1;
   for (std::size_t k = 0; k < kTemporarySlots; ++k) {
     int expected = kFree;
-    if (temporary_slots[k].state.compare_exchange_strong(expected, kFilling)) {
-      std::memcpy(temporary_slots[k].path, path.c_str(), path.size() + 1);
-      temporary_slots[k].state.store(kLive);
+    if (slot_states[k].compare_exchange_strong(expected, kFilling)) {
+      std::memcpy(slot_paths[k], path.c_str(), path.size() + 1);
+      slot_states[k].store(kLive);
       return static_cast<int>(k);
     }
   }
@@ -56,7 +57,7 @@ int register_temporary(const std::string& path) {
 /// Frees the slot of a temporary file that was renamed or removed.
 void forget_temporary(int slot) {
   if (slot < 0) return;
-  std::atomic<int>& state = temporary_slots[slot].state;
+  std::atomic<int>& state = slot_states[slot];
   int expected = kLive;
   if (state.compare_exchange_strong(expected, kFree)) return;
   expected = kRemoved;  // removed by the handler already; kRemoving: the handler is at work
@@ -66,11 +67,11 @@ void forget_temporary(int slot) {
 }  // namespace
 
 void remove_temporary_files_from_signal() noexcept {
-  for (TemporarySlot& slot : temporary_slots) {
+  for (std::size_t k = 0; k < kTemporarySlots; ++k) {
     int expected = kLive;
-    if (slot.state.compare_exchange_strong(expected, kRemoving)) {
-      ::unlink(slot.path);
-      slot.state.store(kRemoved);
+    if (slot_states[k].compare_exchange_strong(expected, kRemoving)) {
+      ::unlink(slot_paths[k]);
+      slot_states[k].store(kRemoved);
     }
   }
 }
