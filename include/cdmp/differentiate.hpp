@@ -45,6 +45,24 @@ struct AngularDerivatives {
 /// Neighbouring samples must be less than pi apart. Throws DataError for T < 4.
 AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vector<Quat>& qs);
 
+/// Whether the time stamps ts lie on an even grid up to the rounding of written stamps: every
+/// t_j within 1e-6 of a step of t_0 + j (t_T - t_0) / (T - 1). A clock's jitter (1e-3 of a step
+/// and more) is not even. On an even grid the derivatives above and the smoother
+/// (cdmp/smoothing.hpp) use the weights of the exact grid, computed once, for every sample.
+bool evenly_spaced(const Eigen::VectorXd& ts);
+
+namespace detail {
+/// The weights of the stencils above on the uniform grid of step dt, from the nominal nodes
+/// (k - at) dt of the stencil in which the sample is point `at`.
+struct UniformStencilWeights {
+  explicit UniformStencilWeights(double dt);
+  /// Column `at`: the 4-point second-derivative stencil of the two first and two last samples.
+  Eigen::Matrix<double, kSecondStencilEdge, kSecondStencilEdge> second_edge;
+  Eigen::Matrix<double, kSecondStencilInner, 1> second_inner;  ///< the centred 5-point stencil
+  Eigen::Matrix<double, kFirstStencil, kFirstStencil> first;   ///< column `at`, as second_edge
+};
+}  // namespace detail
+
 /// The stencils of angular_derivatives on a grid the caller states is uniform, t_j = t_0 + j dt
 /// up to rounding, for fits that go one sample at a time (fit_orientation, cdmp/fit.hpp): their
 /// weights are computed once from the nominal grid (k dt) instead of at every sample from the time
@@ -69,11 +87,7 @@ class UniformAngularStencils {
 
  private:
   Eigen::Index count_;
-  // Column i: the weights of the stencil in which the sample is point i (second derivative at
-  // the ends, of 4 points; first derivative, of 3).
-  Eigen::Matrix<double, kSecondStencilEdge, kSecondStencilEdge> second_edge_;
-  Eigen::Matrix<double, kSecondStencilInner, 1> second_inner_;  // the centred 5-point stencil
-  Eigen::Matrix<double, kFirstStencil, kFirstStencil> first_;
+  detail::UniformStencilWeights weights_;
 };
 
 /// Weights of the Lagrange finite-difference stencil for the derivative of order `order` at `z`

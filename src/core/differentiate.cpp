@@ -14,6 +14,14 @@ namespace {
 constexpr int kMaxStencilPoints = 8;
 constexpr int kMaxStencilOrder = 4;
 
+// A grid whose time stamps all lie within this share of a step of t_0 + j step, step =
+// (t_T - t_0) / (T - 1), is evenly spaced (evenly_spaced): the weights of the exact grid serve
+// all its samples, which changes a result by less than this share of the signal's change over a
+// step. A deviation this small is the rounding of the stamps as written, not timing: 10
+// significant digits over 16 s leave the data/robotasks stamps 2e-7 of their 60 Hz step off the
+// grid, while a real clock's jitter is 1e-3 of a step and more.
+constexpr double kEvenGridTolerance = 1e-6;
+
 void check_grid(const Eigen::VectorXd& ts, Eigen::Index rows, Eigen::Index min_samples,
                 const char* what) {
   if (ts.size() != rows) {
@@ -44,16 +52,33 @@ Eigen::Index second_stencil_points(Eigen::Index j, Eigen::Index count) {
   return inner ? kSecondStencilInner : kSecondStencilEdge;
 }
 
-// Derivative of order `order` of ys at every sample with the stencils above.
+// The step of an even grid, (t_T - t_0) / (T - 1).
+double grid_step(const Eigen::VectorXd& ts) {
+  return (ts(ts.size() - 1) - ts(0)) / static_cast<double>(ts.size() - 1);
+}
+
+// Derivative of order `order` of ys at every sample with the stencils above: on an even grid
+// (evenly_spaced) with the nominal grid's weights, computed once (UniformWeights), else with each
+// sample's own from its time stamps.
 MatrixX3 differentiate(const Eigen::VectorXd& ts, const MatrixX3& ys, int order) {
   const Eigen::Index count = ts.size();
   MatrixX3 out(count, 3);
+  const bool even = evenly_spaced(ts);
+  const detail::UniformStencilWeights uniform(even ? grid_step(ts) : 1.0);
   Eigen::Matrix<double, kMaxStencilPoints, 1> weights;
   for (Eigen::Index j = 0; j < count; ++j) {
     const Eigen::Index points = order == 1 ? kFirstStencil : second_stencil_points(j, count);
     const Eigen::Index lo = stencil_start(j, count, points);
     auto w = weights.head(points);
-    stencil_weights(ts(j), ts.segment(lo, points), order, w);
+    if (!even) {
+      stencil_weights(ts(j), ts.segment(lo, points), order, w);
+    } else if (order == 1) {
+      w = uniform.first.col(j - lo);
+    } else if (points == kSecondStencilInner) {
+      w = uniform.second_inner;
+    } else {
+      w = uniform.second_edge.col(j - lo);
+    }
     out.row(j) = w.transpose() * ys.middleRows(lo, points);
   }
   return out;
@@ -70,6 +95,22 @@ struct Stencils {
     points = second_stencil_points(j, count);
     lo = stencil_start(j, count, points);
     lo1 = stencil_start(j, count, kFirstStencil);
+  }
+
+  // The weights of sample j's stencils from the time stamps around it.
+  void weigh(const Eigen::VectorXd& ts, Eigen::Index j) {
+    stencil_weights(ts(j), ts.segment(lo, points), 2, w2.head(points));
+    stencil_weights(ts(j), ts.segment(lo1, kFirstStencil), 1, w1.head(kFirstStencil));
+  }
+
+  // The same on a uniform grid, from its weights.
+  void weigh(const detail::UniformStencilWeights& uniform, Eigen::Index j) {
+    if (points == kSecondStencilInner) {
+      w2.head(kSecondStencilInner) = uniform.second_inner;
+    } else {
+      w2.head(kSecondStencilEdge) = uniform.second_edge.col(j - lo);
+    }
+    w1.head(kFirstStencil) = uniform.first.col(j - lo1);
   }
 
   // omega_world and domega_world at sample j, q(i) the orientation of sample i: the neighbours
@@ -145,14 +186,18 @@ AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vec
   const auto count = static_cast<Eigen::Index>(qs.size());
   check_grid(ts, count, kSecondStencilEdge, "angular derivatives");
   AngularDerivatives out{MatrixX3(count, 3), MatrixX3(count, 3)};
+  // On an even grid the nominal grid's weights, computed once, as in differentiate.
+  const bool even = evenly_spaced(ts);
+  const detail::UniformStencilWeights uniform(even ? grid_step(ts) : 1.0);
   Stencils stencils;
   Eigen::Vector3d omega, domega;
   for (Eigen::Index j = 0; j < count; ++j) {
     stencils.place(j, count);
-    stencil_weights(ts(j), ts.segment(stencils.lo, stencils.points), 2,
-                    stencils.w2.head(stencils.points));
-    stencil_weights(ts(j), ts.segment(stencils.lo1, kFirstStencil), 1,
-                    stencils.w1.head(kFirstStencil));
+    if (even) {
+      stencils.weigh(uniform, j);
+    } else {
+      stencils.weigh(ts, j);
+    }
     stencils.apply([&](Eigen::Index i) -> const Quat& { return qs[static_cast<std::size_t>(i)]; },
                    j, omega, domega);
     out.omegas_world.row(j) = omega.transpose();
@@ -161,12 +206,21 @@ AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vec
   return out;
 }
 
-UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt) : count_(count) {
-  if (count < kSecondStencilEdge || !(dt > 0.0) || !std::isfinite(dt)) {
-    throw UsageError("uniform angular stencils need at least " +
-                     std::to_string(kSecondStencilEdge) + " samples and a step > 0, got " +
-                     std::to_string(count) + " samples, step " + std::to_string(dt));
+bool evenly_spaced(const Eigen::VectorXd& ts) {
+  const Eigen::Index count = ts.size();
+  if (count < 2) return true;
+  const double step = grid_step(ts);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    if (!(std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= kEvenGridTolerance * step)) {
+      return false;
+    }
   }
+  return true;
+}
+
+namespace detail {
+
+UniformStencilWeights::UniformStencilWeights(double dt) {
   // The weights at 0 of the nodes (k - at) dt: the stencil in which the sample is point `at`.
   const auto weights = [dt](Eigen::Index points, Eigen::Index at, int order, auto&& out) {
     Eigen::Matrix<double, kMaxStencilPoints, 1> nodes;
@@ -174,21 +228,27 @@ UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt) : 
     stencil_weights(0.0, nodes.head(points), order, out);
   };
   for (Eigen::Index at = 0; at < kSecondStencilEdge; ++at)
-    weights(kSecondStencilEdge, at, 2, second_edge_.col(at));
-  weights(kSecondStencilInner, kSecondStencilInner / 2, 2, second_inner_);
-  for (Eigen::Index at = 0; at < kFirstStencil; ++at) weights(kFirstStencil, at, 1, first_.col(at));
+    weights(kSecondStencilEdge, at, 2, second_edge.col(at));
+  weights(kSecondStencilInner, kSecondStencilInner / 2, 2, second_inner);
+  for (Eigen::Index at = 0; at < kFirstStencil; ++at) weights(kFirstStencil, at, 1, first.col(at));
+}
+
+}  // namespace detail
+
+UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt)
+    : count_(count), weights_(dt) {
+  if (count < kSecondStencilEdge || !(dt > 0.0) || !std::isfinite(dt)) {
+    throw UsageError("uniform angular stencils need at least " +
+                     std::to_string(kSecondStencilEdge) + " samples and a step > 0, got " +
+                     std::to_string(count) + " samples, step " + std::to_string(dt));
+  }
 }
 
 void UniformAngularStencils::at(const std::vector<Quat>& qs, Eigen::Index j, Eigen::Vector3d& omega,
                                 Eigen::Vector3d& domega) const {
   Stencils stencils;
   stencils.place(j, count_);
-  if (stencils.points == kSecondStencilInner) {
-    stencils.w2.head(kSecondStencilInner) = second_inner_;
-  } else {
-    stencils.w2.head(kSecondStencilEdge) = second_edge_.col(j - stencils.lo);
-  }
-  stencils.w1.head(kFirstStencil) = first_.col(j - stencils.lo1);
+  stencils.weigh(weights_, j);
   const auto last = static_cast<Eigen::Index>(qs.size()) - 1;
   stencils.apply(
       [&](Eigen::Index i) -> const Quat& {

@@ -48,25 +48,6 @@ void check_sizes(const Eigen::VectorXd& ts, Eigen::Index rows) {
 // sample exactly at the edge of an evenly spaced grid (0.15 s at 1 kHz) is in or out for every
 // sample alike, whichever way its time stamps round.
 constexpr double kReachTolerance = 1e-9;
-// A grid whose time stamps all lie within this share of a step of t_0 + j step, step =
-// (t_T - t_0) / (T - 1), is evenly spaced: the weights of the exact grid serve all its samples
-// (the smoother's interior row, noise_level's differences), which changes a result by less than
-// this share of the signal's change over a step. A deviation this small is the rounding of the
-// stamps as written, not timing: 10 significant digits over 16 s leave the data/robotasks stamps
-// 2e-7 of their 60 Hz step off the grid, while a real clock's jitter is 1e-3 of a step and more.
-constexpr double kEvenGridTolerance = 1e-6;
-
-bool evenly_spaced(const Eigen::VectorXd& ts) {
-  const Eigen::Index count = ts.size();
-  const double step = (ts(count - 1) - ts(0)) / static_cast<double>(count - 1);
-  for (Eigen::Index j = 0; j < count; ++j) {
-    if (!(std::abs(ts(j) - (ts(0) + static_cast<double>(j) * step)) <= kEvenGridTolerance * step)) {
-      return false;
-    }
-  }
-  return true;
-}
-
 // The rows of the linear smoother of local polynomial regression: the smoothed value at t_j is
 // sum_{k=lo}^{hi} row(k - lo) y_k. On an evenly spaced grid, every interior sample (its window
 // [j - h, j + h]) has the same row, computed once; the others get their own.

@@ -1,7 +1,10 @@
 // Finite differences on non-uniform grids and angular derivatives from quaternions.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <string>
 
 #include "cdmp/differentiate.hpp"
 #include "cdmp/error.hpp"
@@ -11,6 +14,13 @@ using cdmp::MatrixX3;
 using cdmp::Quat;
 
 namespace {
+
+// x written with 10 significant digits, as the data/robotasks recordings are.
+std::string fmt_g10(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", x);
+  return text;
+}
 
 // Observed order of convergence between grids of count and 2 count - 1 samples.
 double observed_order(const std::function<double(Eigen::Index)>& error_at, Eigen::Index count) {
@@ -155,4 +165,92 @@ TEST_CASE("uniform stencils agree with angular_derivatives, and hold the last sa
   CHECK(domegas.row(count - 3).norm() < 1e-9);
   CHECK_THROWS_AS(cdmp::UniformAngularStencils(3, dt), cdmp::UsageError);
   CHECK_THROWS_AS(cdmp::UniformAngularStencils(10, 0.0), cdmp::UsageError);
+}
+
+namespace {
+
+// The reference of first_derivative and second_derivative with every sample's own weights from
+// its time stamps (stencil_weights), as on an uneven grid.
+MatrixX3 per_sample_derivative(const Eigen::VectorXd& ts, const MatrixX3& ys, int order) {
+  const Eigen::Index count = ts.size();
+  MatrixX3 out(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const bool inner = j >= 2 && j + 2 < count;
+    const Eigen::Index points = order == 1 ? 3 : (inner ? 5 : 4);
+    const Eigen::Index lo = std::clamp<Eigen::Index>(j - points / 2, 0, count - points);
+    Eigen::VectorXd w(points);
+    cdmp::stencil_weights(ts(j), ts.segment(lo, points), order, w);
+    out.row(j) = w.transpose() * ys.middleRows(lo, points);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("stamps on an even grid up to their rounding are evenly spaced; jitter is not",
+          "[differentiate]") {
+  const Eigen::Index count = 1000;
+  const Eigen::VectorXd exact = Eigen::VectorXd::LinSpaced(count, 0.25, 0.25 + 0.002 * 999);
+  Eigen::VectorXd written = exact, jittered = exact;
+  for (Eigen::Index j = 0; j < count; ++j) {
+    written(j) = std::stod(fmt_g10(exact(j)));
+    jittered(j) += 0.002 * 1e-3 * std::sin(0.7 * static_cast<double>(j));
+  }
+  CHECK(cdmp::evenly_spaced(exact));
+  CHECK(cdmp::evenly_spaced(written));
+  CHECK_FALSE(cdmp::evenly_spaced(jittered));
+  // The derivatives on the written stamps (the even grid's weights) against every sample's own
+  // weights from those stamps: the same to the stamps' rounding.
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(written);
+  for (const int order : {1, 2}) {
+    const MatrixX3 got = order == 1 ? cdmp::first_derivative(written, truth.ps)
+                                    : cdmp::second_derivative(written, truth.ps);
+    const MatrixX3 reference = per_sample_derivative(written, truth.ps, order);
+    const double scale = reference.rowwise().norm().maxCoeff();
+    INFO("order " << order << ", scale " << scale);
+    CHECK(cdmp::test::max_row_error(got, reference) <= 1e-6 * scale);
+  }
+  // On the jittered stamps each sample has its own weights: a quadratic's derivatives are exact.
+  MatrixX3 quadratic(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double t = jittered(j);
+    quadratic.row(j) << t * t, 3.0 * t, 1.0 - t * t;
+  }
+  const MatrixX3 d1 = cdmp::first_derivative(jittered, quadratic);
+  const MatrixX3 d2 = cdmp::second_derivative(jittered, quadratic);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    CHECK(d1(j, 0) == Approx(2.0 * jittered(j)).margin(1e-8));
+    CHECK(d2(j, 2) == Approx(-2.0).margin(1e-5));
+  }
+}
+
+TEST_CASE("angular derivatives on an even grid agree with every sample's own weights",
+          "[differentiate]") {
+  const Eigen::Index count = 400;
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(count, 0.0, 0.01 * 399);
+  const cdmp::Trajectory truth = cdmp::test::analytic_movement(ts);
+  const cdmp::AngularDerivatives got = cdmp::angular_derivatives(ts, truth.qs);
+  // The reference by hand: rotation vectors in the chart of each sample, differentiated with
+  // the sample's own weights.
+  MatrixX3 omegas(count, 3), domegas(count, 3);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    MatrixX3 rs(count, 3);
+    for (Eigen::Index k = 0; k < count; ++k) {
+      rs.row(k) =
+          cdmp::rotation_vector(cdmp::qmul(truth.qs[static_cast<std::size_t>(k)],
+                                           cdmp::qconj(truth.qs[static_cast<std::size_t>(j)])))
+              .transpose();
+    }
+    const Eigen::Index lo1 = std::clamp<Eigen::Index>(j - 1, 0, count - 3);
+    const bool inner = j >= 2 && j + 2 < count;
+    const Eigen::Index points = inner ? 5 : 4;
+    const Eigen::Index lo2 = std::clamp<Eigen::Index>(j - points / 2, 0, count - points);
+    Eigen::VectorXd w1(3), w2(points);
+    cdmp::stencil_weights(ts(j), ts.segment(lo1, 3), 1, w1);
+    cdmp::stencil_weights(ts(j), ts.segment(lo2, points), 2, w2);
+    omegas.row(j) = w1.transpose() * rs.middleRows(lo1, 3);
+    domegas.row(j) = w2.transpose() * rs.middleRows(lo2, points);
+  }
+  CHECK(cdmp::test::max_row_error(got.omegas_world, omegas) < 1e-9);
+  CHECK(cdmp::test::max_row_error(got.domegas_world, domegas) < 1e-6);
 }
