@@ -8,7 +8,8 @@
 # beside `jq --version` and `/bin/true`; then, through sh (hyperfine subtracts the shell's own
 # start-up), the fit-then-run pipeline `cdmp-fit d1000.csv | cdmp-run - --dt DT` of a 1000-sample
 # demo, beside the Python peer bench/peer_dmp.py (plain NumPy: the same DMP fitted and run again in
-# one interpreter) as a process. Each command runs N times (default 200), in R rounds (default 5)
+# one interpreter) as a process, and beside two floors: `jq --version | jq --version` and
+# `cdmp-fit --version | cdmp-run --version`, pipelines of two processes that only start. Each command runs N times (default 200), in R rounds (default 5)
 # that interleave the commands, so that a burst of load on the shared machine hits all of them; the
 # table gives the median wall time of all runs. Page faults and peak memory: the median of 11 runs
 # under /usr/bin/time -v; instructions by valgrind --tool=callgrind when installed. The peer's in-process time (fit and rollout only, reading and writing
@@ -19,7 +20,7 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 runs=200
 rounds=5
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case $1 in
     --runs) [ $# -ge 2 ] || usage; runs=$2; shift ;;
@@ -61,11 +62,14 @@ basis=$("${builds[0]}/cdmp-fit" d1000.csv | jq '.dmps[0].N')
 # The commands: label TAB command line. Simple ones run without a shell, the pipelines through sh.
 simple=$'jq --version\tjq --version\n/bin/true\t/bin/true'
 piped=$'python3 bench/peer_dmp.py (process)\t'"$python $here/peer_dmp.py d1000.csv -N $basis"
+# The floor of any two-process pipeline on this machine: two processes that only start, in a pipe.
+piped+=$'\n''floor: jq --version | jq --version'$'\t''jq --version | jq --version'
 for k in "${!builds[@]}"; do
   b=${builds[$k]}
   simple+=$'\n'"[$k] cdmp-fit --version"$'\t'"$b/cdmp-fit --version"
   simple+=$'\n'"[$k] cdmp-fit d10.csv"$'\t'"$b/cdmp-fit d10.csv"
   piped+=$'\n'"[$k] cdmp-fit d1000.csv | cdmp-run -"$'\t'"$b/cdmp-fit d1000.csv | $b/cdmp-run - --dt $dt"
+  piped+=$'\n'"floor: [$k] cdmp-fit --version | cdmp-run --version"$'\t'"$b/cdmp-fit --version | $b/cdmp-run --version"
 done
 printf '%s\n' "$simple" >simple.tsv
 printf '%s\n' "$piped" >piped.tsv
