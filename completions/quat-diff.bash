@@ -27,9 +27,11 @@ _quat_diff() {
     --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
+    --position-scale) COMPREPLY=(); return ;;
+    --position-scale-b) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--absolute-time --align --align-scale --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--absolute-time --align --align-scale --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --position-scale --position-scale-b --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

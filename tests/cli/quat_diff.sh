@@ -100,3 +100,36 @@ expect_status 0 quat-diff --help
 grep -q -- --per-sample last.out || fail "--help lacks --per-sample"
 if ls -a | grep -q '\.tmp\.'; then fail "temporary files left behind"; fi
 echo "quat_diff: ok"
+
+# --- --position-scale (both sides) and --position-scale-b (B's side instead) ------------------
+# p36cm.csv: p36.csv with positions and linear derivatives in centimetres.
+python3 - p36.csv p36cm.csv <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+head = [r for r in rows if not r[0].startswith("#")][0]
+linear = {i for i, name in enumerate(head) if name[:1] in "pva" and name[1:] in ("x", "y", "z")}
+with open(sys.argv[2], "w", newline="") as out:
+    w = csv.writer(out)
+    for r in rows:
+        if r[0].startswith("#") or r == head:
+            w.writerow(r)
+        else:
+            w.writerow([repr(float(v) * 100) if i in linear else v for i, v in enumerate(r)])
+PY
+expect_status 0 quat-diff --json p36.csv t36.csv
+json_check last.out 'abs(j["position_m"]["max"] - 0.01) < 1e-12 and "position_scale" not in j'
+# Both sides in centimetres: the distance in metres is the same as the files' in metres.
+expect_status 0 quat-diff --json --position-scale 0.01 p36cm.csv p36cm.csv
+json_check last.out 'j["position_m"]["max"] == 0'
+expect_status 0 quat-diff --json --position-scale 0.01 p36cm.csv t36.csv --position-scale-b 1
+cp last.out scaled.json
+json_check scaled.json 'abs(j["position_m"]["max"] - 0.01) < 1e-12'
+json_check scaled.json 'j["position_scale"] == {"a": 0.01, "b": 1}'
+# Only B scaled: A in metres against B in centimetres.
+expect_status 0 quat-diff --json p36.csv p36cm.csv --position-scale-b 0.01
+json_check last.out 'j["position_m"]["max"] < 1e-12'
+# Unscaled, the centimetre file is 100 times as far: 100 x 0.01 m - 0.01 m at the end.
+expect_status 0 quat-diff --json p36.csv p36cm.csv
+json_check last.out 'abs(j["position_m"]["max"] - 0.99) < 1e-9'
+expect_status 2 quat-diff --position-scale 0 p36.csv t36.csv
+expect_status 2 quat-diff --position-scale-b -1 p36.csv t36.csv

@@ -12,6 +12,7 @@
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "common/fit_options.hpp"
 #include "common/input_notes.hpp"
 #include "common/output_safety.hpp"
 
@@ -70,6 +71,19 @@ void add_options(CLI::App& app, Args& d) {
                          "B to A (shape only: each sample of A is compared with B at the time "
                          "of B it matches, so that timing alone costs nothing)");
   cli::add_read_options(app, d.read);
+  cli::add_input_scale_option(app, d.position_scale);
+  app.add_option("--position-scale-b", d.position_scale_b,
+                 "Multiply B's positions by this instead of by --position-scale (e.g. A a "
+                 "recording in centimetres, B a DMP's run in metres: --position-scale 0.01 "
+                 "--position-scale-b 1)")
+      ->type_name("S")
+      ->check(CLI::PositiveNumber);
+}
+
+// The demos of `db` with their positions multiplied by `scale` (--position-scale).
+void scale_database(Database& db, double scale) {
+  if (scale == 1.0) return;
+  for (Trajectory& demo : db) cli::scale_positions(demo, scale);
 }
 
 // The demos to compare from `db`: all, or the one named `demo` (a single demo always).
@@ -129,6 +143,10 @@ std::string json_summary(const Args& d, const std::vector<Comparison>& cs,
   j["interpolated"] =
       std::any_of(cs.begin(), cs.end(), [](const Comparison& c) { return c.interpolated; });
   if (d.align == TimeAlignment::dtw) j["aligned"] = "dtw";
+  if (d.position_scale != 1.0 || d.position_scale_b) {
+    j["position_scale"] = {{"a", d.position_scale},
+                           {"b", d.position_scale_b.value_or(d.position_scale)}};
+  }
   j["orientation_rad"] = stats_json(pooled.orientation);
   j["orientation_rad"]["demo_at_max"] = pooled.name_at_max_rad;
   j["orientation_deg"] = stats_json(pooled.orientation, kDegPerRad);
@@ -217,7 +235,8 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
 }
 
 int run(const Args& d, cli::Streams& streams) {
-  cli::InputNotes notes_a, notes_b;
+  const double scale_b = d.position_scale_b.value_or(d.position_scale);
+  cli::InputNotes notes_a(d.position_scale), notes_b(scale_b);
   const io::ReadOptions read_a = d.read.options(notes_a.normalized());
   const io::ReadOptions read_b = d.read.options(notes_b.normalized());
   const std::string name_a = io::inputs_name(d.inputs_a);
@@ -242,6 +261,8 @@ int run(const Args& d, cli::Streams& streams) {
   }
   for (const Trajectory& demo : a) notes_a.inspect(demo);
   for (const Trajectory& demo : b) notes_b.inspect(demo);
+  scale_database(a, d.position_scale);
+  scale_database(b, scale_b);
   if (!d.absolute_time) {
     from_first_sample(a);
     from_first_sample(b);
@@ -274,8 +295,8 @@ int run(const Args& d, cli::Streams& streams) {
   }
   // After the work, so that trouble stays one line on stderr.
   if (!d.quiet) {
-    notes_a.print(streams.err, kTool.name, name_a, "");
-    notes_b.print(streams.err, kTool.name, name_b, "");
+    notes_a.print(streams.err, kTool.name, name_a, "--position-scale 0.001");
+    notes_b.print(streams.err, kTool.name, name_b, "--position-scale-b 0.001");
   }
   return within.value_or(true) ? cli::kExitOk : cli::kExitFailure;
 }

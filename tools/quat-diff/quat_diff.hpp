@@ -31,6 +31,8 @@ struct Args {
   bool quiet = false;                              ///< -q: no notes on stderr
   TimeAlignment align = TimeAlignment::none;       ///< --align: dtw compares shape only
   double align_scale = DtwOptions{}.length_scale;  ///< --align-scale, m
+  double position_scale = 1.0;                     ///< --position-scale: A's and B's positions
+  std::optional<double> position_scale_b;          ///< --position-scale-b: B's instead
 };
 
 /// quat-diff's options put into `app` and argv parsed with them (UsageError for A and B both
