@@ -193,6 +193,7 @@ InputStream::InputStream(const std::string& path) : name_(display_name(path)) {
   struct stat info {};
   if (::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode)) {
     size_hint_ = static_cast<std::size_t>(info.st_size);
+    start_ = ::lseek(fd_, 0, SEEK_CUR);
   }
 }
 
@@ -210,6 +211,20 @@ std::string_view InputStream::peek(std::size_t n) {
     peeked_.append(got);
   }
   return peeked_;
+}
+
+std::string_view InputStream::peek_at(std::size_t offset, std::size_t n) {
+  if (start_ >= 0 && !peeked_out_) {
+    window_.resize(n);
+    while (true) {
+      const ssize_t got = ::pread(fd_, window_.data(), n,
+                                  static_cast<off_t>(start_ + static_cast<long long>(offset)));
+      if (got >= 0) return std::string_view(window_.data(), static_cast<std::size_t>(got));
+      if (errno != EINTR) break;  // a file that cannot be read at an offset: as a stream
+    }
+  }
+  const std::string_view head = peek(offset + n);
+  return head.size() > offset ? head.substr(offset, n) : std::string_view();
 }
 
 // Reads through a small reused buffer: a caller appending the chunks touches its pages once, by

@@ -21,6 +21,10 @@ class InputStream {
   /// The first bytes of the input: at least `n` unless it is shorter, read once and handed out
   /// again by the first read(). Before the first read() only.
   std::string_view peek(std::size_t n);
+  /// The `n` bytes at `offset` of the input (fewer at its end), before the first read() only.
+  /// From a regular file by pread(2), so that what lies before them is not read into memory;
+  /// from a stream (a pipe, a terminal) peeked like the first bytes. Valid until the next call.
+  std::string_view peek_at(std::size_t offset, std::size_t n);
   /// The next bytes, the peeked ones first; empty at the end of the input. Valid until the next
   /// call.
   std::string_view read();
@@ -35,6 +39,8 @@ class InputStream {
   int fd_ = -1;
   bool owned_ = false;  // a file this object opened (closed by it), not stdin
   std::size_t size_hint_ = 0;
+  long long start_ = -1;  // a regular file's offset when opened (stdin may be past its start)
+  std::string window_;    // peek_at's bytes of a regular file
   std::string peeked_;
   bool peeked_out_ = false;  // read() handed out peeked_
   bool ended_ = false;       // read(2) returned 0

@@ -210,9 +210,26 @@ const TrajectoryLayout* file_layout(const std::string& path, const std::string& 
 }  // namespace
 
 namespace {
-// The bytes that tell the layout of an input read as it streams: an HDF5 signature after a user
-// block of up to 512 KiB, the .npy signature, a CSV's first character.
-constexpr std::size_t kDetectionBytes = std::size_t{1} << 20;
+// The bytes that tell the layout of an input read as it streams: the .npy signature, a CSV's
+// first character, an HDF5 signature at 0 or after a user block of up to 2 KiB in the first
+// bytes peeked; an HDF5 signature after a longer user block, up to 512 KiB, at its offset
+// (peek_at: a regular file is not read up to there, a CSV file's bytes are then read once, as
+// its parser goes).
+constexpr std::size_t kHeadBytes = std::size_t{1} << 12;
+constexpr std::size_t kLastUserBlock = std::size_t{1} << 19;
+
+// The layout of the input `in` (peek_at may move its peeked bytes: views of them are old after it).
+TrajectoryFormat detect_stream_layout(InputStream& in) {
+  const std::string_view head = in.peek(kHeadBytes);
+  const TrajectoryFormat format = detect_layout(head);
+  if (format != kLayouts.back().format) return format;
+  const std::size_t seen = head.size();
+  for (std::size_t offset = kHdf5FirstUserBlock; offset <= kLastUserBlock; offset *= 2) {
+    if (offset + kHdf5Signature.size() <= seen) continue;  // detect_layout saw it
+    if (in.peek_at(offset, kHdf5Signature.size()) == kHdf5Signature) return TrajectoryFormat::hdf5;
+  }
+  return format;
+}
 
 // An input that has no layout reading it by its path (stdin, a pipe, a device, a file whose
 // layout the first bytes do not tell at offset 0): CSV read as it streams; HDF5 and robomimic
@@ -220,12 +237,11 @@ constexpr std::size_t kDetectionBytes = std::size_t{1} << 20;
 void read_stream(const std::string& path, const std::string& name, const ReadOptions& options,
                  const DemoSink& sink) {
   InputStream in(path);
-  const std::string_view head = in.peek(kDetectionBytes);
   const TrajectoryFormat format =
-      options.layout == TrajectoryFormat::automatic ? detect_layout(head) : options.layout;
+      options.layout == TrajectoryFormat::automatic ? detect_stream_layout(in) : options.layout;
   const TrajectoryLayout& layout = layout_of(format);
   if (format == TrajectoryFormat::csv) {
-    refuse_json(head, name);
+    refuse_json(in.peek(kHeadBytes), name);
     read_csv_each(in, name, options, sink);
   } else if (layout.read_file_each != nullptr) {
     SpooledInput spool(in);
