@@ -68,8 +68,12 @@ double noise_level(const Eigen::VectorXd& ts, const std::vector<Quat>& qs);
 /// The sigma (s, 0 = no smoothing) that minimizes Mallows' C_p (Technometrics 15, 1973),
 /// |y - L y|^2 + 2 noise^2 tr(L) - n noise^2, over sigma = 0 and a geometric series (ratio
 /// sqrt 2) from half the median step to a sixth of the duration, tried upwards until C_p has
-/// risen twice. tr(L) counts each sample's weight on itself (not on its reflection). A noise
-/// at most 1e-7 of the movement's range (the largest over the axes) is none: 0.
+/// risen twice. On an uneven grid (not evenly_spaced: a clock's jitter, dropped samples), where
+/// every sample has a row of its own, the series stops at 200 median steps / 3, a window of 200
+/// steps either side, so that the cost stays O(T) per candidate; C_p's minimum may lie beyond it
+/// for a slow, smooth movement, whose fit that window already leaves within its tolerance. tr(L)
+/// counts each sample's weight on itself (not on its reflection). A noise at most 1e-7 of the
+/// movement's range (the largest over the axes) is none: 0.
 double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree);
 
 /// The sigmas smooth_positions and smooth_orientations use for this recording under `options`

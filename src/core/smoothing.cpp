@@ -133,35 +133,35 @@ class Smoother {
     // zero slope, so a sample entering or leaving the window as it slides changes the smoothed
     // curve smoothly (a truncated Gaussian made it jump by 1 % of that sample's value, which the
     // difference stencils turned into velocity noise).
-    const auto kernel = [](double v) {
-      const double m = 1.0 - v * v / (kWindowSigmas * kWindowSigmas);
-      return m > 0.0 ? m * m * m : 0.0;
-    };
     const double edge_weight = 1e-2;
-    Gram gram = Gram::Zero(terms, terms);
-    Moments powers(terms);
-    for (Eigen::Index k = 0; k < size; ++k) {
-      // Samples taken in beyond the window weigh like its edge, not (almost) nothing.
-      const double weight = std::abs(u(k)) <= kWindowSigmas * (1.0 + kReachTolerance)
-                                ? std::max(kernel(u(k)), 1e-12)
-                                : edge_weight;
-      powers(0) = 1.0;
-      for (int d = 1; d < terms; ++d) powers(d) = powers(d - 1) * u(k);
-      gram.noalias() += weight * powers * powers.transpose();
-      row(k) = weight;
+    const auto us = u.array();
+    auto weights = row.array();
+    // Samples taken in beyond the window weigh like its edge, not (almost) nothing.
+    weights =
+        (us.abs() <= kWindowSigmas * (1.0 + kReachTolerance))
+            .select(
+                (1.0 - us.square() / (kWindowSigmas * kWindowSigmas)).max(0.0).cube().max(1e-12),
+                edge_weight);
+    // The Gram matrix of the weighted powers is a Hankel matrix of the moments
+    // sum_k w_k u_k^m, m = 0 .. 2 degree: one vectorized sum per moment.
+    const int orders = 2 * terms - 1;
+    double moments[2 * kMaxDegree + 1];
+    scratch_ = weights;
+    for (int m = 0; m < orders; ++m) {
+      moments[m] = scratch_.sum();
+      if (m + 1 < orders) scratch_ *= us;
+    }
+    Gram gram(terms, terms);
+    for (int a = 0; a < terms; ++a) {
+      for (int b = 0; b < terms; ++b) gram(a, b) = moments[a + b];
     }
     Moments e0 = Moments::Zero(terms);
     e0(0) = 1.0;
     const Moments a = gram.ldlt().solve(e0);
-    for (Eigen::Index k = 0; k < size; ++k) {
-      double value = 0.0;
-      double power = 1.0;
-      for (int d = 0; d < terms; ++d) {
-        value += a(d) * power;
-        power *= u(k);
-      }
-      row(k) *= value;
-    }
+    // The fitted polynomial's value at each u by Horner's rule, times the sample's weight.
+    scratch_.setConstant(a(terms - 1));
+    for (int d = terms - 2; d >= 0; --d) scratch_ = scratch_ * us + a(d);
+    weights *= scratch_;
   }
 
   const Eigen::VectorXd& ts_;
@@ -169,9 +169,10 @@ class Smoother {
   double reach_;
   int degree_;
   Eigen::Index half_ = -1;
-  Eigen::VectorXd shared_;   // (2h + 1) the interior row of an even grid
-  Eigen::VectorXd own_;      // the row of the last non-interior sample
-  Eigen::VectorXd offsets_;  // scratch: scaled times of a window
+  Eigen::VectorXd shared_;          // (2h + 1) the interior row of an even grid
+  Eigen::VectorXd own_;             // the row of the last non-interior sample
+  Eigen::VectorXd offsets_;         // scratch: scaled times of a window
+  mutable Eigen::ArrayXd scratch_;  // weights' powers and polynomial values
 };
 
 // The smoothed values at the samples first..last of `source` (rows j - first of out): each run
@@ -388,6 +389,11 @@ void keep_ends(const Eigen::VectorXd& ts, double reach, const Eigen::Vector3d& d
   }
 }
 
+// The farthest the window of a bandwidth that choose_bandwidth tries on an uneven grid reaches,
+// in median steps (candidate_bandwidths). A recording with a clock's jitter of 30 s at 1 kHz,
+// whose C_p minimum is at sigma = 4 s (a window of 24000 samples), took 196 s to fit without it.
+constexpr double kUnevenReach = 200.0;
+
 // The candidates of choose_bandwidth: sigma_0 = half the median step (a window of one sample
 // each side), times sqrt(2) up to a sixth of the duration (a window of half of it).
 std::vector<double> candidate_bandwidths(const Eigen::VectorXd& ts) {
@@ -397,7 +403,11 @@ std::vector<double> candidate_bandwidths(const Eigen::VectorXd& ts) {
     steps[static_cast<std::size_t>(j - 1)] = ts(j) - ts(j - 1);
   std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
   const double median = steps[steps.size() / 2];
-  const double longest = (ts(count - 1) - ts(0)) / 6.0;
+  double longest = (ts(count - 1) - ts(0)) / 6.0;
+  // On an uneven grid every sample has a row of its own, over the samples within 3 sigma: the
+  // candidates stop where that window reaches kUnevenReach median steps either side, so that
+  // the choice and the smoothing cost O(T kUnevenReach) instead of O(T^2).
+  if (!evenly_spaced(ts)) longest = std::min(longest, kUnevenReach * median / kWindowSigmas);
   std::vector<double> out;
   for (double sigma = 0.5 * median; sigma <= longest; sigma *= std::sqrt(2.0)) out.push_back(sigma);
   return out;
