@@ -13,6 +13,7 @@
 #include "bench_common.hpp"
 #include "cdmp/fit.hpp"
 #include "cdmp/quaternion.hpp"
+#include "cdmp/smoothing.hpp"
 
 namespace {
 
@@ -98,9 +99,10 @@ void BM_baseline_dense_solve(benchmark::State& state) {
 // The estimated-derivatives fit of T samples with each smoothing: 0 none (--no-smooth), 1 auto
 // (the tools' default, --smooth auto), 2 a fixed sigma of 0.05 s (the default before auto). A
 // noisy demo (range 1 = 1: 0.5 mm and 0.5 degree of white noise per axis) makes auto smooth.
-void BM_fit_smoothing(benchmark::State& state, int mode) {
-  cdmp::Trajectory traj = demo_of(state.range(0), false);
-  if (state.range(1) == 1) {
+// The demo of T samples without derivatives, with that noise if `noisy`.
+cdmp::Trajectory smoothing_demo(Eigen::Index samples, bool noisy) {
+  cdmp::Trajectory traj = demo_of(samples, false);
+  if (noisy) {
     std::mt19937 random(20160101);
     std::normal_distribution<double> noise(0.0, 1.0);
     for (Eigen::Index j = 0; j < traj.size(); ++j) {
@@ -110,12 +112,41 @@ void BM_fit_smoothing(benchmark::State& state, int mode) {
                                                         traj.qs[static_cast<std::size_t>(j)]);
     }
   }
+  return traj;
+}
+
+void BM_fit_smoothing(benchmark::State& state, int mode) {
+  const cdmp::Trajectory traj = smoothing_demo(state.range(0), state.range(1) == 1);
   cdmp::FitOptions options;
   options.smoothing.enabled = mode != 0;
   options.smoothing.automatic = mode == 1;
   for (auto _ : state) {
     const cdmp::CartesianDmp dmp = cdmp::fit(traj, options);
     benchmark::DoNotOptimize(dmp.weights_o.data());
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+// The parts of the default (auto) smoothing of the same demos, as the fit calls them: 0 the
+// choice (noise estimates, C_p searches, rest tests), 1 the position pass, 2 the orientation pass
+// (both at that choice).
+void BM_smoothing_part(benchmark::State& state, int part) {
+  const cdmp::Trajectory traj = smoothing_demo(state.range(0), state.range(1) == 1);
+  cdmp::SmoothingOptions options;
+  options.automatic = true;
+  const cdmp::SmoothingChoice choice = cdmp::choose_smoothing(traj.ts, traj.ps, traj.qs, options);
+  for (auto _ : state) {
+    if (part == 0) {
+      const cdmp::SmoothingChoice c = cdmp::choose_smoothing(traj.ts, traj.ps, traj.qs, options);
+      benchmark::DoNotOptimize(c.position_s);
+    } else if (part == 1) {
+      const cdmp::MatrixX3 ps = cdmp::smooth_positions(traj.ts, traj.ps, choice, options.degree);
+      benchmark::DoNotOptimize(ps.data());
+    } else {
+      const std::vector<cdmp::Quat> qs =
+          cdmp::smooth_orientations(traj.ts, traj.qs, choice, options.degree);
+      benchmark::DoNotOptimize(qs.data());
+    }
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
@@ -157,6 +188,13 @@ void register_all(bool quick) {
     auto* b = benchmark::RegisterBenchmark(name, BM_fit_smoothing, mode);
     b->ArgNames({"T", "noisy"})->Unit(benchmark::kMicrosecond);
     for (const int t : ts) b->Args({t, 0})->Args({t, 1});
+  }
+  for (const auto& [name, part] : {std::pair{"BM_smoothing_choose", 0},
+                                   {"BM_smoothing_positions", 1},
+                                   {"BM_smoothing_orientations", 2}}) {
+    auto* b = benchmark::RegisterBenchmark(name, BM_smoothing_part, part);
+    b->ArgNames({"T", "noisy"})->Unit(benchmark::kMicrosecond);
+    for (const int t : ts) b->Args({t, 1});
   }
   benchmark::RegisterBenchmark("BM_fit_long", BM_fit_long)
       ->ArgNames({"T", "N"})

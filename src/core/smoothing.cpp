@@ -464,7 +464,10 @@ std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& s
 class ChartSmoother {
  public:
   ChartSmoother(const std::vector<Quat>& ext, Smoother& smoother)
-      : ext_(ext), smoother_(smoother), coords_(static_cast<Eigen::Index>(ext.size()), 3) {}
+      : ext_(ext),
+        smoother_(smoother),
+        coords_(static_cast<Eigen::Index>(ext.size()), 3),
+        products_(static_cast<Eigen::Index>(ext.size()), 6) {}
 
   // r_hat_j (rows j - first of out) for the samples first..last in the chart at ext[centre].
   void smooth(Eigen::Index centre, Eigen::Index first, Eigen::Index last, MatrixX3& out) {
@@ -474,9 +477,73 @@ class ChartSmoother {
     out.resize(last - first + 1, 3);
     smooth_range(smoother_, coords_, first, last, out, nullptr,
                  [this](Eigen::Index lo, Eigen::Index hi) { cover(lo, hi); });
+    correct(first, last, out);
   }
 
  private:
+  // Adds to r_hat_j (rows j - first of out) the third-order term by which the chart at c
+  // differs from the chart at q_j (smooth_in_block_charts): E_j = (tr(C_j) I - C_j) a_j / 12,
+  // C_j = sum_k w_jk a_k a_k^T - abar_j abar_j^T the spread of the window about its weighted
+  // mean abar_j = r_hat_j. C_j, a window sum that changes over h samples, is computed at knots
+  // about h / 12 samples apart and between them interpolated by cubic Hermite segments with
+  // the knots' central-difference slopes (continuous in value and slope, so that the
+  // correction adds no kinks for the difference stencils to turn into spikes of the
+  // acceleration).
+  void correct(Eigen::Index first, Eigen::Index last, MatrixX3& out) {
+    const auto apply = [&](Eigen::Index j, const Eigen::Matrix3d& c) {
+      const Eigen::Vector3d a = coords_.row(j).transpose();
+      out.row(j - first) += ((c.trace() * a - c * a) / 12.0).transpose();
+    };
+    if (first == last) {
+      apply(first, spread(first, out.row(0)));
+      return;
+    }
+    const Eigen::Index step = std::max<Eigen::Index>(smoother_.half() / 12, 1);
+    const Eigen::Index n = (last - first + step - 1) / step;
+    knots_.resize(static_cast<std::size_t>(n + 1));
+    spreads_.resize(static_cast<std::size_t>(n + 1));
+    for (Eigen::Index i = 0; i <= n; ++i) {
+      knots_[i] = first + (i * (last - first) + n / 2) / n;
+      spreads_[i] = spread(knots_[i], out.row(knots_[i] - first));
+    }
+    // The slope at knot i per sample, by central differences (one-sided at the ends).
+    const auto slope = [&](Eigen::Index i) -> Eigen::Matrix3d {
+      const Eigen::Index lo = std::max<Eigen::Index>(i - 1, 0);
+      const Eigen::Index hi = std::min<Eigen::Index>(i + 1, n);
+      return (spreads_[hi] - spreads_[lo]) / static_cast<double>(knots_[hi] - knots_[lo]);
+    };
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double span = static_cast<double>(knots_[i + 1] - knots_[i]);
+      const Eigen::Matrix3d m0 = span * slope(i);
+      const Eigen::Matrix3d m1 = span * slope(i + 1);
+      const Eigen::Index end = i + 1 < n ? knots_[i + 1] : knots_[i + 1] + 1;
+      for (Eigen::Index j = knots_[i]; j < end; ++j) {
+        const double t = static_cast<double>(j - knots_[i]) / span;
+        const double t2 = t * t;
+        const double t3 = t2 * t;
+        apply(j, (2.0 * t3 - 3.0 * t2 + 1.0) * spreads_[i] + (t3 - 2.0 * t2 + t) * m0 +
+                     (3.0 * t2 - 2.0 * t3) * spreads_[i + 1] + (t3 - t2) * m1);
+      }
+    }
+  }
+
+  // C_j for the window mean abar (row j of the smoothed chart coordinates).
+  Eigen::Matrix3d spread(Eigen::Index j, const Eigen::RowVector3d& abar) {
+    Eigen::Index lo = 0;
+    Eigen::Index hi = 0;
+    const double* row = smoother_.row(j, lo, hi);
+    const Eigen::Map<const Eigen::VectorXd> w(row, hi - lo + 1);
+    Eigen::Matrix3d c;
+    for (int u = 0; u < 3; ++u) {
+      for (int v = u; v < 3; ++v) {
+        c(u, v) = w.dot(products_.col(3 * u + v - u * (u + 1) / 2).segment(lo, hi - lo + 1)) -
+                  abar(u) * abar(v);
+        c(v, u) = c(u, v);
+      }
+    }
+    return c;
+  }
+
   // The chart coordinates of ext[lo..hi] computed (windows slide forward: only the new ones).
   void cover(Eigen::Index lo, Eigen::Index hi) {
     if (have_lo_ > have_hi_) {
@@ -493,12 +560,20 @@ class ChartSmoother {
   void compute(Eigen::Index from, Eigen::Index to) {
     for (Eigen::Index k = from; k <= to; ++k) {
       coords_.row(k) = rotation_vector(ext_[k] * centre_inv_).transpose();
+      for (int u = 0; u < 3; ++u) {
+        for (int v = u; v < 3; ++v) {
+          products_(k, 3 * u + v - u * (u + 1) / 2) = coords_(k, u) * coords_(k, v);
+        }
+      }
     }
   }
 
   const std::vector<Quat>& ext_;
   Smoother& smoother_;
   MatrixX3 coords_;  // (ext size x 3) a_k of the current chart, valid on [have_lo_, have_hi_]
+  Eigen::Matrix<double, Eigen::Dynamic, 6> products_;  // a_ku a_kv (u <= v) of coords_
+  std::vector<Eigen::Index> knots_;                    // scratch of correct
+  std::vector<Eigen::Matrix3d> spreads_;               // C at knots_
   Quat centre_inv_;
   Eigen::Index have_lo_ = 1;
   Eigen::Index have_hi_ = 0;
@@ -509,12 +584,16 @@ class ChartSmoother {
 // and accelerations.
 double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); }
 
-// The smoothed orientations of ext[m .. m + count) in charts at the centres c_i = m + i B (and
-// the last sample), B = block: sample j in [c_i, c_{i+1}] is smoothed in the charts at q_{c_i}
-// (x) and at q_{c_{i+1}} (y) and the two are blended, q_hat_j = exp(w 2 qlog_short(y x^-1)) x,
-// w = blend_weight((j - c_i) / (c_{i+1} - c_i)). Each chart takes the logs of the 2 B + 2 h + 1
-// samples that its outputs' windows cover: about (2 + 2 h / B) T logs in all, against one per
-// pair of samples in a window in the chart of each sample (smooth_in_own_charts).
+// The smoothed orientations of ext[m .. m + count) in one chart per block of at most B = block
+// samples: the range is cut into n = ceil(count / B) blocks [b_i, b_{i+1}), b_i = m + floor(i
+// count / n), and block i is smoothed in the chart at its middle sample c_i. Across each boundary
+// b_i the result passes from the left chart's (x) to the right chart's (y) over the W = max(B / 4,
+// 2) samples from t_i = b_i - floor(W / 2): q_hat_j = exp(w 2 qlog_short(y x^-1)) x, w =
+// blend_weight((j - t_i) / W); every other sample is in its block's chart alone. Each chart
+// takes the logs of the samples its outputs' windows cover (its block, W / 2 and h either side):
+// about (1 + (W + 2 h) / B) T logs in all, 2.25 T for B = 2 h, and (1 + W / B) T sums of a
+// window (against one log per pair of samples in a window in the chart of each sample,
+// smooth_in_own_charts).
 //
 // What this changes. Let a_k = log(q_k q_c^-1) in the chart at c, b = log(q_j q_c^-1),
 // abar = sum_k w_k a_k (sum_k w_k = 1). By the Baker-Campbell-Hausdorff series (full-angle
@@ -522,38 +601,46 @@ double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)
 // exp(sum_k w_k BCH(a_k, -b)) q_j = exp(abar + E) q_c with the first and second order terms of
 // the two charts equal and E = -(1/12) sum_k w_k (a_k - abar) x ((a_k - abar) x b) + O(|a|^4):
 // |E| <= (1/12) |b| sum_k |w_k| |a_k - abar|^2, second order in the window's angle times the
-// angle |b| from the chart's centre (at most B samples of rotation), and zero for a rotation
-// about a fixed axis. The blend stays within the two charts' results.
+// angle |b| from the chart's centre (the rotation over at most B / 2 + W / 2 + 1 samples), and
+// zero for a rotation about a fixed axis. The blend stays within the two charts' results.
 std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
                                          Eigen::Index m, Eigen::Index count, Eigen::Index block) {
-  std::vector<Eigen::Index> centres;
-  for (Eigen::Index c = m; c < m + count - 1; c += block) centres.push_back(c);
-  centres.push_back(m + count - 1);
+  const Eigen::Index blocks = (count + block - 1) / block;
+  const Eigen::Index width = std::max<Eigen::Index>(block / 4, 2);
+  const auto boundary = [&](Eigen::Index i) { return m + i * count / blocks; };
   ChartSmoother charts(ext, smoother);
   std::vector<Quat> out(static_cast<std::size_t>(count));
+  const auto in_chart = [&](const MatrixX3& r, Eigen::Index row, Eigen::Index centre) {
+    return qmul(from_rotation_vector(r.row(row).transpose()), ext[centre]);
+  };
   MatrixX3 previous;
   MatrixX3 current;
   Eigen::Index previous_first = m;
-  for (std::size_t i = 0; i < centres.size(); ++i) {
-    const Eigen::Index first = i > 0 ? centres[i - 1] : centres[i];
-    const Eigen::Index last = i + 1 < centres.size() ? centres[i + 1] : centres[i];
-    charts.smooth(centres[i], first, last, current);
-    if (i > 0) {
-      const Eigen::Index c0 = centres[i - 1];
-      const Eigen::Index c1 = centres[i];
-      for (Eigen::Index j = c0; j <= c1; ++j) {
-        const double w = blend_weight(static_cast<double>(j - c0) / static_cast<double>(c1 - c0));
-        const Quat x =
-            qmul(from_rotation_vector(previous.row(j - previous_first).transpose()), ext[c0]);
-        const Quat y = qmul(from_rotation_vector(current.row(j - c0).transpose()), ext[c1]);
-        out[j - m] = w == 0.0 ? x
-                     : w == 1.0
-                         ? y
-                         : qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
+  Eigen::Index previous_centre = m;
+  for (Eigen::Index i = 0; i < blocks; ++i) {
+    const Eigen::Index start = boundary(i);
+    const Eigen::Index end = boundary(i + 1);  // the block is [start, end)
+    const Eigen::Index centre = (start + end - 1) / 2;
+    // The outputs of this chart: its block with the transitions either side.
+    const Eigen::Index first = i > 0 ? start - width / 2 : start;
+    const Eigen::Index last = i + 1 < blocks ? end - width / 2 + width - 1 : end - 1;
+    charts.smooth(centre, first, last, current);
+    const Eigen::Index alone = i > 0 ? first + width : start;
+    const Eigen::Index next = i + 1 < blocks ? end - width / 2 : end;
+    for (Eigen::Index j = alone; j < next; ++j) out[j - m] = in_chart(current, j - first, centre);
+    for (Eigen::Index j = first; j < alone; ++j) {  // the transition from the previous chart
+      const double w = blend_weight(static_cast<double>(j - first) / static_cast<double>(width));
+      const Quat x = in_chart(previous, j - previous_first, previous_centre);
+      if (w == 0.0) {
+        out[j - m] = x;
+        continue;
       }
+      const Quat y = in_chart(current, j - first, centre);
+      out[j - m] = qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
     }
     std::swap(previous, current);
     previous_first = first;
+    previous_centre = centre;
   }
   return out;
 }
@@ -886,10 +973,11 @@ std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::v
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
-  // The default spacing of the charts: the shared row's half width (the window's half), or one
+  // The default blocks of the charts: twice the shared row's half width (a window), or one
   // chart per sample where there is no shared row (an uneven grid: each sample has its own row
-  // anyway, the logs are not what dominates).
-  if (block <= 0) block = std::max<Eigen::Index>(smoother.half(), 1);
+  // anyway, the logs are not what dominates) or where the window is a few samples (h < 4: too
+  // short a block for a transition, and few logs per sample anyway).
+  if (block <= 0) block = smoother.half() >= 4 ? 2 * smoother.half() : 1;
   std::vector<Quat> out = block == 1
                               ? smooth_in_own_charts(ext, smoother, mirror.before, count)
                               : smooth_in_block_charts(ext, smoother, mirror.before, count, block);
