@@ -2,8 +2,10 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <string>
 #include <unsupported/Eigen/FFT>
 #include <vector>
@@ -145,8 +147,14 @@ class Smoother {
   // The row for samples at scaled times u (t_k - t_j) / sigma: weighted least squares of the
   // polynomial, whose value at u = 0 is the constant coefficient, e_0^T G^-1 B^T W.
   void weights(const Eigen::VectorXd& u, Eigen::VectorXd& row) const {
+    local_regression_row(u, degree_, row);
+  }
+
+ public:
+  // The row of local polynomial regression of `degree` for samples at scaled times u (weights).
+  static void local_regression_row(const Eigen::VectorXd& u, int degree, Eigen::VectorXd& row) {
     const Eigen::Index size = u.size();
-    const int terms = static_cast<int>(std::min<Eigen::Index>(degree_ + 1, size));
+    const int terms = static_cast<int>(std::min<Eigen::Index>(degree + 1, size));
     // The triweight kernel (1 - (u / 3)^2)^3 on |u| <= 3, whose standard deviation is 1 (in
     // units of sigma) like the Gaussian's it replaced: it falls to zero at the window's edge with
     // zero slope, so a sample entering or leaving the window as it slides changes the smoothed
@@ -157,17 +165,28 @@ class Smoother {
       return m > 0.0 ? m * m * m : 0.0;
     };
     const double edge_weight = 1e-2;
-    Gram gram = Gram::Zero(terms, terms);
-    Moments powers(terms);
+    // G = sum_k weight_k p_k p_k^T, p_k = (1, u_k, .., u_k^(terms - 1)), in plain arrays (each
+    // entry (weight p_ki) p_kj, as Eigen's outer product forms it, at a fraction of its cost for
+    // these small sizes).
+    std::array<std::array<double, kMaxDegree + 1>, kMaxDegree + 1> sums{};
+    std::array<double, kMaxDegree + 1> powers{};
+    std::array<double, kMaxDegree + 1> scaled{};
     for (Eigen::Index k = 0; k < size; ++k) {
       // Samples taken in beyond the window weigh like its edge, not (almost) nothing.
       const double weight = std::abs(u(k)) <= kWindowSigmas * (1.0 + kReachTolerance)
                                 ? std::max(kernel(u(k)), 1e-12)
                                 : edge_weight;
-      powers(0) = 1.0;
-      for (int d = 1; d < terms; ++d) powers(d) = powers(d - 1) * u(k);
-      gram.noalias() += weight * powers * powers.transpose();
+      powers[0] = 1.0;
+      for (int d = 1; d < terms; ++d) powers[d] = powers[d - 1] * u(k);
+      for (int d = 0; d < terms; ++d) scaled[d] = weight * powers[d];
+      for (int e = 0; e < terms; ++e) {
+        for (int d = 0; d < terms; ++d) sums[d][e] += scaled[d] * powers[e];
+      }
       row(k) = weight;
+    }
+    Gram gram(terms, terms);
+    for (int e = 0; e < terms; ++e) {
+      for (int d = 0; d < terms; ++d) gram(d, e) = sums[d][e];
     }
     Moments e0 = Moments::Zero(terms);
     e0(0) = 1.0;
@@ -183,6 +202,7 @@ class Smoother {
     }
   }
 
+ private:
   const Eigen::VectorXd& ts_;
   double sigma_;
   double reach_;
@@ -682,20 +702,24 @@ class PeriodicRows {
   }
 
  private:
-  Entry make(double sigma) const {
+  Entry make(double sigma) {
     Entry out;
     out.sigma = sigma;
     const Eigen::Index count = ts_.size();
     const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
-    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
-    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
-    const Eigen::Index h = smoother.half();
-    if (h < 0 || h > mirror.before || h > count - 2) return out;
-    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
-      if (!smoother.interior(j)) return out;
+    if (!on_grid(sigma, mirror.before, out)) {
+      const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+      Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+      const Eigen::Index h = smoother.half();
+      if (h < 0 || h > mirror.before || h > count - 2) return out;
+      for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+        if (!smoother.interior(j)) return out;
+      }
+      out.usable = true;
+      out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
     }
-    out.usable = true;
-    out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
+    if (!out.usable) return out;
+    const Eigen::Index h = (out.row.size() - 1) / 2;
     // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros, in blocks
     // of lags l0.. whose sums stop at k = 2h - l0 (the terms beyond are the padding's zeros).
     Eigen::VectorXd padded = Eigen::VectorXd::Zero(4 * h + 1);
@@ -710,8 +734,53 @@ class PeriodicRows {
     return out;
   }
 
+  // What the code above finds from the stamps mirrored by m (the Smoother on them and its test
+  // of every sample), without building them, where the stamps lie so near their grid that the
+  // answer is certain: the stamps' largest deviation from the line t_0 + j step, dev, moves
+  // the mirrored stamps' differences from a whole number of their grid's steps by at most
+  // 12 dev and the rounding (3 dev for a mirrored stamp, as much again through the step), so
+  // with 3 sigma farther than that from both h and h + 1 steps every sample is interior. Sets
+  // `out` (usable, row) and returns true where it decides; false where the test must run.
+  bool on_grid(double sigma, Eigen::Index m, Entry& out) {
+    const Eigen::Index count = ts_.size();
+    if (deviation_ < 0.0) {
+      const double step = (ts_(count - 1) - ts_(0)) / static_cast<double>(count - 1);
+      deviation_ = 0.0;
+      for (Eigen::Index j = 0; j < count; ++j) {
+        deviation_ =
+            std::max(deviation_, std::abs(ts_(j) - (ts_(0) + static_cast<double>(j) * step)));
+      }
+      near_grid_ = deviation_ <= 0.1 * kEvenGridTolerance * step;
+    }
+    if (!near_grid_) return false;
+    // The first and last mirrored stamps and the step, as reflected_times and Smoother form them.
+    const Eigen::Index total = count + 2 * m;
+    const double first = m > 0 ? 2.0 * ts_(0) - ts_(m) : ts_(0);
+    const double last = m > 0 ? 2.0 * ts_(count - 1) - ts_(count - 1 - m) : ts_(count - 1);
+    const double step = (last - first) / static_cast<double>(total - 1);
+    const double reach = kWindowSigmas * sigma * (1.0 + kReachTolerance);
+    const auto h = static_cast<Eigen::Index>(std::floor(reach / step));
+    const double scale = 3.0 * std::max(std::abs(ts_(0)), std::abs(ts_(count - 1))) + step;
+    const double slack = 12.0 * deviation_ + 64.0 * std::numeric_limits<double>::epsilon() * scale;
+    if (!(reach - static_cast<double>(h) * step > slack &&
+          static_cast<double>(h + 1) * step - reach > slack)) {
+      return false;
+    }
+    if (2 * h + 1 < degree_ + 1 || 2 * h + 1 > total || h > m || h > count - 2) return true;
+    Eigen::VectorXd offsets(2 * h + 1);
+    for (Eigen::Index d = -h; d <= h; ++d) {
+      offsets(d + h) = static_cast<double>(d) * step / sigma;
+    }
+    out.row.resize(2 * h + 1);
+    Smoother::local_regression_row(offsets, degree_, out.row);
+    out.usable = true;
+    return true;
+  }
+
   const Eigen::VectorXd& ts_;
   int degree_;
+  double deviation_ = -1.0;  // on_grid's dev, -1: not yet computed
+  bool near_grid_ = false;
   std::vector<Entry> entries_;  // one per sigma asked for (a score of candidates at most)
 };
 
