@@ -22,6 +22,7 @@ namespace {
 // deviation is sigma (Smoother::weights).
 constexpr double kWindowSigmas = 3.0;
 constexpr int kMaxDegree = 4;
+constexpr double kPi = 3.141592653589793;
 
 using Gram =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1, kMaxDegree + 1>;
@@ -853,8 +854,11 @@ class MallowsCp {
   // a_l = sum_i y_i . y_{i+l} the linear autocorrelation of y and s_m = sum_i y_i . y_{m-i} its
   // linear self-convolution (both over 0..K), and R_{N-l} = R_l. Both come from one FFT Y of y
   // zero-padded to a power of two M >= 2 T - 1 (no wrap): a = F^-1 |Y|^2, s = F^-1 Y^2 (half the
-  // size the period itself would need). Each axis has its mean removed first: L reproduces
-  // constants, so the residual is the same, and the sums lose fewer digits.
+  // size the period itself would need), and with one inverse FFT: the sequence u_l = s_{N-l}
+  // (mod M) has the spectrum e^{-2 pi i f N / M} conj(S_f) (s real), so 2 a_l + s_l + s_{N-l} =
+  // F^-1 (2 |Y|^2 + S + e^{-2 pi i f N / M} conj(S)), S = Y^2, a real sequence (the spectrum is
+  // Hermitian; at f = M / 2 the factor is (-1)^N = 1). Each axis has its mean removed first: L
+  // reproduces constants, so the residual is the same, and the sums lose fewer digits.
   void autocorrelation() {
     const Eigen::Index count = ts_.size();
     const Eigen::Index last = count - 1;
@@ -877,14 +881,15 @@ class MallowsCp {
       power.real() += spectrum.cwiseAbs2();
       square += spectrum.cwiseProduct(spectrum);
     }
-    Eigen::VectorXd a;
-    Eigen::VectorXd convolution;
-    fft.inv(a, power, size);
-    fft.inv(convolution, square, size);
-    lags_.resize(period);
-    for (Eigen::Index l = 0; l <= last; ++l) {
-      lags_(l) = 2.0 * a(l) + convolution(l) + convolution(period - l) - 2.0 * ends(l);
+    const double turn = -2.0 * kPi * static_cast<double>(period) / static_cast<double>(size);
+    for (Eigen::Index f = 0; f <= size / 2; ++f) {
+      const std::complex<double> shift = std::polar(1.0, turn * static_cast<double>(f));
+      power(f) = 2.0 * power(f) + square(f) + shift * std::conj(square(f));
     }
+    Eigen::VectorXd sums;  // 2 a_l + s_l + s_{N-l}
+    fft.inv(sums, power, size);
+    lags_.resize(period);
+    for (Eigen::Index l = 0; l <= last; ++l) lags_(l) = sums(l) - 2.0 * ends(l);
     for (Eigen::Index l = last + 1; l < period; ++l) lags_(l) = lags_(period - l);
   }
 
