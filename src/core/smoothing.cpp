@@ -423,8 +423,12 @@ void keep_ends(const Eigen::VectorXd& ts, double reach, const Eigen::Vector3d& d
   const double f = fade((t1 - t0) / reach);
   const Eigen::Vector3d a = (d_start - f * d_end) / (1.0 - f * f);
   const Eigen::Vector3d b = (d_end - f * d_start) / (1.0 - f * f);
+  if (a.isZero(0.0) && b.isZero(0.0)) return;  // both ends at rest: nothing to correct
   for (Eigen::Index j = 0; j < count; ++j) {
-    apply(j, Eigen::Vector3d(a * fade((ts(j) - t0) / reach) + b * fade((t1 - ts(j)) / reach)));
+    const double fa = fade((ts(j) - t0) / reach);
+    const double fb = fade((t1 - ts(j)) / reach);
+    if (fa == 0.0 && fb == 0.0) continue;  // beyond reach of both ends
+    apply(j, Eigen::Vector3d(a * fa + b * fb));
   }
 }
 
