@@ -89,13 +89,13 @@ MatrixX3 smooth_positions(const Eigen::VectorXd& ts, const MatrixX3& ps,
 /// a window are mapped to full-angle rotation vectors a_k = 2 qlog_short(q_k * conj(q_c)) in the
 /// chart at a sample q_c, a is smoothed as above and mapped back, from_rotation_vector(a_hat_j) *
 /// q_c. On an even grid with a shared row of half width h >= 4 the samples are cut into blocks
-/// of at most 2 h, each smoothed in the chart at its middle sample, and across each boundary the
-/// result passes from one block's chart to the next one's by a quintic smoothstep over h / 2
-/// samples: O(T) logs whatever the window. It differs from smoothing each sample in its own chart
-/// (c = j) by at most |b| sum_k |w_k| |a_k - abar|^2 / 12 to third order (b the rotation from the
-/// chart's centre to q_j, over at most 1.25 h + 1 samples, abar the window's weighted mean: second
-/// order in the window's angle, zero about a fixed axis; smoothing.cpp derives it). On an uneven
-/// grid (or h < 4) each sample has its own chart. The window must span less than pi of rotation.
+/// of at most 3 h, each smoothed in the chart at its middle sample with the third-order term by
+/// which that chart differs from each sample's own added (Baker-Campbell-Hausdorff, derived in
+/// smoothing.cpp; left out, it would be up to |b| sum_k |w_k| |a_k - abar|^2 / 12, b the rotation
+/// from the chart's centre to q_j over at most 1.75 h + 1 samples, abar the window's weighted
+/// mean), and across each boundary the result passes from one block's chart to the next one's by
+/// a quintic smoothstep over h / 2 samples: O(T) logs whatever the window. On an uneven grid (or
+/// h < 4) each sample has its own chart. The window must span less than pi of rotation.
 /// The output is unit (normalized), sign- continuous with the input (each output has the sign of
 /// its input sample), and the ends are as for positions (mirrored in the chart of each sample:
 /// q_{-k} = q_k).

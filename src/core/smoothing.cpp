@@ -612,13 +612,15 @@ double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)
 // The smoothed orientations of ext[m .. m + count) in one chart per block of at most B = block
 // samples: the range is cut into n = ceil(count / B) blocks [b_i, b_{i+1}), b_i = m + floor(i
 // count / n), and block i is smoothed in the chart at its middle sample c_i. Across each boundary
-// b_i the result passes from the left chart's (x) to the right chart's (y) over the W = max(B / 4,
+// b_i the result passes from the left chart's (x) to the right chart's (y) over the W = max(B / 6,
 // 2) samples from t_i = b_i - floor(W / 2): q_hat_j = exp(w 2 qlog_short(y x^-1)) x, w =
 // blend_weight((j - t_i) / W); every other sample is in its block's chart alone. Each chart
 // takes the logs of the samples its outputs' windows cover (its block, W / 2 and h either side):
-// about (1 + (W + 2 h) / B) T logs in all, 2.25 T for B = 2 h, and (1 + W / B) T sums of a
+// about (1 + (W + 2 h) / B) T logs in all, 1.83 T for B = 3 h, and (1 + W / B) T sums of a
 // window (against one log per pair of samples in a window in the chart of each sample,
-// smooth_in_own_charts).
+// smooth_in_own_charts). Each chart's third-order term (below) is added to its results
+// (ChartSmoother::correct), so that what is left of the difference from each sample's own chart
+// is of fourth order and the charts' results agree where they meet.
 //
 // What this changes. Let a_k = log(q_k q_c^-1) in the chart at c, b = log(q_j q_c^-1),
 // abar = sum_k w_k a_k (sum_k w_k = 1). By the Baker-Campbell-Hausdorff series (full-angle
@@ -627,11 +629,13 @@ double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)
 // the two charts equal and E = -(1/12) sum_k w_k (a_k - abar) x ((a_k - abar) x b) + O(|a|^4):
 // |E| <= (1/12) |b| sum_k |w_k| |a_k - abar|^2, second order in the window's angle times the
 // angle |b| from the chart's centre (the rotation over at most B / 2 + W / 2 + 1 samples), and
-// zero for a rotation about a fixed axis. The blend stays within the two charts' results.
+// zero for a rotation about a fixed axis. With (a x (a x b)) = a (a . b) - b |a|^2 and sum_k
+// w_k = 1, E = (tr(C) I - C) b / 12, C = sum_k w_k a_k a_k^T - abar abar^T, which correct adds
+// (b = a_j, the sample's own chart coordinate). The blend stays within the two charts' results.
 std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
                                          Eigen::Index m, Eigen::Index count, Eigen::Index block) {
   const Eigen::Index blocks = (count + block - 1) / block;
-  const Eigen::Index width = std::max<Eigen::Index>(block / 4, 2);
+  const Eigen::Index width = std::max<Eigen::Index>(block / 6, 2);
   const auto boundary = [&](Eigen::Index i) { return m + i * count / blocks; };
   ChartSmoother charts(ext, smoother);
   std::vector<Quat> out(static_cast<std::size_t>(count));
@@ -1051,11 +1055,11 @@ std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::v
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
-  // The default blocks of the charts: twice the shared row's half width (a window), or one
+  // The default blocks of the charts: three times the shared row's half width, or one
   // chart per sample where there is no shared row (an uneven grid: each sample has its own row
   // anyway, the logs are not what dominates) or where the window is a few samples (h < 4: too
   // short a block for a transition, and few logs per sample anyway).
-  if (block <= 0) block = smoother.half() >= 4 ? 2 * smoother.half() : 1;
+  if (block <= 0) block = smoother.half() >= 4 ? 3 * smoother.half() : 1;
   std::vector<Quat> out = block == 1
                               ? smooth_in_own_charts(ext, smoother, mirror.before, count)
                               : smooth_in_block_charts(ext, smoother, mirror.before, count, block);

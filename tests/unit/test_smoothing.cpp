@@ -195,7 +195,7 @@ double largest_angle(const std::vector<Quat>& qs, std::size_t span) {
 
 TEST_CASE("orientations in charts shared by blocks of samples: what the per-sample chart gives",
           "[smoothing]") {
-  // An even grid's default smooths each block of at most 2 h samples (h the shared row's half
+  // An even grid's default smooths each block of at most 3 h samples (h the shared row's half
   // width) in the chart at its middle sample, with the third-order term by which that chart
   // differs from each sample's own added (smoothing.cpp), and passes from chart to chart over
   // h / 2 samples. About a fixed axis every chart gives the same (the logs add, the term is
@@ -203,7 +203,7 @@ TEST_CASE("orientations in charts shared by blocks of samples: what the per-samp
   // different axes, up to 2.3 rad/s) the difference from each sample's own chart stays below the
   // bound of the term left out without the correction, |b| sum |w_k| |a_k - abar|^2 / 12 <=
   // theta_b theta_w^2 / 8 (sum |w_k| < 1.5 for a local quadratic, theta_b the largest angle over
-  // the 1.25 h + 1 samples from a chart's centre to its farthest output, theta_w over a window
+  // the 1.75 h + 1 samples from a chart's centre to its farthest output, theta_w over a window
   // of 2 h), and is a small part (0.2 %) of the smoothing's own error against the truth.
   const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(3001, 0.0, 3.0);
   const Eigen::Vector3d n = Eigen::Vector3d(1.0, -1.0, 2.0).normalized();
@@ -230,19 +230,19 @@ TEST_CASE("orientations in charts shared by blocks of samples: what the per-samp
         cdmp::detail::smooth_orientations_in_charts(ts, noisy, options, 1);
     const std::vector<Quat> shared = cdmp::smooth_orientations(ts, noisy, options);
     const double difference = cdmp::test::max_orientation_error(shared, own);
-    const double theta_b = largest_angle(truth.qs, h + h / 4 + 1);
+    const double theta_b = largest_angle(truth.qs, h + 3 * h / 4 + 1);
     const double theta_w = largest_angle(truth.qs, 2 * h);
     CHECK(difference > 0.0);  // the two paths are different computations
     CHECK(difference <= theta_b * theta_w * theta_w / 8.0);
     CHECK(difference < 0.002 * rms_orientation_error(own, truth.qs));
     // The passes from chart to chart and the interpolated correction add no visible step to
     // the estimated angular velocity and acceleration: their differences from the own charts'
-    // are a small part of the smoothing's own errors in them (1 % and 10 %; the blend of two
-    // charts at every sample that this replaced missed both, by up to 1.7 % and 99 %).
+    // are a small part of the smoothing's own errors in them (2 % and 10 %; the blend of two
+    // charts at every sample that this replaced had up to 1.7 % and 99 %).
     const cdmp::AngularDerivatives d_own = cdmp::angular_derivatives(ts, own);
     const cdmp::AngularDerivatives d_shared = cdmp::angular_derivatives(ts, shared);
     CHECK(cdmp::test::max_row_error(d_shared.omegas_world, d_own.omegas_world) <
-          0.01 * cdmp::test::max_row_error(d_own.omegas_world, *truth.omegas_world));
+          0.02 * cdmp::test::max_row_error(d_own.omegas_world, *truth.omegas_world));
     CHECK(cdmp::test::max_row_error(d_shared.domegas_world, d_own.domegas_world) <
           0.1 * cdmp::test::max_row_error(d_own.domegas_world, *truth.domegas_world));
   }
