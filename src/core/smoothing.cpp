@@ -740,7 +740,8 @@ class PeriodicRows {
         deviation_ =
             std::max(deviation_, std::abs(ts_(j) - (ts_(0) + static_cast<double>(j) * step)));
       }
-      near_grid_ = deviation_ <= 0.1 * kEvenGridTolerance * step;
+      // A tenth of evenly_spaced's 1e-6 of a step: the mirrored stamps are then even too.
+      near_grid_ = deviation_ <= 1e-7 * step;
     }
     if (!near_grid_) return false;
     // The first and last mirrored stamps and the step, as reflected_times and Smoother form them.
