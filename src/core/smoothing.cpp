@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <string>
 #include <unsupported/Eigen/FFT>
 #include <vector>
@@ -20,6 +21,7 @@ namespace {
 // deviation is sigma (Smoother::weights).
 constexpr double kWindowSigmas = 3.0;
 constexpr int kMaxDegree = 4;
+constexpr double kPi = 3.141592653589793;
 
 using Gram =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1, kMaxDegree + 1>;
@@ -126,8 +128,14 @@ class Smoother {
   // The row for samples at scaled times u (t_k - t_j) / sigma: weighted least squares of the
   // polynomial, whose value at u = 0 is the constant coefficient, e_0^T G^-1 B^T W.
   void weights(const Eigen::VectorXd& u, Eigen::VectorXd& row) const {
+    local_regression_row(u, degree_, row);
+  }
+
+ public:
+  // The row of local polynomial regression of `degree` for samples at scaled times u (weights).
+  static void local_regression_row(const Eigen::VectorXd& u, int degree, Eigen::VectorXd& row) {
     const Eigen::Index size = u.size();
-    const int terms = static_cast<int>(std::min<Eigen::Index>(degree_ + 1, size));
+    const int terms = static_cast<int>(std::min<Eigen::Index>(degree + 1, size));
     // The triweight kernel (1 - (u / 3)^2)^3 on |u| <= 3, whose standard deviation is 1 (in
     // units of sigma) like the Gaussian's it replaced: it falls to zero at the window's edge with
     // zero slope, so a sample entering or leaving the window as it slides changes the smoothed
@@ -146,10 +154,12 @@ class Smoother {
     // sum_k w_k u_k^m, m = 0 .. 2 degree: one vectorized sum per moment.
     const int orders = 2 * terms - 1;
     double moments[2 * kMaxDegree + 1];
-    scratch_ = weights;
+    // Reused by every row of the thread: no allocation once it has the largest window's size.
+    thread_local Eigen::ArrayXd scratch;
+    scratch = weights;
     for (int m = 0; m < orders; ++m) {
-      moments[m] = scratch_.sum();
-      if (m + 1 < orders) scratch_ *= us;
+      moments[m] = scratch.sum();
+      if (m + 1 < orders) scratch *= us;
     }
     Gram gram(terms, terms);
     for (int a = 0; a < terms; ++a) {
@@ -159,20 +169,20 @@ class Smoother {
     e0(0) = 1.0;
     const Moments a = gram.ldlt().solve(e0);
     // The fitted polynomial's value at each u by Horner's rule, times the sample's weight.
-    scratch_.setConstant(a(terms - 1));
-    for (int d = terms - 2; d >= 0; --d) scratch_ = scratch_ * us + a(d);
-    weights *= scratch_;
+    scratch.setConstant(a(terms - 1));
+    for (int d = terms - 2; d >= 0; --d) scratch = scratch * us + a(d);
+    weights *= scratch;
   }
 
+ private:
   const Eigen::VectorXd& ts_;
   double sigma_;
   double reach_;
   int degree_;
   Eigen::Index half_ = -1;
-  Eigen::VectorXd shared_;          // (2h + 1) the interior row of an even grid
-  Eigen::VectorXd own_;             // the row of the last non-interior sample
-  Eigen::VectorXd offsets_;         // scratch: scaled times of a window
-  mutable Eigen::ArrayXd scratch_;  // weights' powers and polynomial values
+  Eigen::VectorXd shared_;   // (2h + 1) the interior row of an even grid
+  Eigen::VectorXd own_;      // the row of the last non-interior sample
+  Eigen::VectorXd offsets_;  // scratch: scaled times of a window
 };
 
 // The smoothed values at the samples first..last of `source` (rows j - first of out): each run
@@ -384,8 +394,12 @@ void keep_ends(const Eigen::VectorXd& ts, double reach, const Eigen::Vector3d& d
   const double f = fade((t1 - t0) / reach);
   const Eigen::Vector3d a = (d_start - f * d_end) / (1.0 - f * f);
   const Eigen::Vector3d b = (d_end - f * d_start) / (1.0 - f * f);
+  if (a.isZero(0.0) && b.isZero(0.0)) return;  // both ends at rest: nothing to correct
   for (Eigen::Index j = 0; j < count; ++j) {
-    apply(j, Eigen::Vector3d(a * fade((ts(j) - t0) / reach) + b * fade((t1 - ts(j)) / reach)));
+    const double fa = fade((ts(j) - t0) / reach);
+    const double fb = fade((t1 - ts(j)) / reach);
+    if (fa == 0.0 && fb == 0.0) continue;  // beyond reach of both ends
+    apply(j, Eigen::Vector3d(a * fa + b * fb));
   }
 }
 
@@ -455,7 +469,10 @@ std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& s
 class ChartSmoother {
  public:
   ChartSmoother(const std::vector<Quat>& ext, Smoother& smoother)
-      : ext_(ext), smoother_(smoother), coords_(static_cast<Eigen::Index>(ext.size()), 3) {}
+      : ext_(ext),
+        smoother_(smoother),
+        coords_(static_cast<Eigen::Index>(ext.size()), 3),
+        products_(static_cast<Eigen::Index>(ext.size()), 6) {}
 
   // r_hat_j (rows j - first of out) for the samples first..last in the chart at ext[centre].
   void smooth(Eigen::Index centre, Eigen::Index first, Eigen::Index last, MatrixX3& out) {
@@ -465,9 +482,73 @@ class ChartSmoother {
     out.resize(last - first + 1, 3);
     smooth_range(smoother_, coords_, first, last, out, nullptr,
                  [this](Eigen::Index lo, Eigen::Index hi) { cover(lo, hi); });
+    correct(first, last, out);
   }
 
  private:
+  // Adds to r_hat_j (rows j - first of out) the third-order term by which the chart at c
+  // differs from the chart at q_j (smooth_in_block_charts): E_j = (tr(C_j) I - C_j) a_j / 12,
+  // C_j = sum_k w_jk a_k a_k^T - abar_j abar_j^T the spread of the window about its weighted
+  // mean abar_j = r_hat_j. C_j, a window sum that changes over h samples, is computed at knots
+  // about h / 12 samples apart and between them interpolated by cubic Hermite segments with
+  // the knots' central-difference slopes (continuous in value and slope, so that the
+  // correction adds no kinks for the difference stencils to turn into spikes of the
+  // acceleration).
+  void correct(Eigen::Index first, Eigen::Index last, MatrixX3& out) {
+    const auto apply = [&](Eigen::Index j, const Eigen::Matrix3d& c) {
+      const Eigen::Vector3d a = coords_.row(j).transpose();
+      out.row(j - first) += ((c.trace() * a - c * a) / 12.0).transpose();
+    };
+    if (first == last) {
+      apply(first, spread(first, out.row(0)));
+      return;
+    }
+    const Eigen::Index step = std::max<Eigen::Index>(smoother_.half() / 12, 1);
+    const Eigen::Index n = (last - first + step - 1) / step;
+    knots_.resize(static_cast<std::size_t>(n + 1));
+    spreads_.resize(static_cast<std::size_t>(n + 1));
+    for (Eigen::Index i = 0; i <= n; ++i) {
+      knots_[i] = first + (i * (last - first) + n / 2) / n;
+      spreads_[i] = spread(knots_[i], out.row(knots_[i] - first));
+    }
+    // The slope at knot i per sample, by central differences (one-sided at the ends).
+    const auto slope = [&](Eigen::Index i) -> Eigen::Matrix3d {
+      const Eigen::Index lo = std::max<Eigen::Index>(i - 1, 0);
+      const Eigen::Index hi = std::min<Eigen::Index>(i + 1, n);
+      return (spreads_[hi] - spreads_[lo]) / static_cast<double>(knots_[hi] - knots_[lo]);
+    };
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double span = static_cast<double>(knots_[i + 1] - knots_[i]);
+      const Eigen::Matrix3d m0 = span * slope(i);
+      const Eigen::Matrix3d m1 = span * slope(i + 1);
+      const Eigen::Index end = i + 1 < n ? knots_[i + 1] : knots_[i + 1] + 1;
+      for (Eigen::Index j = knots_[i]; j < end; ++j) {
+        const double t = static_cast<double>(j - knots_[i]) / span;
+        const double t2 = t * t;
+        const double t3 = t2 * t;
+        apply(j, (2.0 * t3 - 3.0 * t2 + 1.0) * spreads_[i] + (t3 - 2.0 * t2 + t) * m0 +
+                     (3.0 * t2 - 2.0 * t3) * spreads_[i + 1] + (t3 - t2) * m1);
+      }
+    }
+  }
+
+  // C_j for the window mean abar (row j of the smoothed chart coordinates).
+  Eigen::Matrix3d spread(Eigen::Index j, const Eigen::RowVector3d& abar) {
+    Eigen::Index lo = 0;
+    Eigen::Index hi = 0;
+    const double* row = smoother_.row(j, lo, hi);
+    const Eigen::Map<const Eigen::VectorXd> w(row, hi - lo + 1);
+    Eigen::Matrix3d c;
+    for (int u = 0; u < 3; ++u) {
+      for (int v = u; v < 3; ++v) {
+        c(u, v) = w.dot(products_.col(3 * u + v - u * (u + 1) / 2).segment(lo, hi - lo + 1)) -
+                  abar(u) * abar(v);
+        c(v, u) = c(u, v);
+      }
+    }
+    return c;
+  }
+
   // The chart coordinates of ext[lo..hi] computed (windows slide forward: only the new ones).
   void cover(Eigen::Index lo, Eigen::Index hi) {
     if (have_lo_ > have_hi_) {
@@ -484,12 +565,20 @@ class ChartSmoother {
   void compute(Eigen::Index from, Eigen::Index to) {
     for (Eigen::Index k = from; k <= to; ++k) {
       coords_.row(k) = rotation_vector(ext_[k] * centre_inv_).transpose();
+      for (int u = 0; u < 3; ++u) {
+        for (int v = u; v < 3; ++v) {
+          products_(k, 3 * u + v - u * (u + 1) / 2) = coords_(k, u) * coords_(k, v);
+        }
+      }
     }
   }
 
   const std::vector<Quat>& ext_;
   Smoother& smoother_;
   MatrixX3 coords_;  // (ext size x 3) a_k of the current chart, valid on [have_lo_, have_hi_]
+  Eigen::Matrix<double, Eigen::Dynamic, 6> products_;  // a_ku a_kv (u <= v) of coords_
+  std::vector<Eigen::Index> knots_;                    // scratch of correct
+  std::vector<Eigen::Matrix3d> spreads_;               // C at knots_
   Quat centre_inv_;
   Eigen::Index have_lo_ = 1;
   Eigen::Index have_hi_ = 0;
@@ -500,12 +589,18 @@ class ChartSmoother {
 // and accelerations.
 double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); }
 
-// The smoothed orientations of ext[m .. m + count) in charts at the centres c_i = m + i B (and
-// the last sample), B = block: sample j in [c_i, c_{i+1}] is smoothed in the charts at q_{c_i}
-// (x) and at q_{c_{i+1}} (y) and the two are blended, q_hat_j = exp(w 2 qlog_short(y x^-1)) x,
-// w = blend_weight((j - c_i) / (c_{i+1} - c_i)). Each chart takes the logs of the 2 B + 2 h + 1
-// samples that its outputs' windows cover: about (2 + 2 h / B) T logs in all, against one per
-// pair of samples in a window in the chart of each sample (smooth_in_own_charts).
+// The smoothed orientations of ext[m .. m + count) in one chart per block of at most B = block
+// samples: the range is cut into n = ceil(count / B) blocks [b_i, b_{i+1}), b_i = m + floor(i
+// count / n), and block i is smoothed in the chart at its middle sample c_i. Across each boundary
+// b_i the result passes from the left chart's (x) to the right chart's (y) over the W = max(B / 6,
+// 2) samples from t_i = b_i - floor(W / 2): q_hat_j = exp(w 2 qlog_short(y x^-1)) x, w =
+// blend_weight((j - t_i) / W); every other sample is in its block's chart alone. Each chart
+// takes the logs of the samples its outputs' windows cover (its block, W / 2 and h either side):
+// about (1 + (W + 2 h) / B) T logs in all, 1.83 T for B = 3 h, and (1 + W / B) T sums of a
+// window (against one log per pair of samples in a window in the chart of each sample,
+// smooth_in_own_charts). Each chart's third-order term (below) is added to its results
+// (ChartSmoother::correct), so that what is left of the difference from each sample's own chart
+// is of fourth order and the charts' results agree where they meet.
 //
 // What this changes. Let a_k = log(q_k q_c^-1) in the chart at c, b = log(q_j q_c^-1),
 // abar = sum_k w_k a_k (sum_k w_k = 1). By the Baker-Campbell-Hausdorff series (full-angle
@@ -513,38 +608,48 @@ double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)
 // exp(sum_k w_k BCH(a_k, -b)) q_j = exp(abar + E) q_c with the first and second order terms of
 // the two charts equal and E = -(1/12) sum_k w_k (a_k - abar) x ((a_k - abar) x b) + O(|a|^4):
 // |E| <= (1/12) |b| sum_k |w_k| |a_k - abar|^2, second order in the window's angle times the
-// angle |b| from the chart's centre (at most B samples of rotation), and zero for a rotation
-// about a fixed axis. The blend stays within the two charts' results.
+// angle |b| from the chart's centre (the rotation over at most B / 2 + W / 2 + 1 samples), and
+// zero for a rotation about a fixed axis. With (a x (a x b)) = a (a . b) - b |a|^2 and sum_k
+// w_k = 1, E = (tr(C) I - C) b / 12, C = sum_k w_k a_k a_k^T - abar abar^T, which correct adds
+// (b = a_j, the sample's own chart coordinate). The blend stays within the two charts' results.
 std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
                                          Eigen::Index m, Eigen::Index count, Eigen::Index block) {
-  std::vector<Eigen::Index> centres;
-  for (Eigen::Index c = m; c < m + count - 1; c += block) centres.push_back(c);
-  centres.push_back(m + count - 1);
+  const Eigen::Index blocks = (count + block - 1) / block;
+  const Eigen::Index width = std::max<Eigen::Index>(block / 6, 2);
+  const auto boundary = [&](Eigen::Index i) { return m + i * count / blocks; };
   ChartSmoother charts(ext, smoother);
   std::vector<Quat> out(static_cast<std::size_t>(count));
+  const auto in_chart = [&](const MatrixX3& r, Eigen::Index row, Eigen::Index centre) {
+    return qmul(from_rotation_vector(r.row(row).transpose()), ext[centre]);
+  };
   MatrixX3 previous;
   MatrixX3 current;
   Eigen::Index previous_first = m;
-  for (std::size_t i = 0; i < centres.size(); ++i) {
-    const Eigen::Index first = i > 0 ? centres[i - 1] : centres[i];
-    const Eigen::Index last = i + 1 < centres.size() ? centres[i + 1] : centres[i];
-    charts.smooth(centres[i], first, last, current);
-    if (i > 0) {
-      const Eigen::Index c0 = centres[i - 1];
-      const Eigen::Index c1 = centres[i];
-      for (Eigen::Index j = c0; j <= c1; ++j) {
-        const double w = blend_weight(static_cast<double>(j - c0) / static_cast<double>(c1 - c0));
-        const Quat x =
-            qmul(from_rotation_vector(previous.row(j - previous_first).transpose()), ext[c0]);
-        const Quat y = qmul(from_rotation_vector(current.row(j - c0).transpose()), ext[c1]);
-        out[j - m] = w == 0.0 ? x
-                     : w == 1.0
-                         ? y
-                         : qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
+  Eigen::Index previous_centre = m;
+  for (Eigen::Index i = 0; i < blocks; ++i) {
+    const Eigen::Index start = boundary(i);
+    const Eigen::Index end = boundary(i + 1);  // the block is [start, end)
+    const Eigen::Index centre = (start + end - 1) / 2;
+    // The outputs of this chart: its block with the transitions either side.
+    const Eigen::Index first = i > 0 ? start - width / 2 : start;
+    const Eigen::Index last = i + 1 < blocks ? end - width / 2 + width - 1 : end - 1;
+    charts.smooth(centre, first, last, current);
+    const Eigen::Index alone = i > 0 ? first + width : start;
+    const Eigen::Index next = i + 1 < blocks ? end - width / 2 : end;
+    for (Eigen::Index j = alone; j < next; ++j) out[j - m] = in_chart(current, j - first, centre);
+    for (Eigen::Index j = first; j < alone; ++j) {  // the transition from the previous chart
+      const double w = blend_weight(static_cast<double>(j - first) / static_cast<double>(width));
+      const Quat x = in_chart(previous, j - previous_first, previous_centre);
+      if (w == 0.0) {
+        out[j - m] = x;
+        continue;
       }
+      const Quat y = in_chart(current, j - first, centre);
+      out[j - m] = qmul(from_rotation_vector(w * rotation_vector(qmul(y, qconj(x)))), x);
     }
     std::swap(previous, current);
     previous_first = first;
+    previous_centre = centre;
   }
   return out;
 }
@@ -586,20 +691,24 @@ class PeriodicRows {
   }
 
  private:
-  Entry make(double sigma) const {
+  Entry make(double sigma) {
     Entry out;
     out.sigma = sigma;
     const Eigen::Index count = ts_.size();
     const Mirror mirror = mirror_of(ts_, sigma, Ends{true, true});
-    const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
-    Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
-    const Eigen::Index h = smoother.half();
-    if (h < 0 || h > mirror.before || h > count - 2) return out;
-    for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
-      if (!smoother.interior(j)) return out;
+    if (!on_grid(sigma, mirror.before, out)) {
+      const Eigen::VectorXd ext_ts = reflected_times(ts_, mirror);
+      Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree_});
+      const Eigen::Index h = smoother.half();
+      if (h < 0 || h > mirror.before || h > count - 2) return out;
+      for (Eigen::Index j = mirror.before; j < mirror.before + count; ++j) {
+        if (!smoother.interior(j)) return out;
+      }
+      out.usable = true;
+      out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
     }
-    out.usable = true;
-    out.row = Eigen::Map<const Eigen::VectorXd>(smoother.shared_row(), 2 * h + 1);
+    if (!out.usable) return out;
+    const Eigen::Index h = (out.row.size() - 1) / 2;
     // c_l = sum_k g_k g_{k+l}: the correlation of g with itself padded by 2h zeros, in blocks
     // of lags l0.. whose sums stop at k = 2h - l0 (the terms beyond are the padding's zeros).
     Eigen::VectorXd padded = Eigen::VectorXd::Zero(4 * h + 1);
@@ -614,8 +723,54 @@ class PeriodicRows {
     return out;
   }
 
+  // What the code above finds from the stamps mirrored by m (the Smoother on them and its test
+  // of every sample), without building them, where the stamps lie so near their grid that the
+  // answer is certain: the stamps' largest deviation from the line t_0 + j step, dev, moves
+  // the mirrored stamps' differences from a whole number of their grid's steps by at most
+  // 12 dev and the rounding (3 dev for a mirrored stamp, as much again through the step), so
+  // with 3 sigma farther than that from both h and h + 1 steps every sample is interior. Sets
+  // `out` (usable, row) and returns true where it decides; false where the test must run.
+  bool on_grid(double sigma, Eigen::Index m, Entry& out) {
+    const Eigen::Index count = ts_.size();
+    if (deviation_ < 0.0) {
+      const double step = (ts_(count - 1) - ts_(0)) / static_cast<double>(count - 1);
+      deviation_ = 0.0;
+      for (Eigen::Index j = 0; j < count; ++j) {
+        deviation_ =
+            std::max(deviation_, std::abs(ts_(j) - (ts_(0) + static_cast<double>(j) * step)));
+      }
+      // A tenth of evenly_spaced's 1e-6 of a step: the mirrored stamps are then even too.
+      near_grid_ = deviation_ <= 1e-7 * step;
+    }
+    if (!near_grid_) return false;
+    // The first and last mirrored stamps and the step, as reflected_times and Smoother form them.
+    const Eigen::Index total = count + 2 * m;
+    const double first = m > 0 ? 2.0 * ts_(0) - ts_(m) : ts_(0);
+    const double last = m > 0 ? 2.0 * ts_(count - 1) - ts_(count - 1 - m) : ts_(count - 1);
+    const double step = (last - first) / static_cast<double>(total - 1);
+    const double reach = kWindowSigmas * sigma * (1.0 + kReachTolerance);
+    const auto h = static_cast<Eigen::Index>(std::floor(reach / step));
+    const double scale = 3.0 * std::max(std::abs(ts_(0)), std::abs(ts_(count - 1))) + step;
+    const double slack = 12.0 * deviation_ + 64.0 * std::numeric_limits<double>::epsilon() * scale;
+    if (!(reach - static_cast<double>(h) * step > slack &&
+          static_cast<double>(h + 1) * step - reach > slack)) {
+      return false;
+    }
+    if (2 * h + 1 < degree_ + 1 || 2 * h + 1 > total || h > m || h > count - 2) return true;
+    Eigen::VectorXd offsets(2 * h + 1);
+    for (Eigen::Index d = -h; d <= h; ++d) {
+      offsets(d + h) = static_cast<double>(d) * step / sigma;
+    }
+    out.row.resize(2 * h + 1);
+    Smoother::local_regression_row(offsets, degree_, out.row);
+    out.usable = true;
+    return true;
+  }
+
   const Eigen::VectorXd& ts_;
   int degree_;
+  double deviation_ = -1.0;  // on_grid's dev, -1: not yet computed
+  bool near_grid_ = false;
   std::vector<Entry> entries_;  // one per sigma asked for (a score of candidates at most)
 };
 
@@ -688,8 +843,11 @@ class MallowsCp {
   // a_l = sum_i y_i . y_{i+l} the linear autocorrelation of y and s_m = sum_i y_i . y_{m-i} its
   // linear self-convolution (both over 0..K), and R_{N-l} = R_l. Both come from one FFT Y of y
   // zero-padded to a power of two M >= 2 T - 1 (no wrap): a = F^-1 |Y|^2, s = F^-1 Y^2 (half the
-  // size the period itself would need). Each axis has its mean removed first: L reproduces
-  // constants, so the residual is the same, and the sums lose fewer digits.
+  // size the period itself would need), and with one inverse FFT: the sequence u_l = s_{N-l}
+  // (mod M) has the spectrum e^{-2 pi i f N / M} conj(S_f) (s real), so 2 a_l + s_l + s_{N-l} =
+  // F^-1 (2 |Y|^2 + S + e^{-2 pi i f N / M} conj(S)), S = Y^2, a real sequence (the spectrum is
+  // Hermitian; at f = M / 2 the factor is (-1)^N = 1). Each axis has its mean removed first: L
+  // reproduces constants, so the residual is the same, and the sums lose fewer digits.
   void autocorrelation() {
     const Eigen::Index count = ts_.size();
     const Eigen::Index last = count - 1;
@@ -712,14 +870,15 @@ class MallowsCp {
       power.real() += spectrum.cwiseAbs2();
       square += spectrum.cwiseProduct(spectrum);
     }
-    Eigen::VectorXd a;
-    Eigen::VectorXd convolution;
-    fft.inv(a, power, size);
-    fft.inv(convolution, square, size);
-    lags_.resize(period);
-    for (Eigen::Index l = 0; l <= last; ++l) {
-      lags_(l) = 2.0 * a(l) + convolution(l) + convolution(period - l) - 2.0 * ends(l);
+    const double turn = -2.0 * kPi * static_cast<double>(period) / static_cast<double>(size);
+    for (Eigen::Index f = 0; f <= size / 2; ++f) {
+      const std::complex<double> shift = std::polar(1.0, turn * static_cast<double>(f));
+      power(f) = 2.0 * power(f) + square(f) + shift * std::conj(square(f));
     }
+    Eigen::VectorXd sums;  // 2 a_l + s_l + s_{N-l}
+    fft.inv(sums, power, size);
+    lags_.resize(period);
+    for (Eigen::Index l = 0; l <= last; ++l) lags_(l) = sums(l) - 2.0 * ends(l);
     for (Eigen::Index l = last + 1; l < period; ++l) lags_(l) = lags_(period - l);
   }
 
@@ -877,10 +1036,11 @@ std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::v
   const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
-  // The default spacing of the charts: the shared row's half width (the window's half), or one
+  // The default blocks of the charts: three times the shared row's half width, or one
   // chart per sample where there is no shared row (an uneven grid: each sample has its own row
-  // anyway, the logs are not what dominates).
-  if (block <= 0) block = std::max<Eigen::Index>(smoother.half(), 1);
+  // anyway, the logs are not what dominates) or where the window is a few samples (h < 4: too
+  // short a block for a transition, and few logs per sample anyway).
+  if (block <= 0) block = smoother.half() >= 4 ? 3 * smoother.half() : 1;
   std::vector<Quat> out = block == 1
                               ? smooth_in_own_charts(ext, smoother, mirror.before, count)
                               : smooth_in_block_charts(ext, smoother, mirror.before, count, block);
