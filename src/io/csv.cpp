@@ -281,6 +281,7 @@ constexpr const char* kValidColumns =
 enum class Role {
   demo,
   ignored,
+  unnamed,  // an empty header field (a spreadsheet's trailing separator): its fields must be too
   time,
   stamp,  // a part of the time in integers (index: kStampNs, kStampSec, kStampNanosec)
   position,
@@ -345,8 +346,9 @@ std::optional<ColumnName> classify_target(std::string_view name) {
 
 /// Where each field of a row goes, from the header.
 struct Layout {
-  std::vector<std::string> names;  // header names, for messages
-  std::vector<int> slot;           // per field: its slot in the row, or -1 (demo, ignored)
+  std::vector<std::string> names;   // header names, for messages
+  std::vector<int> slot;            // per field: its slot in the row, or -1 (demo, ignored)
+  std::vector<int> unnamed_fields;  // fields without a name in the header: empty in every row
   int demo_field = -1;
   /// The fields of the integer time parts (kStampNs, ...), or -1; any present: the time is
   /// theirs, in seconds, and not divided by ReadOptions::time_units_per_second.
@@ -379,6 +381,9 @@ void record_column(const ColumnName& column, int field, std::size_t count, const
       layout.demo_field = field;
       break;
     case Role::ignored:
+      break;
+    case Role::unnamed:
+      layout.unnamed_fields.push_back(field);
       break;
     case Role::stamp:
       layout.stamp_field[static_cast<std::size_t>(column.index)] = field;
@@ -523,7 +528,11 @@ ColumnName column_of(const std::string& name, const ColumnMap& map, const std::s
                      std::string& target) {
   const std::optional<std::string> mapped = mapping::mapped_column(map, name);
   target = mapped.value_or(name);
-  if (target.empty()) return ColumnName{Role::ignored};
+  if (mapped && target.empty()) return ColumnName{Role::ignored};  // a preset's skipped column
+  if (target.empty()) {
+    return mapping::ignored_column(map, name) ? ColumnName{Role::ignored}
+                                              : ColumnName{Role::unnamed};
+  }
   const auto column = mapped ? classify_target(target) : classify(target);
   if (column) return *column;
   if (mapping::ignored_column(map, name)) {
@@ -547,7 +556,7 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     std::string target;
     const ColumnName column = column_of(name, options.columns, where, target);
     for (std::size_t g = 0; g < f; ++g) {
-      if (layout.names[g] == name || (!target.empty() && targets[g] == target)) {
+      if ((!name.empty() && layout.names[g] == name) || (!target.empty() && targets[g] == target)) {
         throw DataError(
             where, fmt::format("column '{}' appears twice (fields {} and {})",
                                detail::printable(target.empty() ? name : target), g + 1, f + 1));
@@ -705,6 +714,13 @@ void append_row(const std::vector<Field>& fields, const Layout& layout, const Li
   for (std::size_t f = 0; f < fields.size(); ++f) {
     const int slot = layout.slot[f];
     if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
+  }
+  for (const int f : layout.unnamed_fields) {
+    const std::string_view text = fields[static_cast<std::size_t>(f)].text;
+    if (text.empty()) continue;
+    throw DataError(where, fmt::format("field {} holds '{}' but its column has no name in the "
+                                       "header; name it, or skip it with --ignore-columns all",
+                                       f + 1, detail::printable(text)));
   }
   if (layout.stamped()) row[kSlotTime] = stamp_seconds(fields, layout, where);
   if (!rows.lines.empty()) {
