@@ -32,4 +32,31 @@ expect_err_match "index_column\.csv:2: field 1 holds '0' but its column has no n
 expect_status 0 cdmp-fit --no-provenance --ignore-columns all index_column.csv -o index.json
 cmp good.json index.json || fail "--ignore-columns all read another DMP from index_column.csv"
 
+# A DMP file whose start, goal or start velocity is near the largest double: the rollout
+# overflows, and it was written with nan and inf (exit 0), which no reader takes back. Now the
+# file and the DMP are named (exit 1), or the option that made it overflow (exit 2).
+dmp_with() {  # dmp_with KEY VALUE OUT: good.json with one DMP key replaced
+  "$(python_with_h5py)" - "$@" <<'PY'
+import json, sys
+key, value, out = sys.argv[1:]
+doc = json.load(open("good.json"))
+doc["dmps"][0][key] = json.loads(value)
+json.dump(doc, open(out, "w"))
+PY
+}
+for key in p0 goal_p v0 omega0_world; do
+  dmp_with "$key" "[1e308, -1e308, 0]" "huge_$key.json"
+  expect_status 1 cdmp-run "huge_$key.json" -o run.csv
+  expect_err_match "^cdmp-run: error: huge_$key\.json: DMP 'truth': the rollout overflows \(not finite\) at t = 0 s \(sample 0\)"
+  [ ! -e run.csv ] || fail "cdmp-run wrote run.csv for huge_$key.json"
+  expect_status 1 cdmp-plot "huge_$key.json" -o plot.svg
+  expect_err_match "^cdmp-plot: error: huge_$key\.json: DMP 'truth': the rollout overflows"
+done
+expect_status 2 cdmp-run good.json --goal-position 1e308,0,0 -o run.csv
+expect_err_match "^cdmp-run: error: DMP 'truth': the rollout overflows .*--goal-position"
+dmp_with p0 "[1e200, 0, 0]" big_p0.json
+expect_status 0 cdmp-run big_p0.json -o run.csv  # large but finite: a valid rollout
+expect_status 2 cdmp-run big_p0.json --position-scale 1e200 -o run2.csv
+expect_err_match "rollout overflows .*--position-scale"
+
 echo "hostile_shapes: all checks passed"

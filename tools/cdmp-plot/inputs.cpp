@@ -190,6 +190,9 @@ Figure read_dmps(const std::string& text, const std::string& name, const ReadSet
     } catch (const UsageError& e) {  // too long a rollout at --dt: the file's tau, as cdmp-run says
       throw DataError(fmt::format("{}: DMP '{}'", name, detail::printable(dmp.name)), e.what());
     }
+    if (const auto what = cli::rollout_overflow(figure.motions.back().traj)) {
+      throw DataError(name, *what + ": its start, goal or start velocity is too large");
+    }
   }
   return figure;
 }

@@ -23,6 +23,18 @@ struct Given {
   std::string goal_position, goal_orientation, start_position, start_orientation;
 };
 
+// Refuses a rollout that overflowed: the command line's fault (exit 2) when it gave a position
+// or a scale, else the DMP file's (exit 1, naming it and the DMP).
+void check_finite(const Trajectory& traj, const Args& a, const std::string& input_name) {
+  const std::optional<std::string> what = cli::rollout_overflow(traj);
+  if (!what) return;
+  if (a.overrides.goal_p || a.overrides.p0 || a.position_scale != 1.0) {
+    throw UsageError(*what +
+                     ": --goal-position, --start-position or --position-scale is too large");
+  }
+  throw DataError(input_name, *what + ": its start, goal or start velocity is too large");
+}
+
 Eigen::Vector3d parse_position(const std::string& text, const std::string& option) {
   return cli::parse_numbers(text, option, 3, "x,y,z");
 }
@@ -130,6 +142,7 @@ int run(const Args& a, cli::Streams& streams) {
                       e.what());
     }
     if (a.position_scale != 1.0) cli::scale_positions(db.back(), a.position_scale);
+    check_finite(db.back(), a, input_name);
   }
 
   io::WriteOptions write;

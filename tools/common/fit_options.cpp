@@ -172,4 +172,20 @@ void scale_positions(Trajectory& traj, double scale) {
   if (traj.as) *traj.as *= scale;
 }
 
+std::optional<std::string> rollout_overflow(const Trajectory& traj) {
+  const std::optional<MatrixX3>* derivatives[] = {&traj.vs, &traj.as, &traj.omegas_world,
+                                                  &traj.domegas_world};
+  for (Eigen::Index j = 0; j < traj.size(); ++j) {
+    bool finite = std::isfinite(traj.ts(j)) && traj.ps.row(j).allFinite() &&
+                  traj.qs[static_cast<std::size_t>(j)].coeffs().allFinite();
+    for (const std::optional<MatrixX3>* values : derivatives) {
+      finite = finite && (!*values || (*values)->row(j).allFinite());
+    }
+    if (finite) continue;
+    return fmt::format("DMP '{}': the rollout overflows (not finite) at t = {} s (sample {})",
+                       detail::printable(traj.name), traj.ts(j), j);
+  }
+  return std::nullopt;
+}
+
 }  // namespace cdmp::cli

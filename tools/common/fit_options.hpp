@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 
 #include "cdmp/fit.hpp"
@@ -54,5 +55,11 @@ void add_input_scale_option(CLI::App& app, double& scale);
 /// Multiplies the positions of `traj`, and its linear velocities and accelerations when it has
 /// them, by `scale` (--position-scale of cdmp-fit, lwr-generalize and cdmp-run).
 void scale_positions(Trajectory& traj, double scale);
+
+/// What is wrong with a rollout with a number that overflowed (a start, goal or start velocity
+/// near the largest double), "DMP 'NAME': the rollout overflows (not finite) at t = T s (sample
+/// J)", or nothing: such a rollout is no movement, and every reader refuses what is not finite
+/// (cdmp-formats(5)), so cdmp-run and cdmp-plot refuse it.
+std::optional<std::string> rollout_overflow(const Trajectory& traj);
 
 }  // namespace cdmp::cli
