@@ -26,6 +26,7 @@
 #include "columns.hpp"
 #include "input_stream.hpp"
 #include "layouts.hpp"
+#include "names.hpp"
 
 namespace cdmp::io {
 
@@ -270,9 +271,6 @@ constexpr std::array<DerivativeGroup, 4> kDerivatives = {{
 }};
 constexpr const char* kAxes = "xyz";
 constexpr const char* kQuatNamed[4] = {"qw", "qx", "qy", "qz"};
-
-// Demo names end up in messages and HDF5 group names: text of a sensible length.
-constexpr std::size_t kMaxDemoName = detail::kPrintableMax;
 
 constexpr const char* kValidColumns =
     "demo, i, t, px, py, pz, qw, qx, qy, qz (or q0, q1, q2, q3 with a stated quaternion order), "
@@ -662,10 +660,9 @@ void check_shapes(const Trajectory& traj, std::size_t demo) {
 std::string checked_demo_name(const Field& demo, const LinePlace& where) {
   std::string demo_name = field_string(demo);
   if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
-  if (demo_name.size() > kMaxDemoName || detail::printable(demo_name) != demo_name) {
-    throw DataError(where, fmt::format("column demo: '{}' is not a demo name (at most {} "
-                                       "bytes of text without control characters)",
-                                       detail::printable(demo_name), kMaxDemoName));
+  if (!is_demo_name(demo_name)) {
+    throw DataError(where, fmt::format("column demo: '{}' is not a demo name ({})",
+                                       detail::printable(demo_name), kDemoNameRule));
   }
   return demo_name;
 }

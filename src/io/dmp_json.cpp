@@ -13,6 +13,7 @@
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "names.hpp"
 
 namespace cdmp::io {
 
@@ -340,6 +341,10 @@ CartesianDmp dmp_from_json(const Reader& r, const Json& j, const std::string& pt
       {"formulation", "fit"});
   CartesianDmp dmp;
   dmp.name = r.string(j["name"], ptr + "/name");
+  if (!dmp.name.empty() && !is_demo_name(dmp.name)) {  // a DMP is named by its demo or query
+    r.fail(ptr + "/name", fmt::format("expected a name ({}), found \"{}\"", kDemoNameRule,
+                                      detail::printable(dmp.name)));
+  }
   dmp.query = r.numbers(j["query"], ptr + "/query", -1);
   if (j.contains("formulation"))
     dmp.formulation = r.formulation(j["formulation"], ptr + "/formulation");

@@ -17,6 +17,7 @@
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "hdf5_detail.hpp"
+#include "names.hpp"
 
 namespace cdmp::io {
 
@@ -112,6 +113,10 @@ bool read_root_attributes(hid_t root, const std::string& name) {
 
 Trajectory read_demo(hid_t group, const std::string& demo, const std::string& name, bool xyzw) {
   const std::string group_place = fmt::format("{}:/{}", name, detail::printable(demo));
+  if (!is_demo_name(demo)) {
+    throw DataError(group_place,
+                    fmt::format("a demo group's name is not a demo name ({})", kDemoNameRule));
+  }
   Trajectory traj;
   traj.name = demo;
   bool has[std::size(kDatasets)] = {};
@@ -376,9 +381,11 @@ std::vector<std::string> checked_group_names(const Database& db) {
   for (std::size_t i = 0; i < db.size(); ++i) {
     const Trajectory& traj = db[i];
     const std::string& demo = traj.name;
-    if (demo == "." || demo.find('/') != std::string::npos) {
-      throw DataError("", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.')",
-                                      detail::printable(demo)));
+    if (demo == "." || demo.find('/') != std::string::npos ||
+        (!demo.empty() && !is_demo_name(demo))) {
+      throw DataError("", fmt::format("demo '{}' cannot be an HDF5 group name (no '/', not '.', "
+                                      "{})",
+                                      detail::printable(demo), kDemoNameRule));
     }
     group_names.push_back(demo.empty() ? fmt::format("demo_{}", i) : demo);
     bool ok =

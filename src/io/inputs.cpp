@@ -13,6 +13,7 @@
 #include "cdmp/io/trajectory_io.hpp"
 #include "input_stream.hpp"
 #include "layouts.hpp"
+#include "names.hpp"
 
 namespace cdmp::io {
 
@@ -23,10 +24,18 @@ std::string place_of(const InputFile& input) {
   return input.place.empty() ? display_name(input.path) : input.place;
 }
 
-// The name a file's only demo takes when nothing names it: the file name's stem.
+// The name a file's only demo takes when nothing names it: the file name's stem, which must be a
+// demo name as every reader takes it back.
 std::string stem_of(const std::string& path) {
   if (path == "-") return "stdin";
-  return std::filesystem::path(path).stem().string();
+  std::string stem = std::filesystem::path(path).stem().string();
+  if (!is_demo_name(stem)) {
+    throw DataError(display_name(path),
+                    fmt::format("the file name's stem '{}', the name of its demo, is not a demo "
+                                "name ({}); name the demo with --name or in a --manifest",
+                                detail::printable(stem), kDemoNameRule));
+  }
+  return stem;
 }
 
 // The name and the query that `input` gives its demos, checked: a name or a query is for a file
@@ -40,6 +49,10 @@ void apply(const InputFile& input, bool several, Database& db) {
         input.place.empty() ? std::string() : display_name(input.path) + " ";  // the row's file
     throw DataError(place_of(input), fmt::format("{}holds {} demos; {} is for a file of one demo",
                                                  file, db.size(), what));
+  }
+  if (names && !is_demo_name(input.name)) {  // a manifest's names are checked as it is read
+    throw UsageError(fmt::format("--name '{}' is not a demo name ({})",
+                                 detail::printable(input.name), kDemoNameRule));
   }
   if (names) db.front().name = input.name;
   if (!names && (several || input.path != "-") && db.size() == 1 && db.front().name.empty()) {

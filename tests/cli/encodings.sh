@@ -41,8 +41,8 @@ printf 'name,\001s0\nq1,x\n' >ctl.csv
 expect_status 1 lwr-generalize db.csv --query-table q.csv --queries ctl.csv -o /dev/null
 expect_err_match "ctl\.csv:2: column \\\\x01s0: 'x' is not a number"
 
-# A demo name of an HDF5 file is not checked as a CSV demo column is: the messages that quote it
-# (here cdmp::compare_databases's) show it escaped.
+# A demo name of an HDF5 file is checked as a CSV demo column is (it was not, and went on into
+# CSV files that no reader takes back): the message that refuses it quotes it escaped.
 make-synthetic slerp --count 2 -o names.h5
 py=$(python_with_h5py)
 "$py" - <<'PY'
@@ -52,6 +52,6 @@ with h5py.File("names.h5", "r+") as f:
 PY
 make-synthetic slerp --count 2 -o plain.h5
 expect_status 2 quat-diff names.h5 plain.h5
-expect_err_match "quat-diff: error: plain\.h5: has no demo 'demo\\\\x01\\\\xe2\\\\x80\\\\x8b'"
+expect_err_match "quat-diff: error: names\.h5:/demo\\\\x01\\\\xe2\\\\x80\\\\x8b: a demo group's name is not a demo name"
 
 echo "encodings: all checks passed"

@@ -59,4 +59,39 @@ expect_status 0 cdmp-run big_p0.json -o run.csv  # large but finite: a valid rol
 expect_status 2 cdmp-run big_p0.json --position-scale 1e200 -o run2.csv
 expect_err_match "rollout overflows .*--position-scale"
 
+# Names. A recording named by its date and task has a stem over 64 bytes: it fitted, and the CSV
+# that cdmp-run wrote of it was refused by cdmp-fit (demo names were cut at 64 bytes). A name
+# with a NUL byte in a DMP file became the HDF5 group "a" without a word; one with a control
+# character came in through HDF5 and --name and went out into files no reader takes back.
+long=recording_2024_12_18_franka_panda_pouring_task_kinesthetic_demonstration_001
+cut -d, -f2-9 good.csv >"$long.csv"
+expect_status 0 cdmp-fit -N 5 "$long.csv" -o long.json
+expect_status 0 cdmp-run long.json -o long-run.csv
+grep -q "^$long," long-run.csv || fail "cdmp-run did not write the long name"
+expect_status 0 cdmp-fit -N 5 long-run.csv -o long-run.json
+dmp_with name '"a\u0000b"' nul_name.json
+rm -f run.csv run.json
+for out in run.h5 run.csv; do
+  expect_status 1 cdmp-run nul_name.json -o "$out"
+  expect_err_match '^cdmp-run: error: nul_name\.json:/dmps/0/name: expected a name \(at most 255 bytes of text without control characters\), found "a\\x00b"'
+  [ ! -e "$out" ] || fail "cdmp-run wrote $out for a name with a NUL byte"
+done
+dmp_with name '"'"$(printf 'x%.0s' {1..256})"'"' long_name.json
+expect_status 1 cdmp-run long_name.json -o run.csv
+expect_err_match "long_name\.json:/dmps/0/name: expected a name"
+"$(python_with_h5py)" - <<'PY'
+import h5py, numpy as np
+with h5py.File("control_name.h5", "w") as f:
+    f.attrs["format"] = "cdmp-trajectories"; f.attrs["version"] = 1
+    f.attrs["quaternion_order"] = "wxyz"
+    g = f.create_group("a\x01b")
+    g["time"] = np.linspace(0, 1, 11); g["position"] = np.zeros((11, 3))
+    g["orientation"] = np.tile([1.0, 0, 0, 0], (11, 1))
+PY
+expect_status 1 cdmp-fit -N 5 control_name.h5 -o run.json
+expect_err_match '^cdmp-fit: error: control_name\.h5:/a\\x01b: a demo group.s name is not a demo name'
+expect_status 2 cdmp-fit -N 5 --name "$(printf 'a\001b')" good.csv -o run.json
+expect_err_match '^cdmp-fit: error: --name .a\\x01b. is not a demo name'
+[ ! -e run.json ] || fail "cdmp-fit wrote run.json for a name it refused"
+
 echo "hostile_shapes: all checks passed"
