@@ -32,5 +32,7 @@ sets_up_hdf5 cdmp-fit - -o fit.json <d.h5 || fail "reading d.h5 on stdin did not
 
 # No tool links HDF5's C++ library.
 for tool in cdmp-fit cdmp-run lwr-generalize quat-diff make-synthetic; do
-  if nm -C "$CDMP_BIN/$tool" | grep -q ' H5::'; then fail "$tool links HDF5's C++ library"; fi
+  # grep -c reads all of nm's output: with grep -q, nm died of SIGPIPE at a match and pipefail
+  # turned the match into a pass.
+  if nm -C "$CDMP_BIN/$tool" | grep -c ' H5::' >/dev/null; then fail "$tool links HDF5's C++ library"; fi
 done

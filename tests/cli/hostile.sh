@@ -304,7 +304,11 @@ run_ok() {
   timeout 120 "$@" >last.out 2>last.err || got=$?
   [ "$got" -eq 0 ] || { bad "'$*' exited $got, expected 0: $(head -c 300 last.err)"; return 0; }
   [ -s "$output" ] || { bad "'$*' wrote no $output"; return 0; }
-  if grep -v '^#' "$output" | grep -Eiq '(^|,)[-+]?(inf|nan)'; then bad "'$*' wrote inf or nan"; fi
+  # Not "grep -v | grep -q": under pipefail, the first grep dies of SIGPIPE once the second has
+  # its match, and the check passed exactly when it should fail.
+  if grep -v '^#' "$output" | grep -Eic '(^|,)[-+]?(inf|nan)' >/dev/null; then
+    bad "'$*' wrote inf or nan"
+  fi
   return 0
 }
 expect_status 0 lwr-generalize db.h5 --query 30 -N 5 -o gen.json
@@ -416,8 +420,10 @@ done
 run_case 1 "tau_huge\\.json: DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" -o run.csv
 run_case 2 "DMP 'truth': .*tau 1e\\+308" cdmp-run "$C/tau_huge.json" --dt 0.001 -o run.csv
 run_case 1 "tau_huge\\.json: DMP 'truth': .*tau 1e\\+308" cdmp-plot "$C/tau_huge.json" -o plot.png
-# Huge but finite weights give a huge but finite rollout: not an error, and no inf in it.
-run_ok cdmp-run "$C/weights_huge.json" -o run.csv
+# Huge but finite weights overflow the rollout's accelerations: an error naming the file, the DMP
+# and the sample (they were written as inf, exit 0, and run_ok's check did not see it).
+run_case 1 "weights_huge\\.json: DMP 'truth': the rollout overflows \\(not finite\\) at t = 0\\.247 s" \
+  cdmp-run "$C/weights_huge.json" -o run.csv
 # JSON given where trajectories are expected, and the other way round.
 run_case 1 "good\.json" cdmp-fit ../good.json -o fit.json
 run_case 2 "good\.json" quat-diff ../good.json ../good.csv

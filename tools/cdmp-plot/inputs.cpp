@@ -191,7 +191,7 @@ Figure read_dmps(const std::string& text, const std::string& name, const ReadSet
       throw DataError(fmt::format("{}: DMP '{}'", name, detail::printable(dmp.name)), e.what());
     }
     if (const auto what = cli::rollout_overflow(figure.motions.back().traj)) {
-      throw DataError(name, *what + ": its start, goal or start velocity is too large");
+      throw DataError(name, *what + ": its start, goal, start velocity or weights are too large");
     }
   }
   return figure;

@@ -32,7 +32,7 @@ void check_finite(const Trajectory& traj, const Args& a, const std::string& inpu
     throw UsageError(*what +
                      ": --goal-position, --start-position or --position-scale is too large");
   }
-  throw DataError(input_name, *what + ": its start, goal or start velocity is too large");
+  throw DataError(input_name, *what + ": its start, goal, start velocity or weights are too large");
 }
 
 Eigen::Vector3d parse_position(const std::string& text, const std::string& option) {
