@@ -43,9 +43,15 @@ using detail::Member;
 /// man/cdmp-formats.5).
 class CsvLines {
  public:
+  /// The longest line read from a stream: far beyond a row of every column (under 1 KiB) and the
+  /// header of a million columns (cli.hostile, 8 MiB).
+  static constexpr std::size_t kMaxLineBytes = std::size_t{16} << 20;
+
   explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
-  /// The lines of `in`, read chunk by chunk: only the line being read is held.
-  explicit CsvLines(InputStream& in) : in_(&in), bom_checked_(false) {}
+  /// The lines of `in`, read chunk by chunk: only the line being read is held, at most
+  /// kMaxLineBytes of it (an input without line ends, such as /dev/zero, never ends a line).
+  CsvLines(InputStream& in, const std::string& name)
+      : in_(&in), name_(&name), bom_checked_(false) {}
 
   /// The next data line, without its end; false at the end of the text. The line is valid
   /// until the next call.
@@ -93,6 +99,12 @@ class CsvLines {
         return true;
       }
       carry_.append(begin, length);
+      if (carry_.size() > kMaxLineBytes) {
+        throw DataError(fmt::format("{}:{}", *name_, line_ + 1),
+                        fmt::format("a line longer than {} MiB: not a CSV text (a file without "
+                                    "line ends, a device?)",
+                                    kMaxLineBytes >> 20));
+      }
       if (newline != nullptr || !refill()) {
         line = carry_;
         carried_ = true;
@@ -113,8 +125,9 @@ class CsvLines {
 
   std::string_view text_;
   InputStream* in_ = nullptr;
-  std::string carry_;     // the start of a line that runs on into the next chunk
-  bool carried_ = false;  // the last line handed out is carry_
+  const std::string* name_ = nullptr;  // the input's name in messages, with in_
+  std::string carry_;                  // the start of a line that runs on into the next chunk
+  bool carried_ = false;               // the last line handed out is carry_
   bool bom_checked_ = true;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
@@ -843,7 +856,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
 
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,
                    const DemoSink& sink) {
-  CsvLines lines(in);
+  CsvLines lines(in, name);
   read_csv_lines(lines, name, options, sink);
 }
 
@@ -1051,8 +1064,8 @@ std::string read_small_header(CsvLines& lines, std::vector<Field>& fields, const
 
 QueryTable read_query_table(const std::string& path, QueryKey key) {
   const std::string name = display_name(path);
-  const std::string text = read_all(path);
-  CsvLines lines(text);
+  InputStream in(path);  // read as it streams: a device without line ends is refused
+  CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
   const std::string header_place = read_small_header(
@@ -1159,8 +1172,8 @@ std::string manifest_path(const std::string& manifest, const std::string& file) 
 
 std::vector<InputFile> read_manifest(const std::string& path) {
   const std::string name = display_name(path);
-  const std::string text = read_all(path);
-  CsvLines lines(text);
+  InputStream in(path);  // read as it streams: a device without line ends is refused
+  CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
   const std::string header_place =

@@ -13,6 +13,7 @@
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/io/trajectory_io.hpp"
+#include "input_stream.hpp"
 #include "names.hpp"
 
 namespace cdmp::io {
@@ -578,7 +579,19 @@ DmpFile parse_dmp_json(const std::string& text, const std::string& name) {
 }
 
 DmpFile read_dmp_json(const std::string& path) {
-  return parse_dmp_json(read_all(path), display_name(path));
+  InputStream in(path);
+  // A DMP file is a JSON object: an input whose first bytes are not one (binary junk, a device
+  // such as /dev/zero, which has no end) is refused from them instead of read to its end.
+  constexpr std::size_t kHead = 4096;
+  const std::string_view head = without_utf8_bom(in.peek(kHead));
+  const std::size_t first = head.find_first_not_of(" \t\r\n");
+  if (first != std::string_view::npos && head[first] != '{') {
+    return parse_dmp_json(std::string(head), display_name(path));
+  }
+  std::string text;
+  text.reserve(in.size_hint());
+  for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) text.append(chunk);
+  return parse_dmp_json(text, display_name(path));
 }
 
 const CartesianDmp& find_dmp(const DmpFile& file, const std::string& name,

@@ -94,4 +94,32 @@ expect_status 2 cdmp-fit -N 5 --name "$(printf 'a\001b')" good.csv -o run.json
 expect_err_match '^cdmp-fit: error: --name .a\\x01b. is not a demo name'
 [ ! -e run.json ] || fail "cdmp-fit wrote run.json for a name it refused"
 
+# An input without end or line ends (a device given by mistake): the CSV readers read one line
+# and the JSON reader the whole input before they looked, and grew without bound (1.8 GB after
+# 10 s). Now a line over 16 MiB is an error, and a DMP file is refused by its first bytes.
+gnu_time=$(type -P time || true)
+[ -n "$gnu_time" ] || fail "GNU time is not installed (Debian: apt-get install time)"
+endless() {  # endless STATUS CMD...: refused within 20 s and 200 MB, naming /dev/zero
+  local want=$1 got=0; shift
+  timeout 20 "$gnu_time" -f '%M' -o rss.txt "$@" >last.out 2>last.err || got=$?
+  [ "$got" -eq "$want" ] || { cat last.err >&2; fail "'$*' exited $got, expected $want"; }
+  [ "$(tail -n1 rss.txt)" -lt 200000 ] || fail "'$*' used $(tail -n1 rss.txt) kB"
+}
+endless 1 cdmp-fit /dev/zero -o out.json
+expect_err_match '^cdmp-fit: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-fit - -o out.json </dev/zero
+expect_err_match '^cdmp-fit: error: <stdin>:1: a line longer than 16 MiB'
+endless 2 quat-diff /dev/zero good.csv
+expect_err_match '^quat-diff: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-fit --manifest /dev/zero -o out.json
+expect_err_match '^cdmp-fit: error: /dev/zero:1: a line longer than 16 MiB'
+make-synthetic slerp --count 3 --rate 20 -o db.h5
+endless 1 lwr-generalize db.h5 --queries /dev/zero -o out.json
+expect_err_match '^lwr-generalize: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-run /dev/zero -o out.csv
+expect_err_match '^cdmp-run: error: /dev/zero:1: not JSON'
+endless 1 cdmp-run /dev/urandom -o out.csv
+expect_err_match '^cdmp-run: error: /dev/urandom:1: '
+[ ! -e out.json ] && [ ! -e out.csv ] || fail "an output was written for an endless input"
+
 echo "hostile_shapes: all checks passed"
