@@ -122,4 +122,16 @@ endless 1 cdmp-run /dev/urandom -o out.csv
 expect_err_match '^cdmp-run: error: /dev/urandom:1: '
 [ ! -e out.json ] && [ ! -e out.csv ] || fail "an output was written for an endless input"
 
+# A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
+# in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not
+# a number at all.
+for args in "cdmp-run good.json --dt 0" "cdmp-run good.json --dt -1" "cdmp-run good.json --tau inf" \
+  "cdmp-fit good.csv --ridge -1" "quat-diff good.csv good.csv --tolerance-rad nan" \
+  "make-synthetic slerp --rate abc" "lwr-generalize good.csv --query 30 --dt 0"; do
+  # shellcheck disable=SC2086
+  expect_status 2 $args -o out.csv
+  expect_err_match "^${args%% *}: error: --[a-z-]+: expected a finite number >=? 0, got '[^']*'; see '${args%% *} --help'$"
+  [ "$(wc -c <last.err)" -lt 200 ] || fail "'$args': a message of $(wc -c <last.err) bytes"
+done
+
 echo "hostile_shapes: all checks passed"

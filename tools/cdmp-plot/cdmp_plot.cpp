@@ -77,7 +77,7 @@ void add_options(CLI::App& app, Args& a, Given& g) {
                  "figure again)")
       ->type_name("FILE");
   cli::add_number_option(app, "--dt", a.dt, "time step of the rollouts of DMP files", "SECONDS",
-                         CLI::PositiveNumber);
+                         cli::kPositiveNumber);
   cli::add_input_scale_option(app, a.position_scale);
   cli::add_number_option(app, "--max-curves", a.max_curves,
                          "refuse to draw more curves than this (pick some with --demo)", "N",

@@ -48,7 +48,7 @@ void add_options(CLI::App& app, Args& a, Given& g, CLI::Option*& dt, CLI::Option
   dt = app.add_option("--dt", g.dt,
                       "Time step in seconds; the last step ends exactly at the duration")
            ->capture_default_str()
-           ->check(CLI::PositiveNumber);
+           ->check(cli::kPositiveNumber);
   cli::add_choice_option(app, "--integrator", a.run.integrator,
                          {{"euler", Integrator::euler}, {"rk4", Integrator::rk4}},
                          "euler: the paper's scheme (Eq. 11), order 1; rk4: "
@@ -57,7 +57,7 @@ void add_options(CLI::App& app, Args& a, Given& g, CLI::Option*& dt, CLI::Option
       ->default_str("euler");
   duration = app.add_option("--duration", g.duration,
                             "Run for this many seconds (default: tau, after --tau)")
-                 ->check(CLI::PositiveNumber);
+                 ->check(cli::kPositiveNumber);
   app.add_flag("--until-converged", a.run.until_converged,
                "After the duration, keep stepping until position, orientation and their "
                "velocities have converged to the goal (1e-6 m, rad, m/s, rad/s), at most 10 tau");
@@ -74,7 +74,7 @@ void add_options(CLI::App& app, Args& a, Given& g, CLI::Option*& dt, CLI::Option
   cli::add_output_quat_order_option(app, a.quat_order,
                                     "the output and of --goal-orientation and --start-orientation");
   tau = app.add_option("--tau", g.tau, "New duration tau in seconds (stretches in time)")
-            ->check(CLI::PositiveNumber);
+            ->check(cli::kPositiveNumber);
   app.add_option("--demo", a.demos,
                  "Run only the DMP of this name (repeatable; default: every DMP of the file)")
       ->allow_extra_args(false)
@@ -83,7 +83,7 @@ void add_options(CLI::App& app, Args& a, Given& g, CLI::Option*& dt, CLI::Option
                  "Multiply output positions, velocities and accelerations by this, e.g. 100 to "
                  "write centimetres")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_flag("--no-derivatives", a.no_derivatives,
                "Write only t, positions and orientations, no velocities and accelerations");
 }

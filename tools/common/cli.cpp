@@ -9,14 +9,17 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
 #include <new>
 #include <nlohmann/json.hpp>
 
+#include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/file.hpp"
 #include "cdmp/version.hpp"
@@ -174,6 +177,21 @@ std::vector<std::string> choices_of(CLI::Option& option) {
   return out;
 }
 
+// A validator of one finite number above (`strict`) or at least 0, as CLI11's ranges take it.
+CLI::Validator number_check(bool strict, const char* description) {
+  const std::string wanted = strict ? "a finite number > 0" : "a finite number >= 0";
+  return CLI::Validator(
+      [strict, wanted](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double value = std::strtod(text.c_str(), &end);
+        const bool whole = !text.empty() && end == text.c_str() + text.size() && errno == 0;
+        if (whole && std::isfinite(value) && (strict ? value > 0.0 : value >= 0.0)) return {};
+        return fmt::format("expected {}, got '{}'", wanted, detail::printable(text));
+      },
+      description);
+}
+
 /// The descriptions of an option's validators other than its choices, as --help appends them to
 /// the value name: "INT in [2 - 100000]" (CLI::Range), "POSITIVE", "NONNEGATIVE".
 std::vector<std::string> checks_of(CLI::Option& option) {
@@ -239,6 +257,9 @@ nlohmann::json app_json(CLI::App& app) {
 }
 
 }  // namespace
+
+const CLI::Validator kPositiveNumber = number_check(true, "POSITIVE");
+const CLI::Validator kNonNegativeNumber = number_check(false, "NONNEGATIVE");
 
 std::string options_json(CLI::App& app) { return app_json(app).dump(2) + "\n"; }
 
@@ -389,7 +410,7 @@ CLI::Option* add_align_scale_option(CLI::App& app, double& scale, const std::str
                            used +
                                ": the length (m) that counts as much as 1 rad of rotation in the "
                                "distance of the dynamic time warping",
-                           "LENGTH", CLI::PositiveNumber);
+                           "LENGTH", cli::kPositiveNumber);
 }
 
 CLI::Option* add_output_option(CLI::App& app, std::string& path, const std::string& what) {

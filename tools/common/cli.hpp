@@ -111,6 +111,13 @@ std::string options_json(CLI::App& app);
 /// Name of the validator add_choice_option attaches; options_json reads the choices from it.
 inline constexpr const char* kChoicesValidator = "cdmp-choices";
 
+/// cli::kPositiveNumber and cli::kNonNegativeNumber with a message that says what is wanted
+/// ("--dt: expected a finite number > 0, got '0'"; CLI11's said "Value 0 not in range 0.000000
+/// to " and the 309 digits of the largest double). Their descriptions are CLI11's, "POSITIVE"
+/// and "NONNEGATIVE", so --help, the man pages and the completions stay as they are.
+extern const CLI::Validator kPositiveNumber;
+extern const CLI::Validator kNonNegativeNumber;
+
 /// The text of --version: the project version and the versions of the libraries it uses.
 std::string version_text(const std::string& tool);
 
@@ -212,7 +219,7 @@ CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Value& va
 }
 
 /// An option `name` whose value is a number, shown as `type` in --help ("RAD"), with its default
-/// shown and checked by `check` (CLI::NonNegativeNumber, CLI::Range(1, 64), ...).
+/// shown and checked by `check` (cli::kNonNegativeNumber, CLI::Range(1, 64), ...).
 template <typename Number>
 CLI::Option* add_number_option(CLI::App& app, const std::string& name, Number& value,
                                const std::string& description, const std::string& type,

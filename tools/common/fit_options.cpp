@@ -83,7 +83,7 @@ void add_fit_options(CLI::App& app, FitArgs& a) {
       ->default_str(fmt::format("{},{}", BasisSearch{}.tolerance_rad, BasisSearch{}.tolerance_m));
   app.add_option("--alpha-z", a.fit.constants.alpha_z, "Damping alpha_z of both systems")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option_function<double>(
          "--beta-z",
          [&a](double beta_z) {
@@ -91,15 +91,15 @@ void add_fit_options(CLI::App& app, FitArgs& a) {
            a.beta_z_given = true;
          },
          "Stiffness beta_z (default alpha_z/4, critical damping)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option("--alpha-x", a.fit.constants.alpha_x, "Phase decay alpha_x (Eq. 3)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option("--ridge", a.fit.ridge,
                  "Ridge regularization of the weights, relative to the mean diagonal of the "
                  "normal matrix; 0 = plain least squares")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::kNonNegativeNumber);
   app.add_option("--smooth", a.smooth,
                  "Smoothing of the poses before their derivatives are estimated (positions in "
                  "time, orientations on S^3): auto chooses the bandwidth per demo, for positions "
@@ -163,7 +163,7 @@ void add_input_scale_option(CLI::App& app, double& scale) {
                  "Multiply positions (and recorded linear velocities and accelerations) by this "
                  "on input, e.g. 0.01 for a file in centimetres; DMPs are in metres")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
 }
 
 void scale_positions(Trajectory& traj, double scale) {

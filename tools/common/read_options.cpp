@@ -44,7 +44,7 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
   add_number_option(app, "--norm-tolerance", args.norm_tolerance,
                     "quaternions of input trajectories within this of unit norm (| |q| - 1 | <= "
                     "TOL) are normalized, with a note on stderr; beyond it they are an error",
-                    "TOL", CLI::NonNegativeNumber);
+                    "TOL", cli::kNonNegativeNumber);
   std::vector<std::pair<std::string, std::optional<double>>> units;
   for (const auto& [name, per_second] : kTimeUnits) units.emplace_back(name, per_second);
   CLI::Option* unit =
@@ -61,7 +61,7 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
                  "t, a .npy array, a robomimic dataset, whose default is 20): sample j is at j / "
                  "HZ s")
       ->type_name("HZ")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::kPositiveNumber)
       ->excludes(unit);
   std::vector<std::pair<std::string, io::TrajectoryFormat>> layouts;
   for (const io::TrajectoryLayout& layout : io::trajectory_layouts()) {

@@ -133,7 +133,7 @@ void add_output_options(CLI::App& app, Args& a) {
   cli::add_format_option(app, a.format);
   app.add_option("--dt", a.dt, "Time step of --trajectory and of the leave-one-out rollouts, s")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   cli::add_choice_option(app, "--integrator", a.integrator,
                          {{"euler", Integrator::euler}, {"rk4", Integrator::rk4}},
                          "Integrator of --trajectory and of the leave-one-out rollouts (as "
@@ -176,7 +176,7 @@ void add_method_options(CLI::App& app, Args& a, std::string& scale) {
   app.add_option("--servo-dt", a.servo_dt,
                  "Step at which the generalized orientation (Eq. 26) is sampled for the re-fit, s")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option("--blend", a.blend,
                  "Fraction of tau over which the sampled orientation is blended into the "
                  "generalized start and goal before the re-fit, in (0, 0.5]")

@@ -61,8 +61,8 @@ void add_timing(CLI::App& sub, double& duration, double& rate_hz, const std::str
   sub.add_option("--duration", duration, what)
       ->type_name("SECONDS")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cli::add_number_option(sub, "--rate", rate_hz, "sampling rate, Hz", "HZ", CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
+  cli::add_number_option(sub, "--rate", rate_hz, "sampling rate, Hz", "HZ", cli::kPositiveNumber);
 }
 
 // Options every family has: outputs, truth, noise, derivatives.
@@ -93,12 +93,12 @@ void add_output_options(CLI::App& sub, OutputArgs& o) {
       sub, "--noise-rad", o.noise_rad,
       "orientation noise: standard deviation of each component of a random rotation "
       "vector left-multiplied onto every sample, rad (derivatives are then omitted)",
-      "RAD", CLI::NonNegativeNumber);
+      "RAD", cli::kNonNegativeNumber);
   cli::add_number_option(
       sub, "--noise-m", o.noise_m,
       "position noise: standard deviation of each component, m (derivatives are then "
       "omitted)",
-      "M", CLI::NonNegativeNumber);
+      "M", cli::kNonNegativeNumber);
   sub.add_option("--seed", o.seed, "seed of the noise; the same seed gives the same files")
       ->type_name("N")
       ->capture_default_str();
@@ -161,7 +161,7 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
   add_timing(sub, a.family.duration, a.family.rate_hz, "nominal duration of a movement, s");
   cli::add_number_option(sub, "--radius", a.family.radius,
                          "distance of the handle from the valve's centre, m", "M",
-                         CLI::NonNegativeNumber);
+                         cli::kNonNegativeNumber);
   add_numbers(sub, "--center", a.center, "X,Y,Z", "valve centre X,Y,Z, m");
   sub.add_option("--plane", a.plane,
                  "valve frame W,X,Y,Z in the world (its z axis is the valve's axis; normalized)")
@@ -173,18 +173,19 @@ void add_valve_options(CLI::App& sub, ValveArgs& a) {
               "hand orientation W,X,Y,Z in the handle frame (normalized)");
   cli::add_number_option(sub, "--duration-spread", v.duration_rel,
                          "standard deviation of each demo's relative change of duration", "REL",
-                         CLI::NonNegativeNumber);
+                         cli::kNonNegativeNumber);
   cli::add_number_option(
       sub, "--speed-warp", v.speed_warp,
       "standard deviation of the amplitude of each demo's time warp (uneven speed; "
       "clipped to 0.5)",
-      "A", CLI::NonNegativeNumber);
+      "A", cli::kNonNegativeNumber);
   cli::add_number_option(sub, "--tremor-rad", v.tremor_rad,
-                         "amplitude of the orientation tremor, rad", "RAD", CLI::NonNegativeNumber);
+                         "amplitude of the orientation tremor, rad", "RAD",
+                         cli::kNonNegativeNumber);
   cli::add_number_option(sub, "--tremor-m", v.tremor_m, "amplitude of the position tremor, m", "M",
-                         CLI::NonNegativeNumber);
+                         cli::kNonNegativeNumber);
   cli::add_number_option(sub, "--tremor-hz", v.tremor_hz, "tremor frequency, Hz", "HZ",
-                         CLI::NonNegativeNumber);
+                         cli::kNonNegativeNumber);
   sub.add_flag("--no-variation", a.no_variation,
                "no human variation: nominal durations and speed, no tremor (noise stays as "
                "--noise-rad/--noise-m say)");

@@ -48,17 +48,17 @@ void add_options(CLI::App& app, Args& d) {
   app.add_option("--tolerance-rad", d.tolerance_rad,
                  "exit 1 when the largest orientation distance exceeds X rad")
       ->type_name("X")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::kNonNegativeNumber);
   app.add_option("--tolerance-m", d.tolerance_m,
                  "exit 1 when the largest position distance exceeds Y m")
       ->type_name("Y")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::kNonNegativeNumber);
   app.add_flag("--overlap", d.overlap,
                "compare only at A's time stamps that B covers, instead of refusing a B that does "
                "not cover A's time span");
   cli::add_number_option(app, "--time-tolerance", d.time_tolerance,
                          "seconds by which B may fall short of A's time span and still cover it",
-                         "SECONDS", CLI::NonNegativeNumber);
+                         "SECONDS", cli::kNonNegativeNumber);
   app.add_flag("--absolute-time", d.absolute_time,
                "compare at the time stamps as they are, instead of on time measured from each "
                "demo's first sample");
