@@ -63,8 +63,15 @@ bool any_content(std::string_view) { return true; }
 bool never(std::string_view) { return false; }
 
 // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most likely a
-// DMP parameter file given where trajectories are expected. `head`: the file's first bytes.
-void refuse_json(std::string_view head, const std::string& name) {
+// DMP parameter file given where trajectories are expected, and a ZIP archive's signature most
+// likely NumPy's .npz (its error quoted the binary header as an unknown column). `head`: the
+// file's first bytes.
+void refuse_not_csv(std::string_view head, const std::string& name) {
+  if (head.substr(0, 4) == std::string_view("PK\x03\x04", 4)) {
+    throw DataError(name,
+                    "this is a ZIP archive (a NumPy .npz?), not a trajectory file: save "
+                    "each array with numpy.save as a .npy file and read that");
+  }
   const std::string_view body = without_utf8_bom(head);
   const std::size_t first = body.find_first_not_of(" \t\r\n");
   if (first != std::string_view::npos && (body[first] == '{' || body[first] == '[')) {
@@ -75,7 +82,7 @@ void refuse_json(std::string_view head, const std::string& name) {
 
 Database read_csv_not_json(const std::string& bytes, const std::string& name,
                            const ReadOptions& options) {
-  refuse_json(bytes, name);
+  refuse_not_csv(bytes, name);
   return read_csv(bytes, name, options);
 }
 
@@ -225,7 +232,7 @@ void read_stream(const std::string& path, const std::string& name, const ReadOpt
       options.layout == TrajectoryFormat::automatic ? detect_layout(head) : options.layout;
   const TrajectoryLayout& layout = layout_of(format);
   if (format == TrajectoryFormat::csv) {
-    refuse_json(head, name);
+    refuse_not_csv(head, name);
     read_csv_each(in, name, options, sink);
   } else if (layout.read_file_each != nullptr) {
     SpooledInput spool(in);

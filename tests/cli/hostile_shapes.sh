@@ -134,4 +134,14 @@ for args in "cdmp-run good.json --dt 0" "cdmp-run good.json --dt -1" "cdmp-run g
   [ "$(wc -c <last.err)" -lt 200 ] || fail "'$args': a message of $(wc -c <last.err) bytes"
 done
 
+# NumPy's .npz (a ZIP archive of .npy arrays) is not read: it is named as such, by path and on
+# stdin, instead of its binary header quoted as an unknown CSV column.
+"$(python_with_h5py)" -c '
+import numpy as np
+np.savez("arrays.npz", poses=np.tile([0.0, 0, 0, 0, 0, 0, 1], (11, 1)))'
+expect_status 1 cdmp-fit --quat-order xyzw --rate 20 arrays.npz -o out.json
+expect_err_match '^cdmp-fit: error: arrays\.npz: this is a ZIP archive \(a NumPy \.npz\?\), not a trajectory file: save each array with numpy\.save'
+expect_status 2 quat-diff - good.csv <arrays.npz
+expect_err_match '^quat-diff: error: <stdin>: this is a ZIP archive'
+
 echo "hostile_shapes: all checks passed"
