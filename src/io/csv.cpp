@@ -550,6 +550,13 @@ ColumnName column_of(const std::string& name, const ColumnMap& map, const std::s
     target.clear();
     return ColumnName{Role::ignored};
   }
+  if (const std::size_t at = name.find_first_of(";\t"); at != std::string::npos) {
+    // A spreadsheet's export in a locale with decimal commas: "t;px;py;...", then "0,5;...".
+    throw DataError(where, fmt::format("unknown column '{}': its names are separated by '{}', "
+                                       "but the file is read as comma-separated text (export it "
+                                       "with ',' between fields and '.' in numbers)",
+                                       detail::printable(name), name[at] == ';' ? ";" : "\\t"));
+  }
   throw DataError(where,
                   fmt::format("unknown column '{}'; valid columns: {}; map it with "
                               "--columns '{}=COLUMN' or skip it with --ignore-columns "
