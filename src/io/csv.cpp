@@ -26,6 +26,7 @@
 #include "columns.hpp"
 #include "input_stream.hpp"
 #include "layouts.hpp"
+#include "names.hpp"
 
 namespace cdmp::io {
 
@@ -42,9 +43,15 @@ using detail::Member;
 /// man/cdmp-formats.5).
 class CsvLines {
  public:
+  /// The longest line read from a stream: far beyond a row of every column (under 1 KiB) and the
+  /// header of a million columns (cli.hostile, 8 MiB).
+  static constexpr std::size_t kMaxLineBytes = std::size_t{16} << 20;
+
   explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
-  /// The lines of `in`, read chunk by chunk: only the line being read is held.
-  explicit CsvLines(InputStream& in) : in_(&in), bom_checked_(false) {}
+  /// The lines of `in`, read chunk by chunk: only the line being read is held, at most
+  /// kMaxLineBytes of it (an input without line ends, such as /dev/zero, never ends a line).
+  CsvLines(InputStream& in, const std::string& name)
+      : in_(&in), name_(&name), bom_checked_(false) {}
 
   /// The next data line, without its end; false at the end of the text. The line is valid
   /// until the next call.
@@ -92,6 +99,12 @@ class CsvLines {
         return true;
       }
       carry_.append(begin, length);
+      if (carry_.size() > kMaxLineBytes) {
+        throw DataError(fmt::format("{}:{}", *name_, line_ + 1),
+                        fmt::format("a line longer than {} MiB: not a CSV text (a file without "
+                                    "line ends, a device?)",
+                                    kMaxLineBytes >> 20));
+      }
       if (newline != nullptr || !refill()) {
         line = carry_;
         carried_ = true;
@@ -112,8 +125,9 @@ class CsvLines {
 
   std::string_view text_;
   InputStream* in_ = nullptr;
-  std::string carry_;     // the start of a line that runs on into the next chunk
-  bool carried_ = false;  // the last line handed out is carry_
+  const std::string* name_ = nullptr;  // the input's name in messages, with in_
+  std::string carry_;                  // the start of a line that runs on into the next chunk
+  bool carried_ = false;               // the last line handed out is carry_
   bool bom_checked_ = true;
   std::size_t pos_ = 0;
   std::size_t line_ = 0;
@@ -271,9 +285,6 @@ constexpr std::array<DerivativeGroup, 4> kDerivatives = {{
 constexpr const char* kAxes = "xyz";
 constexpr const char* kQuatNamed[4] = {"qw", "qx", "qy", "qz"};
 
-// Demo names end up in messages and HDF5 group names: text of a sensible length.
-constexpr std::size_t kMaxDemoName = detail::kPrintableMax;
-
 constexpr const char* kValidColumns =
     "demo, i, t, px, py, pz, qw, qx, qy, qz (or q0, q1, q2, q3 with a stated quaternion order), "
     "vx, vy, vz, ax, ay, az, wx, wy, wz, dwx, dwy, dwz, s0, s1, ...";
@@ -281,6 +292,7 @@ constexpr const char* kValidColumns =
 enum class Role {
   demo,
   ignored,
+  unnamed,  // an empty header field (a spreadsheet's trailing separator): its fields must be too
   time,
   stamp,  // a part of the time in integers (index: kStampNs, kStampSec, kStampNanosec)
   position,
@@ -345,8 +357,9 @@ std::optional<ColumnName> classify_target(std::string_view name) {
 
 /// Where each field of a row goes, from the header.
 struct Layout {
-  std::vector<std::string> names;  // header names, for messages
-  std::vector<int> slot;           // per field: its slot in the row, or -1 (demo, ignored)
+  std::vector<std::string> names;   // header names, for messages
+  std::vector<int> slot;            // per field: its slot in the row, or -1 (demo, ignored)
+  std::vector<int> unnamed_fields;  // fields without a name in the header: empty in every row
   int demo_field = -1;
   /// The fields of the integer time parts (kStampNs, ...), or -1; any present: the time is
   /// theirs, in seconds, and not divided by ReadOptions::time_units_per_second.
@@ -379,6 +392,9 @@ void record_column(const ColumnName& column, int field, std::size_t count, const
       layout.demo_field = field;
       break;
     case Role::ignored:
+      break;
+    case Role::unnamed:
+      layout.unnamed_fields.push_back(field);
       break;
     case Role::stamp:
       layout.stamp_field[static_cast<std::size_t>(column.index)] = field;
@@ -523,12 +539,23 @@ ColumnName column_of(const std::string& name, const ColumnMap& map, const std::s
                      std::string& target) {
   const std::optional<std::string> mapped = mapping::mapped_column(map, name);
   target = mapped.value_or(name);
-  if (target.empty()) return ColumnName{Role::ignored};
+  if (mapped && target.empty()) return ColumnName{Role::ignored};  // a preset's skipped column
+  if (target.empty()) {
+    return mapping::ignored_column(map, name) ? ColumnName{Role::ignored}
+                                              : ColumnName{Role::unnamed};
+  }
   const auto column = mapped ? classify_target(target) : classify(target);
   if (column) return *column;
   if (mapping::ignored_column(map, name)) {
     target.clear();
     return ColumnName{Role::ignored};
+  }
+  if (const std::size_t at = name.find_first_of(";\t"); at != std::string::npos) {
+    // A spreadsheet's export in a locale with decimal commas: "t;px;py;...", then "0,5;...".
+    throw DataError(where, fmt::format("unknown column '{}': its names are separated by '{}', "
+                                       "but the file is read as comma-separated text (export it "
+                                       "with ',' between fields and '.' in numbers)",
+                                       detail::printable(name), name[at] == ';' ? ";" : "\\t"));
   }
   throw DataError(where,
                   fmt::format("unknown column '{}'; valid columns: {}; map it with "
@@ -547,7 +574,7 @@ Layout parse_header(const std::vector<Field>& fields, const std::string& where,
     std::string target;
     const ColumnName column = column_of(name, options.columns, where, target);
     for (std::size_t g = 0; g < f; ++g) {
-      if (layout.names[g] == name || (!target.empty() && targets[g] == target)) {
+      if ((!name.empty() && layout.names[g] == name) || (!target.empty() && targets[g] == target)) {
         throw DataError(
             where, fmt::format("column '{}' appears twice (fields {} and {})",
                                detail::printable(target.empty() ? name : target), g + 1, f + 1));
@@ -653,10 +680,9 @@ void check_shapes(const Trajectory& traj, std::size_t demo) {
 std::string checked_demo_name(const Field& demo, const LinePlace& where) {
   std::string demo_name = field_string(demo);
   if (demo_name.empty()) throw DataError(where, "column demo: empty demo name");
-  if (demo_name.size() > kMaxDemoName || detail::printable(demo_name) != demo_name) {
-    throw DataError(where, fmt::format("column demo: '{}' is not a demo name (at most {} "
-                                       "bytes of text without control characters)",
-                                       detail::printable(demo_name), kMaxDemoName));
+  if (!is_demo_name(demo_name)) {
+    throw DataError(where, fmt::format("column demo: '{}' is not a demo name ({})",
+                                       detail::printable(demo_name), kDemoNameRule));
   }
   return demo_name;
 }
@@ -705,6 +731,13 @@ void append_row(const std::vector<Field>& fields, const Layout& layout, const Li
   for (std::size_t f = 0; f < fields.size(); ++f) {
     const int slot = layout.slot[f];
     if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
+  }
+  for (const int f : layout.unnamed_fields) {
+    const std::string_view text = fields[static_cast<std::size_t>(f)].text;
+    if (text.empty()) continue;
+    throw DataError(where, fmt::format("field {} holds '{}' but its column has no name in the "
+                                       "header; name it, or skip it with --ignore-columns all",
+                                       f + 1, detail::printable(text)));
   }
   if (layout.stamped()) row[kSlotTime] = stamp_seconds(fields, layout, where);
   if (!rows.lines.empty()) {
@@ -830,7 +863,7 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
 
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,
                    const DemoSink& sink) {
-  CsvLines lines(in);
+  CsvLines lines(in, name);
   read_csv_lines(lines, name, options, sink);
 }
 
@@ -1038,8 +1071,8 @@ std::string read_small_header(CsvLines& lines, std::vector<Field>& fields, const
 
 QueryTable read_query_table(const std::string& path, QueryKey key) {
   const std::string name = display_name(path);
-  const std::string text = read_all(path);
-  CsvLines lines(text);
+  InputStream in(path);  // read as it streams: a device without line ends is refused
+  CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
   const std::string header_place = read_small_header(
@@ -1146,8 +1179,8 @@ std::string manifest_path(const std::string& manifest, const std::string& file) 
 
 std::vector<InputFile> read_manifest(const std::string& path) {
   const std::string name = display_name(path);
-  const std::string text = read_all(path);
-  CsvLines lines(text);
+  InputStream in(path);  // read as it streams: a device without line ends is refused
+  CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
   const std::string header_place =

@@ -83,7 +83,7 @@ void add_fit_options(CLI::App& app, FitArgs& a) {
       ->default_str(fmt::format("{},{}", BasisSearch{}.tolerance_rad, BasisSearch{}.tolerance_m));
   app.add_option("--alpha-z", a.fit.constants.alpha_z, "Damping alpha_z of both systems")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option_function<double>(
          "--beta-z",
          [&a](double beta_z) {
@@ -91,15 +91,15 @@ void add_fit_options(CLI::App& app, FitArgs& a) {
            a.beta_z_given = true;
          },
          "Stiffness beta_z (default alpha_z/4, critical damping)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option("--alpha-x", a.fit.constants.alpha_x, "Phase decay alpha_x (Eq. 3)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
   app.add_option("--ridge", a.fit.ridge,
                  "Ridge regularization of the weights, relative to the mean diagonal of the "
                  "normal matrix; 0 = plain least squares")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::kNonNegativeNumber);
   app.add_option("--smooth", a.smooth,
                  "Smoothing of the poses before their derivatives are estimated (positions in "
                  "time, orientations on S^3): auto chooses the bandwidth per demo, for positions "
@@ -163,13 +163,29 @@ void add_input_scale_option(CLI::App& app, double& scale) {
                  "Multiply positions (and recorded linear velocities and accelerations) by this "
                  "on input, e.g. 0.01 for a file in centimetres; DMPs are in metres")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::kPositiveNumber);
 }
 
 void scale_positions(Trajectory& traj, double scale) {
   traj.ps *= scale;
   if (traj.vs) *traj.vs *= scale;
   if (traj.as) *traj.as *= scale;
+}
+
+std::optional<std::string> rollout_overflow(const Trajectory& traj) {
+  const std::optional<MatrixX3>* derivatives[] = {&traj.vs, &traj.as, &traj.omegas_world,
+                                                  &traj.domegas_world};
+  for (Eigen::Index j = 0; j < traj.size(); ++j) {
+    bool finite = std::isfinite(traj.ts(j)) && traj.ps.row(j).allFinite() &&
+                  traj.qs[static_cast<std::size_t>(j)].coeffs().allFinite();
+    for (const std::optional<MatrixX3>* values : derivatives) {
+      finite = finite && (!*values || (*values)->row(j).allFinite());
+    }
+    if (finite) continue;
+    return fmt::format("DMP '{}': the rollout overflows (not finite) at t = {} s (sample {})",
+                       detail::printable(traj.name), traj.ts(j), j);
+  }
+  return std::nullopt;
 }
 
 }  // namespace cdmp::cli

@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# Hostile inputs in the shapes real users bring them (spreadsheets, ROS exports, devices, DMP
+# files edited by hand), each found by a review of the built tools: one clear line naming the
+# file, a non-zero exit, no output, and nothing of the input silently dropped.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+
+make-synthetic slerp --truth 30 --rate 50 --translation 0.1,0,0 --no-derivatives \
+  --no-provenance -o good.csv
+[ "$(head -n 1 good.csv)" = "demo,t,px,py,pz,qw,qx,qy,qz,s0" ] || fail "good.csv's columns changed"
+cdmp-fit --no-provenance good.csv -o good.json
+
+# A header field left empty (a spreadsheet's trailing separator) names no column: empty fields
+# under it are read as before, a value under it is an error naming the line and the field (it
+# was dropped without a word), and two such fields are not "a column named twice".
+sed 's/$/,/' good.csv >trailing.csv
+expect_status 0 cdmp-fit --no-provenance trailing.csv -o trailing.json
+cmp good.json trailing.json || fail "a trailing empty column changed the DMP"
+sed 's/$/,,/' good.csv >trailing2.csv
+expect_status 0 cdmp-fit --no-provenance trailing2.csv -o trailing2.json
+cmp good.json trailing2.json || fail "two trailing empty columns changed the DMP"
+awk 'NR == 1 { print $0 ","; next } { print $0 ",1" }' good.csv >unnamed_value.csv
+for tool in "cdmp-fit unnamed_value.csv -o out.json" "quat-diff unnamed_value.csv good.csv"; do
+  # shellcheck disable=SC2086
+  expect_status "$([ "${tool%% *}" = quat-diff ] && echo 2 || echo 1)" $tool
+  expect_err_match "^${tool%% *}: error: unnamed_value\.csv:2: field 11 holds '1' but its column has no name in the header"
+done
+[ ! -e out.json ] || fail "cdmp-fit wrote out.json for a file it refused"
+# The leading unnamed column pandas writes for its index holds values: skipped when asked.
+awk '{ print (NR == 1 ? "" : NR - 2) "," $0 }' good.csv >index_column.csv
+expect_status 1 cdmp-fit index_column.csv -o out.json
+expect_err_match "index_column\.csv:2: field 1 holds '0' but its column has no name"
+expect_status 0 cdmp-fit --no-provenance --ignore-columns all index_column.csv -o index.json
+cmp good.json index.json || fail "--ignore-columns all read another DMP from index_column.csv"
+
+# A DMP file whose start, goal or start velocity is near the largest double: the rollout
+# overflows, and it was written with nan and inf (exit 0), which no reader takes back. Now the
+# file and the DMP are named (exit 1), or the option that made it overflow (exit 2).
+dmp_with() {  # dmp_with KEY VALUE OUT: good.json with one DMP key replaced
+  "$(python_with_h5py)" - "$@" <<'PY'
+import json, sys
+key, value, out = sys.argv[1:]
+doc = json.load(open("good.json"))
+doc["dmps"][0][key] = json.loads(value)
+json.dump(doc, open(out, "w"))
+PY
+}
+for key in p0 goal_p v0 omega0_world; do
+  dmp_with "$key" "[1e308, -1e308, 0]" "huge_$key.json"
+  expect_status 1 cdmp-run "huge_$key.json" -o run.csv
+  expect_err_match "^cdmp-run: error: huge_$key\.json: DMP 'truth': the rollout overflows \(not finite\) at t = 0 s \(sample 0\)"
+  [ ! -e run.csv ] || fail "cdmp-run wrote run.csv for huge_$key.json"
+  expect_status 1 cdmp-plot "huge_$key.json" -o plot.svg
+  expect_err_match "^cdmp-plot: error: huge_$key\.json: DMP 'truth': the rollout overflows"
+done
+expect_status 2 cdmp-run good.json --goal-position 1e308,0,0 -o run.csv
+expect_err_match "^cdmp-run: error: DMP 'truth': the rollout overflows .*--goal-position"
+dmp_with p0 "[1e200, 0, 0]" big_p0.json
+expect_status 0 cdmp-run big_p0.json -o run.csv  # large but finite: a valid rollout
+expect_status 2 cdmp-run big_p0.json --position-scale 1e200 -o run2.csv
+expect_err_match "rollout overflows .*--position-scale"
+
+# Names. A recording named by its date and task has a stem over 64 bytes: it fitted, and the CSV
+# that cdmp-run wrote of it was refused by cdmp-fit (demo names were cut at 64 bytes). A name
+# with a NUL byte in a DMP file became the HDF5 group "a" without a word; one with a control
+# character came in through HDF5 and --name and went out into files no reader takes back.
+long=recording_2024_12_18_franka_panda_pouring_task_kinesthetic_demonstration_001
+cut -d, -f2-9 good.csv >"$long.csv"
+expect_status 0 cdmp-fit -N 5 "$long.csv" -o long.json
+expect_status 0 cdmp-run long.json -o long-run.csv
+grep -q "^$long," long-run.csv || fail "cdmp-run did not write the long name"
+expect_status 0 cdmp-fit -N 5 long-run.csv -o long-run.json
+dmp_with name '"a\u0000b"' nul_name.json
+rm -f run.csv run.json
+for out in run.h5 run.csv; do
+  expect_status 1 cdmp-run nul_name.json -o "$out"
+  expect_err_match '^cdmp-run: error: nul_name\.json:/dmps/0/name: expected a name \(at most 255 bytes of text without control characters\), found "a\\x00b"'
+  [ ! -e "$out" ] || fail "cdmp-run wrote $out for a name with a NUL byte"
+done
+dmp_with name '"'"$(printf 'x%.0s' {1..256})"'"' long_name.json
+expect_status 1 cdmp-run long_name.json -o run.csv
+expect_err_match "long_name\.json:/dmps/0/name: expected a name"
+"$(python_with_h5py)" - <<'PY'
+import h5py, numpy as np
+with h5py.File("control_name.h5", "w") as f:
+    f.attrs["format"] = "cdmp-trajectories"; f.attrs["version"] = 1
+    f.attrs["quaternion_order"] = "wxyz"
+    g = f.create_group("a\x01b")
+    g["time"] = np.linspace(0, 1, 11); g["position"] = np.zeros((11, 3))
+    g["orientation"] = np.tile([1.0, 0, 0, 0], (11, 1))
+PY
+expect_status 1 cdmp-fit -N 5 control_name.h5 -o run.json
+expect_err_match '^cdmp-fit: error: control_name\.h5:/a\\x01b: a demo group.s name is not a demo name'
+expect_status 2 cdmp-fit -N 5 --name "$(printf 'a\001b')" good.csv -o run.json
+expect_err_match '^cdmp-fit: error: --name .a\\x01b. is not a demo name'
+[ ! -e run.json ] || fail "cdmp-fit wrote run.json for a name it refused"
+
+# An input without end or line ends (a device given by mistake): the CSV readers read one line
+# and the JSON reader the whole input before they looked, and grew without bound (1.8 GB after
+# 10 s). Now a line over 16 MiB is an error, and a DMP file is refused by its first bytes.
+gnu_time=$(type -P time || true)
+[ -n "$gnu_time" ] || fail "GNU time is not installed (Debian: apt-get install time)"
+endless() {  # endless STATUS CMD...: refused within 20 s and 200 MB, naming /dev/zero
+  local want=$1 got=0; shift
+  timeout 20 "$gnu_time" -f '%M' -o rss.txt "$@" >last.out 2>last.err || got=$?
+  [ "$got" -eq "$want" ] || { cat last.err >&2; fail "'$*' exited $got, expected $want"; }
+  [ "$(tail -n1 rss.txt)" -lt 200000 ] || fail "'$*' used $(tail -n1 rss.txt) kB"
+}
+endless 1 cdmp-fit /dev/zero -o out.json
+expect_err_match '^cdmp-fit: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-fit - -o out.json </dev/zero
+expect_err_match '^cdmp-fit: error: <stdin>:1: a line longer than 16 MiB'
+endless 2 quat-diff /dev/zero good.csv
+expect_err_match '^quat-diff: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-fit --manifest /dev/zero -o out.json
+expect_err_match '^cdmp-fit: error: /dev/zero:1: a line longer than 16 MiB'
+make-synthetic slerp --count 3 --rate 20 -o db.h5
+endless 1 lwr-generalize db.h5 --queries /dev/zero -o out.json
+expect_err_match '^lwr-generalize: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 cdmp-run /dev/zero -o out.csv
+expect_err_match '^cdmp-run: error: /dev/zero:1: not JSON'
+endless 1 cdmp-run /dev/urandom -o out.csv
+expect_err_match '^cdmp-run: error: /dev/urandom:1: '
+[ ! -e out.json ] && [ ! -e out.csv ] || fail "an output was written for an endless input"
+
+# A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
+# in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not
+# a number at all.
+for args in "cdmp-run good.json --dt 0" "cdmp-run good.json --dt -1" "cdmp-run good.json --tau inf" \
+  "cdmp-fit good.csv --ridge -1" "quat-diff good.csv good.csv --tolerance-rad nan" \
+  "make-synthetic slerp --rate abc" "lwr-generalize good.csv --query 30 --dt 0"; do
+  # shellcheck disable=SC2086
+  expect_status 2 $args -o out.csv
+  expect_err_match "^${args%% *}: error: --[a-z-]+: expected a finite number >=? 0, got '[^']*'; see '${args%% *} --help'$"
+  [ "$(wc -c <last.err)" -lt 200 ] || fail "'$args': a message of $(wc -c <last.err) bytes"
+done
+
+# NumPy's .npz (a ZIP archive of .npy arrays) is not read: it is named as such, by path and on
+# stdin, instead of its binary header quoted as an unknown CSV column.
+"$(python_with_h5py)" -c '
+import numpy as np
+np.savez("arrays.npz", poses=np.tile([0.0, 0, 0, 0, 0, 0, 1], (11, 1)))'
+expect_status 1 cdmp-fit --quat-order xyzw --rate 20 arrays.npz -o out.json
+expect_err_match '^cdmp-fit: error: arrays\.npz: this is a ZIP archive \(a NumPy \.npz\?\), not a trajectory file: save each array with numpy\.save'
+expect_status 2 quat-diff - good.csv <arrays.npz
+expect_err_match '^quat-diff: error: <stdin>: this is a ZIP archive'
+
+# A spreadsheet's export with ';' (or tabs) between fields, as locales with decimal commas write
+# it: the error says so, instead of suggesting --columns 't;px;py;...=COLUMN'.
+tr ',' ';' <good.csv >semicolons.csv
+expect_status 1 cdmp-fit semicolons.csv -o out.json
+expect_err_match "^cdmp-fit: error: semicolons\.csv:1: unknown column 'demo;t;px;py;pz;qw;qx;qy;qz;s0': its names are separated by ';', but the file is read as comma-separated text"
+tr ',' '\t' <good.csv >tabs.csv
+expect_status 2 quat-diff good.csv tabs.csv
+expect_err_match "^quat-diff: error: tabs\.csv:1: unknown column .*: its names are separated by '\\\\t'"
+
+echo "hostile_shapes: all checks passed"
