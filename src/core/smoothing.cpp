@@ -21,7 +21,6 @@ namespace {
 // deviation is sigma (Smoother::weights).
 constexpr double kWindowSigmas = 3.0;
 constexpr int kMaxDegree = 4;
-constexpr double kPi = 3.141592653589793;
 
 using Gram =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1, kMaxDegree + 1>;
@@ -870,7 +869,8 @@ class MallowsCp {
       power.real() += spectrum.cwiseAbs2();
       square += spectrum.cwiseProduct(spectrum);
     }
-    const double turn = -2.0 * kPi * static_cast<double>(period) / static_cast<double>(size);
+    const double turn = -2.0 * static_cast<double>(EIGEN_PI) * static_cast<double>(period) /
+                        static_cast<double>(size);
     for (Eigen::Index f = 0; f <= size / 2; ++f) {
       const std::complex<double> shift = std::polar(1.0, turn * static_cast<double>(f));
       power(f) = 2.0 * power(f) + square(f) + shift * std::conj(square(f));
