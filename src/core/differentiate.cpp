@@ -58,8 +58,8 @@ double grid_step(const Eigen::VectorXd& ts) {
 }
 
 // Derivative of order `order` of ys at every sample with the stencils above: on an even grid
-// (evenly_spaced) with the nominal grid's weights, computed once (UniformWeights), else with each
-// sample's own from its time stamps.
+// (evenly_spaced) with the nominal grid's weights, computed once (detail::UniformStencilWeights),
+// else with each sample's own from its time stamps.
 MatrixX3 differentiate(const Eigen::VectorXd& ts, const MatrixX3& ys, int order) {
   const Eigen::Index count = ts.size();
   MatrixX3 out(count, 3);
@@ -235,14 +235,20 @@ UniformStencilWeights::UniformStencilWeights(double dt) {
 
 }  // namespace detail
 
-UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt)
-    : count_(count), weights_(dt) {
+namespace {
+// dt, once count and dt are fit for UniformAngularStencils (checked before its weights are made).
+double checked_step(Eigen::Index count, double dt) {
   if (count < kSecondStencilEdge || !(dt > 0.0) || !std::isfinite(dt)) {
     throw UsageError("uniform angular stencils need at least " +
                      std::to_string(kSecondStencilEdge) + " samples and a step > 0, got " +
                      std::to_string(count) + " samples, step " + std::to_string(dt));
   }
+  return dt;
 }
+}  // namespace
+
+UniformAngularStencils::UniformAngularStencils(Eigen::Index count, double dt)
+    : count_(count), weights_(checked_step(count, dt)) {}
 
 void UniformAngularStencils::at(const std::vector<Quat>& qs, Eigen::Index j, Eigen::Vector3d& omega,
                                 Eigen::Vector3d& domega) const {
