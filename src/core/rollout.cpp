@@ -271,11 +271,7 @@ Trajectory rollout(const CartesianDmp& dmp, const RunOptions& options, const Ove
     angular_accelerations.push_back(runner.angular_acceleration_world());
   };
   const double dt = options.dt;
-  // Room for every sample up to the end time at once: vectors grown by doubling would copy into
-  // ever larger blocks, every page of them a first touch (an expensive fault on a virtual machine).
   states.reserve(static_cast<std::size_t>(end / dt) + 2);
-  accelerations.reserve(states.capacity());
-  angular_accelerations.reserve(states.capacity());
   // The time stamps written are t_k = k dt exactly, and the end time for the last (shortened)
   // step, not the runner's sum of steps (1.9989999999998906 for 1.999).
   std::vector<double> times;
