@@ -14,7 +14,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/error.hpp"
@@ -417,9 +416,25 @@ TEST_CASE("read_all reads files and stdin whole, binary-safe", "[cli]") {
   // Through a pipe: no size known in advance, many reads of at most 64 KiB.
   const fs::path fifo = scratch.dir / "fifo";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << bytes; });
+  // The writer is a process, not a thread: run_tool forks, and a child forked while another
+  // thread holds the allocator's lock (ASan's) waits for it forever.
+  const pid_t writer = ::fork();
+  REQUIRE(writer >= 0);
+  if (writer == 0) {
+    const int fd = ::open(fifo.c_str(), O_WRONLY);
+    std::size_t done = 0;
+    while (fd >= 0 && done < bytes.size()) {
+      const ssize_t got = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (got <= 0) break;
+      done += static_cast<std::size_t>(got);
+    }
+    ::_exit(done == bytes.size() ? 0 : 1);
+  }
   const Outcome from_pipe = run_tool({}, kNoOptions, echo_size, 1, "", fifo.string());
-  writer.join();
+  int writer_status = 0;
+  REQUIRE(::waitpid(writer, &writer_status, 0) == writer);
+  CHECK(WIFEXITED(writer_status));
+  CHECK(WEXITSTATUS(writer_status) == 0);
   CHECK(from_pipe.out == std::to_string(bytes.size()));
 
   CHECK(cdmp::io::display_name("-") == "<stdin>");
