@@ -282,39 +282,56 @@ bool at_rest(const Eigen::VectorXd& ts, const MatrixX3& ys, bool first, double r
   const Eigen::Index lo = first ? 0 : count - size;
   const double t_end = first ? ts(0) : ts(count - 1);
   // A cubic, so that the slope of a start at rest with a constant jerk (a minimum-jerk start) is
-  // estimated without bias.
-  Eigen::MatrixXd design(size, 4);
+  // estimated without bias: its normal equations from the moments sum_k s_k^m (m = 0..6) and
+  // sum_k s_k^m y_k (m = 0..3), s_k = t_k - t_end, in fixed-size sums (no design matrix).
+  double moments[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  Eigen::Matrix<double, 4, 3> rhs = Eigen::Matrix<double, 4, 3>::Zero();
   for (Eigen::Index k = 0; k < size; ++k) {
     const double s = ts(lo + k) - t_end;
-    design.row(k) << 1.0, s, s * s, s * s * s;
+    double power = 1.0;
+    for (int m = 0; m < 7; ++m) {
+      moments[m] += power;
+      if (m < 4) rhs.row(m) += power * ys.row(lo + k);
+      power *= s;
+    }
   }
-  const Eigen::Matrix4d gram = design.transpose() * design;
+  Eigen::Matrix4d gram;
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) gram(a, b) = moments[a + b];
+  }
   const Eigen::LDLT<Eigen::Matrix4d> ldlt(gram);
   if (ldlt.info() != Eigen::Success) return false;
-  const Eigen::Matrix4d inverse = ldlt.solve(Eigen::Matrix4d::Identity());
-  if (!(inverse(1, 1) > 0.0) || !std::isfinite(inverse(1, 1))) return false;
-  const Eigen::Matrix<double, 4, 3> coefficients =
-      inverse * (design.transpose() * ys.middleRows(lo, size));
+  // Column 1 of the inverse: its entry 1 is the slope's variance per unit noise variance, and
+  // (gram symmetric) its transpose times rhs the fitted slope of each axis.
+  const Eigen::Vector4d column = ldlt.solve(Eigen::Vector4d::UnitY());
+  if (!(column(1) > 0.0) || !std::isfinite(column(1))) return false;
+  const Eigen::RowVector3d slope = column.transpose() * rhs;
   // Within 3 standard errors of zero, or below 1 % of the movement's mean speed (its largest
   // range over the duration, range_of), what is left of a start at rest in a clean recording.
-  return coefficients.row(1).norm() <=
-         3.0 * std::sqrt(3.0) * noise * std::sqrt(inverse(1, 1)) + 0.01 * range / duration;
+  return slope.norm() <=
+         3.0 * std::sqrt(3.0) * noise * std::sqrt(column(1)) + 0.01 * range / duration;
 }
 
 // Samples mirrored as `mirror` says, y_{-k} = y_k: the smoothed curve has zero slope at an end
 // at rest. (A moving end keeps its one-sided windows, which reproduce a polynomial of the
-// smoothing's degree exactly.)
-std::vector<Quat> mirrored_orientations(const std::vector<Quat>& qs, const Mirror& mirror) {
-  const auto count = static_cast<Eigen::Index>(qs.size());
-  std::vector<Quat> out;
-  out.reserve(static_cast<std::size_t>(count + mirror.before + mirror.after));
-  for (Eigen::Index k = mirror.before; k >= 1; --k) out.push_back(qs[static_cast<std::size_t>(k)]);
-  out.insert(out.end(), qs.begin(), qs.end());
-  for (Eigen::Index k = 1; k <= mirror.after; ++k) {
-    out.push_back(qs[static_cast<std::size_t>(count - 1 - k)]);
+// smoothing's degree exactly.) The orientations are not copied: sample k of the extension is
+// the recorded sample it mirrors.
+class MirroredOrientations {
+ public:
+  MirroredOrientations(const std::vector<Quat>& qs, const Mirror& mirror)
+      : qs_(qs), count_(static_cast<Eigen::Index>(qs.size())), mirror_(mirror) {}
+
+  Eigen::Index size() const { return count_ + mirror_.before + mirror_.after; }
+  const Quat& operator[](Eigen::Index k) const {
+    const Eigen::Index j = k - mirror_.before;  // q_{-j} = q_j, q_{T-1+j} = q_{T-1-j}
+    return qs_[static_cast<std::size_t>(j < 0 ? -j : (j < count_ ? j : 2 * (count_ - 1) - j))];
   }
-  return out;
-}
+
+ private:
+  const std::vector<Quat>& qs_;
+  Eigen::Index count_;
+  Mirror mirror_;
+};
 
 MatrixX3 mirrored_positions(const MatrixX3& ps, const Mirror& mirror) {
   const Eigen::Index count = ps.rows();
@@ -431,13 +448,13 @@ std::vector<double> candidate_bandwidths(const Eigen::VectorXd& ts) {
 // q_k in the chart at q_j (shorter way), and r_jk = -r_kj: for two interior samples of an even
 // grid (both with the shared row, both smoothed) one log serves both sums. (q_k * conj(q_j) is
 // not normalized: the log does not depend on the norm.) One log per pair of samples in a window.
-std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& smoother,
+std::vector<Quat> smooth_in_own_charts(const MirroredOrientations& ext, Smoother& smoother,
                                        Eigen::Index m, Eigen::Index count) {
   const Eigen::Index h = smoother.half();
   const double* shared = smoother.shared_row();
-  const auto total = static_cast<Eigen::Index>(ext.size());
-  std::vector<Eigen::Vector3d> r_hat(ext.size(), Eigen::Vector3d::Zero());
-  std::vector<char> interior(ext.size());
+  const Eigen::Index total = ext.size();
+  std::vector<Eigen::Vector3d> r_hat(static_cast<std::size_t>(total), Eigen::Vector3d::Zero());
+  std::vector<char> interior(static_cast<std::size_t>(total));
   for (Eigen::Index j = 0; j < total; ++j) {
     interior[j] = j >= m && j < m + count && smoother.interior(j);
   }
@@ -467,11 +484,8 @@ std::vector<Quat> smooth_in_own_charts(const std::vector<Quat>& ext, Smoother& s
 // smoothed as positions are, r_hat_j = sum_k row_j(k) a_k, q_hat_j = exp(r_hat_j) q_c.
 class ChartSmoother {
  public:
-  ChartSmoother(const std::vector<Quat>& ext, Smoother& smoother)
-      : ext_(ext),
-        smoother_(smoother),
-        coords_(static_cast<Eigen::Index>(ext.size()), 3),
-        products_(static_cast<Eigen::Index>(ext.size()), 6) {}
+  ChartSmoother(const MirroredOrientations& ext, Smoother& smoother)
+      : ext_(ext), smoother_(smoother), coords_(ext.size(), 3) {}
 
   // r_hat_j (rows j - first of out) for the samples first..last in the chart at ext[centre].
   void smooth(Eigen::Index centre, Eigen::Index first, Eigen::Index last, MatrixX3& out) {
@@ -531,17 +545,19 @@ class ChartSmoother {
     }
   }
 
-  // C_j for the window mean abar (row j of the smoothed chart coordinates).
+  // C_j for the window mean abar (row j of the smoothed chart coordinates), by sums over the
+  // window of w_k a_ku a_kv.
   Eigen::Matrix3d spread(Eigen::Index j, const Eigen::RowVector3d& abar) {
     Eigen::Index lo = 0;
     Eigen::Index hi = 0;
     const double* row = smoother_.row(j, lo, hi);
-    const Eigen::Map<const Eigen::VectorXd> w(row, hi - lo + 1);
+    const Eigen::Index size = hi - lo + 1;
+    const Eigen::Map<const Eigen::ArrayXd> w(row, size);
+    const auto a = coords_.middleRows(lo, size).array();
     Eigen::Matrix3d c;
     for (int u = 0; u < 3; ++u) {
       for (int v = u; v < 3; ++v) {
-        c(u, v) = w.dot(products_.col(3 * u + v - u * (u + 1) / 2).segment(lo, hi - lo + 1)) -
-                  abar(u) * abar(v);
+        c(u, v) = (w * a.col(u) * a.col(v)).sum() - abar(u) * abar(v);
         c(v, u) = c(u, v);
       }
     }
@@ -564,20 +580,14 @@ class ChartSmoother {
   void compute(Eigen::Index from, Eigen::Index to) {
     for (Eigen::Index k = from; k <= to; ++k) {
       coords_.row(k) = rotation_vector(ext_[k] * centre_inv_).transpose();
-      for (int u = 0; u < 3; ++u) {
-        for (int v = u; v < 3; ++v) {
-          products_(k, 3 * u + v - u * (u + 1) / 2) = coords_(k, u) * coords_(k, v);
-        }
-      }
     }
   }
 
-  const std::vector<Quat>& ext_;
+  const MirroredOrientations& ext_;
   Smoother& smoother_;
   MatrixX3 coords_;  // (ext size x 3) a_k of the current chart, valid on [have_lo_, have_hi_]
-  Eigen::Matrix<double, Eigen::Dynamic, 6> products_;  // a_ku a_kv (u <= v) of coords_
-  std::vector<Eigen::Index> knots_;                    // scratch of correct
-  std::vector<Eigen::Matrix3d> spreads_;               // C at knots_
+  std::vector<Eigen::Index> knots_;       // scratch of correct
+  std::vector<Eigen::Matrix3d> spreads_;  // C at knots_
   Quat centre_inv_;
   Eigen::Index have_lo_ = 1;
   Eigen::Index have_hi_ = 0;
@@ -611,7 +621,7 @@ double blend_weight(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)
 // zero for a rotation about a fixed axis. With (a x (a x b)) = a (a . b) - b |a|^2 and sum_k
 // w_k = 1, E = (tr(C) I - C) b / 12, C = sum_k w_k a_k a_k^T - abar abar^T, which correct adds
 // (b = a_j, the sample's own chart coordinate). The blend stays within the two charts' results.
-std::vector<Quat> smooth_in_block_charts(const std::vector<Quat>& ext, Smoother& smoother,
+std::vector<Quat> smooth_in_block_charts(const MirroredOrientations& ext, Smoother& smoother,
                                          Eigen::Index m, Eigen::Index count, Eigen::Index block) {
   const Eigen::Index blocks = (count + block - 1) / block;
   const Eigen::Index width = std::max<Eigen::Index>(block / 6, 2);
@@ -871,8 +881,13 @@ class MallowsCp {
     }
     const double turn = -2.0 * static_cast<double>(EIGEN_PI) * static_cast<double>(period) /
                         static_cast<double>(size);
+    // e^{i turn f} by a rotation per step, exact (std::polar) every kAnchor steps: a sincos per
+    // frequency was 8 % of the choice; the rounding a rotation adds is about 1e-16 per step.
+    constexpr Eigen::Index kAnchor = 64;
+    const std::complex<double> rotation = std::polar(1.0, turn);
+    std::complex<double> shift;
     for (Eigen::Index f = 0; f <= size / 2; ++f) {
-      const std::complex<double> shift = std::polar(1.0, turn * static_cast<double>(f));
+      shift = f % kAnchor == 0 ? std::polar(1.0, turn * static_cast<double>(f)) : shift * rotation;
       power(f) = 2.0 * power(f) + square(f) + shift * std::conj(square(f));
     }
     Eigen::VectorXd sums;  // 2 a_l + s_l + s_{N-l}
@@ -1033,7 +1048,7 @@ std::vector<Quat> smooth_orientations_at(const Eigen::VectorXd& ts, const std::v
   const auto count = static_cast<Eigen::Index>(qs.size());
   const double reach = kWindowSigmas * sigma;
   const Mirror mirror = mirror_of(ts, sigma, ends);
-  const std::vector<Quat> ext = mirrored_orientations(qs, mirror);
+  const MirroredOrientations ext(qs, mirror);
   const Eigen::VectorXd ext_ts = reflected_times(ts, mirror);
   Smoother smoother(ext_ts, SmoothingOptions{true, false, sigma, degree});
   // The default blocks of the charts: three times the shared row's half width, or one
