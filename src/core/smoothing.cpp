@@ -828,11 +828,9 @@ class MallowsCp {
     const Eigen::Index h = (entry.row.size() - 1) / 2;
     if (lags_.size() == 0) autocorrelation();
     const double* row = entry.row.data() + h;  // row[d], d = -h..h
-    // P = c_0 R_0 + 2 sum_{l>0} c_l R_l (c: PeriodicRows).
-    double period = 0.0;
-    for (Eigen::Index l = 0; l <= 2 * h; ++l) {
-      period += (l == 0 ? 1.0 : 2.0) * entry.c(l) * lags_(l);
-    }
+    // P = c_0 R_0 + 2 sum_{l>0} c_l R_l (c: PeriodicRows), as one vectorized dot product (a
+    // serial sum waited on each addition's latency).
+    const double period = 2.0 * entry.c.dot(lags_.head(2 * h + 1)) - entry.c(0) * lags_(0);
     // e_0 = y_0 - row[0] y_0 - sum_{d>0} row[d] (y_d + y_d), and the mirror image at the end.
     Eigen::RowVector3d e0 = (1.0 - row[0]) * ys_.row(0);
     Eigen::RowVector3d e1 = (1.0 - row[0]) * ys_.row(count - 1);
@@ -874,7 +872,7 @@ class MallowsCp {
     Eigen::VectorXd ends = Eigen::VectorXd::Zero(last + 1);  // y_0 . y_l + y_K . y_{K-l}
     for (int c = 0; c < 3; ++c) {
       x.head(count) = ys_.col(c).array() - ys_.col(c).mean();
-      for (Eigen::Index l = 0; l <= last; ++l) ends(l) += x(0) * x(l) + x(last) * x(last - l);
+      ends += x(0) * x.head(count) + x(last) * x.head(count).reverse();
       fft.fwd(spectrum, x);
       power.real() += spectrum.cwiseAbs2();
       square += spectrum.cwiseProduct(spectrum);
@@ -885,10 +883,16 @@ class MallowsCp {
     // frequency was 8 % of the choice; the rounding a rotation adds is about 1e-16 per step.
     constexpr Eigen::Index kAnchor = 64;
     const std::complex<double> rotation = std::polar(1.0, turn);
+    // (Products of finite numbers written out: std::complex's operator* checks for infinities.)
+    const auto times = [](const std::complex<double>& a, const std::complex<double>& b) {
+      return std::complex<double>(a.real() * b.real() - a.imag() * b.imag(),
+                                  a.real() * b.imag() + a.imag() * b.real());
+    };
     std::complex<double> shift;
     for (Eigen::Index f = 0; f <= size / 2; ++f) {
-      shift = f % kAnchor == 0 ? std::polar(1.0, turn * static_cast<double>(f)) : shift * rotation;
-      power(f) = 2.0 * power(f) + square(f) + shift * std::conj(square(f));
+      shift = f % kAnchor == 0 ? std::polar(1.0, turn * static_cast<double>(f))
+                               : times(shift, rotation);
+      power(f) = 2.0 * power(f) + square(f) + times(shift, std::conj(square(f)));
     }
     Eigen::VectorXd sums;  // 2 a_l + s_l + s_{N-l}
     fft.inv(sums, power, size);
