@@ -84,6 +84,51 @@ MatrixX3 differentiate(const Eigen::VectorXd& ts, const MatrixX3& ys, int order)
   return out;
 }
 
+// r_kj = 2 qlog_short(q_k * conj(q_j)) (rotation_vector) for the stencils of angular_derivatives,
+// which visit j = 0, 1, ... in turn: a pair at most two samples apart is taken once, as
+// r_{i+d,i} (d = 1, 2), and r_{i,i+d} = -r_{i+d,i} (the conjugate's log; the two products differ
+// only by rounding), so that a centred stencil costs two logs instead of five; r_jj = 0; the
+// farther pairs of the stencils at the ends are taken as they come.
+class PairLogs {
+ public:
+  explicit PairLogs(const std::vector<Quat>& qs) : qs_(qs) {}
+
+  Eigen::Vector3d relative(Eigen::Index k, Eigen::Index j) {
+    if (k == j) return Eigen::Vector3d::Zero();
+    const Eigen::Index i = std::min(k, j);
+    const Eigen::Index d = std::max(k, j) - i;
+    if (d > kCached) return direct(k, j);
+    Slot& slot = slots_[static_cast<std::size_t>(i % kSlots)];
+    if (slot.index != i) {
+      slot.index = i;
+      slot.have = 0;
+    }
+    if ((slot.have & (1 << d)) == 0) {
+      slot.steps[d - 1] = direct(i + d, i);
+      slot.have |= 1 << d;
+    }
+    return k > j ? slot.steps[d - 1] : Eigen::Vector3d(-slot.steps[d - 1]);
+  }
+
+ private:
+  static constexpr Eigen::Index kCached = 2;  // the centred 5-point stencil's reach
+  // Slots by the pair's first sample: a stencil at j reaches back to j - 3 at most.
+  static constexpr Eigen::Index kSlots = 8;
+  struct Slot {
+    Eigen::Index index = -1;
+    int have = 0;  // bit d: steps[d - 1] is set
+    Eigen::Vector3d steps[kCached];
+  };
+
+  Eigen::Vector3d direct(Eigen::Index k, Eigen::Index j) const {
+    return rotation_vector(
+        qmul(qs_[static_cast<std::size_t>(k)], qconj(qs_[static_cast<std::size_t>(j)])));
+  }
+
+  const std::vector<Quat>& qs_;
+  Slot slots_[kSlots];
+};
+
 // The stencils of angular_derivatives at one sample: where they lie and their weights.
 struct Stencils {
   Eigen::Index points = 0;  // of the second-derivative stencil
@@ -113,19 +158,15 @@ struct Stencils {
     w1.head(kFirstStencil) = uniform.first.col(j - lo1);
   }
 
-  // omega_world and domega_world at sample j, q(i) the orientation of sample i: the neighbours
-  // of its stencil mapped to full-angle rotation vectors r_k = 2 qlog_short(q_k * conj(q_j)) in
-  // the chart at q_j (zero at k = j). q(t) = from_rotation_vector(r(t)) * q_j with r(t_j) = 0, so
+  // omega_world and domega_world at sample j from the neighbours of its stencil mapped to
+  // full-angle rotation vectors r(k) = r_kj = 2 qlog_short(q_k * conj(q_j)) in the chart at q_j
+  // (zero at k = j). q(t) = from_rotation_vector(r(t)) * q_j with r(t_j) = 0, so
   // omega_world(t_j) = r'(t_j) and, since the correction of omega = J(r) r' is
   // 1/2 r x r' + O(|r|^2), domega(t_j) = r''(t_j).
-  template <class Samples>
-  void apply(const Samples& q, Eigen::Index j, Eigen::Vector3d& omega,
-             Eigen::Vector3d& domega) const {
+  template <class Relative>
+  void apply(const Relative& r, Eigen::Vector3d& omega, Eigen::Vector3d& domega) const {
     Eigen::Matrix<double, kMaxStencilPoints, 3> rs;
-    const Quat q_j_inv = qconj(q(j));
-    for (Eigen::Index k = 0; k < points; ++k) {
-      rs.row(k) = rotation_vector(qmul(q(lo + k), q_j_inv)).transpose();
-    }
+    for (Eigen::Index k = 0; k < points; ++k) rs.row(k) = r(lo + k).transpose();
     domega = (w2.head(points).transpose() * rs.topRows(points)).transpose();
     omega =
         (w1.head(kFirstStencil).transpose() * rs.middleRows(lo1 - lo, kFirstStencil)).transpose();
@@ -190,6 +231,7 @@ AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vec
   const bool even = evenly_spaced(ts);
   const detail::UniformStencilWeights uniform(even ? grid_step(ts) : 1.0);
   Stencils stencils;
+  PairLogs pairs(qs);
   Eigen::Vector3d omega, domega;
   for (Eigen::Index j = 0; j < count; ++j) {
     stencils.place(j, count);
@@ -198,8 +240,7 @@ AngularDerivatives angular_derivatives(const Eigen::VectorXd& ts, const std::vec
     } else {
       stencils.weigh(ts, j);
     }
-    stencils.apply([&](Eigen::Index i) -> const Quat& { return qs[static_cast<std::size_t>(i)]; },
-                   j, omega, domega);
+    stencils.apply([&](Eigen::Index k) { return pairs.relative(k, j); }, omega, domega);
     out.omegas_world.row(j) = omega.transpose();
     out.domegas_world.row(j) = domega.transpose();
   }
@@ -256,11 +297,12 @@ void UniformAngularStencils::at(const std::vector<Quat>& qs, Eigen::Index j, Eig
   stencils.place(j, count_);
   stencils.weigh(weights_, j);
   const auto last = static_cast<Eigen::Index>(qs.size()) - 1;
+  const Quat q_j_inv = qconj(qs[static_cast<std::size_t>(std::min(j, last))]);
   stencils.apply(
-      [&](Eigen::Index i) -> const Quat& {
-        return qs[static_cast<std::size_t>(std::min(i, last))];
+      [&](Eigen::Index k) {
+        return rotation_vector(qmul(qs[static_cast<std::size_t>(std::min(k, last))], q_j_inv));
       },
-      j, omega, domega);
+      omega, domega);
 }
 
 bool UniformAngularStencils::at_rest(Eigen::Index j, Eigen::Index held) const {
