@@ -187,16 +187,32 @@ struct LinePlace {
   operator std::string() const { return fmt::format("{}:{}", file, line); }
 };
 
-/// Split `line` at commas into `fields` (cleared first; its capacity is reused).
-void split_fields(std::string_view line, std::vector<Field>& fields, const LinePlace& where) {
+/// How a CSV file separates its fields. A header without a comma but with semicolons or tabs
+/// is a spreadsheet's export in a locale whose decimal mark is a comma: fields separated by them,
+/// numbers with a decimal comma (or point). Any other file: commas, decimal points.
+struct Dialect {
+  char separator = ',';
+  bool decimal_comma = false;
+};
+
+Dialect dialect_of(std::string_view header) {
+  if (header.find(',') != std::string_view::npos) return {};
+  if (header.find(';') != std::string_view::npos) return {';', true};
+  if (header.find('\t') != std::string_view::npos) return {'\t', true};
+  return {};
+}
+
+/// Split `line` at `separator` into `fields` (cleared first; its capacity is reused).
+void split_fields(std::string_view line, std::vector<Field>& fields, const LinePlace& where,
+                  char separator) {
   fields.clear();
   std::size_t pos = 0;
   while (true) {
-    std::size_t end = line.find(',', pos);
+    std::size_t end = line.find(separator, pos);
     std::string_view raw = line.substr(pos, end == std::string_view::npos ? end : end - pos);
     Field field{trim(raw)};
     if (!field.text.empty() && field.text.front() == '"') {
-      // A quoted field runs to its closing quote, commas included.
+      // A quoted field runs to its closing quote, separators included.
       const std::size_t open = pos + static_cast<std::size_t>(field.text.data() - raw.data());
       std::size_t k = open + 1;
       while (true) {
@@ -211,9 +227,9 @@ void split_fields(std::string_view line, std::vector<Field>& fields, const LineP
         break;
       }
       field.text = line.substr(open + 1, k - open - 1);
-      const std::string_view after = trim(line.substr(k + 1, line.find(',', k + 1) - k - 1));
+      const std::string_view after = trim(line.substr(k + 1, line.find(separator, k + 1) - k - 1));
       if (!after.empty()) throw DataError(where, "text after the closing quote of a field");
-      end = line.find(',', k + 1);
+      end = line.find(separator, k + 1);
     }
     fields.push_back(field);
     if (end == std::string_view::npos) return;
@@ -259,6 +275,24 @@ double number_or_throw(std::string_view text, std::string_view column, const Lin
                       fmt::format("column {}: {} is not finite", name(), detail::printable(text)));
   }
   return value;
+}
+
+/// number_or_throw for a field of a file in `dialect`: with a decimal comma, the one comma of a
+/// number is its decimal point (an error names the field as written).
+double number_in(std::string_view text, const Dialect& dialect, std::string_view column,
+                 const LinePlace& where) {
+  const std::size_t comma = dialect.decimal_comma ? text.find(',') : std::string_view::npos;
+  if (comma == std::string_view::npos) return number_or_throw(text, column, where);
+  char buffer[64];  // longer than any number's digits that a double tells apart
+  double value = 0.0;
+  if (text.size() <= sizeof buffer) {
+    std::copy(text.begin(), text.end(), buffer);
+    buffer[comma] = '.';
+    if (parse_number(std::string_view(buffer, text.size()), value) == NumberStatus::ok) {
+      return value;
+    }
+  }
+  return number_or_throw(text, column, where);  // throws: the text with its comma is no number
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -367,6 +401,7 @@ struct Layout {
   bool stamped() const { return stamp_field[kStampNs] >= 0 || stamp_field[kStampSec] >= 0; }
   /// The file was written by a cdmp tool (written_by_cdmp): its column t is seconds.
   bool cdmp_written = false;
+  Dialect dialect;  // of the header, for every row
   std::array<bool, kDerivatives.size()> has_derivative{};
   std::array<int, kDerivatives.size()> derivative_slot{};
   int query_slot = 0;
@@ -730,7 +765,7 @@ void append_row(const std::vector<Field>& fields, const Layout& layout, const Li
   double* row = rows.values.data() + base;
   for (std::size_t f = 0; f < fields.size(); ++f) {
     const int slot = layout.slot[f];
-    if (slot >= 0) row[slot] = number_or_throw(fields[f].text, layout.names[f], where);
+    if (slot >= 0) row[slot] = number_in(fields[f].text, layout.dialect, layout.names[f], where);
   }
   for (const int f : layout.unnamed_fields) {
     const std::string_view text = fields[static_cast<std::size_t>(f)].text;
@@ -769,17 +804,24 @@ Header read_header(CsvLines& lines, std::string_view& line, std::vector<Field>& 
                                       kValidColumns));
   }
   const LinePlace where{name, lines.line()};
-  split_fields(line, fields, where);
+  const Dialect dialect = dialect_of(line);
+  split_fields(line, fields, where, dialect.separator);
   std::vector<std::string> implied;
   double first = 0.0;
   if (!options.columns.presets.empty() &&
       parse_number(fields.front().text, first) == NumberStatus::ok) {
     implied = mapping::implied_header(options.columns, fields.size());
   }
-  if (implied.empty()) return {parse_header(fields, where, options), where.line, false};
-  std::vector<Field> named;
-  for (const std::string& column : implied) named.push_back(Field{column});
-  return {parse_header(named, where, options), where.line, true};
+  Header out;
+  if (implied.empty()) {
+    out = {parse_header(fields, where, options), where.line, false};
+  } else {
+    std::vector<Field> named;
+    for (const std::string& column : implied) named.push_back(Field{column});
+    out = {parse_header(named, where, options), where.line, true};
+  }
+  out.layout.dialect = dialect;
+  return out;
 }
 
 // The demos of `lines`, each handed to `sink` as soon as its last row is read and it is checked
@@ -818,7 +860,7 @@ void read_csv_lines(CsvLines& lines, const std::string& name, const ReadOptions&
   while (std::exchange(pending, false) || lines.next(line)) {
     const std::size_t number = lines.line();
     const LinePlace where{name, number};
-    split_fields(line, fields, where);
+    split_fields(line, fields, where, layout.dialect.separator);
     if (fields.size() != field_count) {
       throw DataError(where, fmt::format("{} fields, the header (line {}) has {}", fields.size(),
                                          header_line, field_count));
@@ -1057,14 +1099,16 @@ const QueryRow* QueryTable::find(const std::string& name) const {
 }
 
 namespace {
-// The header of a small CSV file (a query table, a manifest) into `fields`; returns its place.
-// `missing` says what the file starts with, for a file without a header.
+// The header of a small CSV file (a query table, a manifest) into `fields`, and the file's
+// dialect; returns its place. `missing` says what the file starts with, for a file without a
+// header.
 std::string read_small_header(CsvLines& lines, std::vector<Field>& fields, const std::string& name,
-                              const char* missing) {
+                              const char* missing, Dialect& dialect) {
   std::string_view line;
   if (!lines.next(line)) throw DataError(name, fmt::format("no header row; {}", missing));
   const LinePlace where{name, lines.line()};
-  split_fields(line, fields, where);
+  dialect = dialect_of(line);
+  split_fields(line, fields, where, dialect.separator);
   return where;
 }
 }  // namespace
@@ -1075,9 +1119,11 @@ QueryTable read_query_table(const std::string& path, QueryKey key) {
   CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
+  Dialect dialect;
   const std::string header_place = read_small_header(
       lines, fields, name,
-      "a query table starts with a header 'demo,<query dimension names...>' (or 'name,...')");
+      "a query table starts with a header 'demo,<query dimension names...>' (or 'name,...')",
+      dialect);
   QueryTable table;
   const int key_field = read_query_header(fields, header_place, table);
   if (key_field < 0 && key == QueryKey::required) {
@@ -1089,7 +1135,7 @@ QueryTable read_query_table(const std::string& path, QueryKey key) {
   const std::size_t width = table.columns.size() + (key_field >= 0 ? 1 : 0);
   while (lines.next(line)) {
     const LinePlace where{name, lines.line()};
-    split_fields(line, fields, where);
+    split_fields(line, fields, where, dialect.separator);
     if (fields.size() != width) {
       throw DataError(where, fmt::format("{} fields, the header has {}", fields.size(), width));
     }
@@ -1103,7 +1149,7 @@ QueryTable read_query_table(const std::string& path, QueryKey key) {
         continue;
       }
       row.query(d) =
-          number_or_throw(fields[f].text, table.columns[static_cast<std::size_t>(d)], where);
+          number_in(fields[f].text, dialect, table.columns[static_cast<std::size_t>(d)], where);
       ++d;
     }
     if (key_field >= 0) {
@@ -1183,13 +1229,14 @@ std::vector<InputFile> read_manifest(const std::string& path) {
   CsvLines lines(in, name);
   std::string_view line;
   std::vector<Field> fields;
-  const std::string header_place =
-      read_small_header(lines, fields, name, "a manifest starts with a header 'file,name,s0,...'");
+  Dialect dialect;
+  const std::string header_place = read_small_header(
+      lines, fields, name, "a manifest starts with a header 'file,name,s0,...'", dialect);
   const ManifestHeader header = read_manifest_header(fields, header_place);
   std::vector<InputFile> inputs;
   while (lines.next(line)) {
     const LinePlace where{name, lines.line()};
-    split_fields(line, fields, where);
+    split_fields(line, fields, where, dialect.separator);
     if (fields.size() != header.query.size() + 1 + (header.name >= 0 ? 1 : 0)) {
       throw DataError(where, "another number of fields than the header");
     }
@@ -1203,8 +1250,9 @@ std::vector<InputFile> read_manifest(const std::string& path) {
     }
     input.query.resize(static_cast<Eigen::Index>(header.query.size()));
     for (std::size_t d = 0; d < header.query.size(); ++d) {
-      input.query(static_cast<Eigen::Index>(d)) = number_or_throw(
-          fields[static_cast<std::size_t>(header.query[d])].text, fmt::format("s{}", d), where);
+      input.query(static_cast<Eigen::Index>(d)) =
+          number_in(fields[static_cast<std::size_t>(header.query[d])].text, dialect,
+                    fmt::format("s{}", d), where);
     }
     inputs.push_back(std::move(input));
   }

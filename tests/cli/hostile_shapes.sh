@@ -144,13 +144,4 @@ expect_err_match '^cdmp-fit: error: arrays\.npz: this is a ZIP archive \(a NumPy
 expect_status 2 quat-diff - good.csv <arrays.npz
 expect_err_match '^quat-diff: error: <stdin>: this is a ZIP archive'
 
-# A spreadsheet's export with ';' (or tabs) between fields, as locales with decimal commas write
-# it: the error says so, instead of suggesting --columns 't;px;py;...=COLUMN'.
-tr ',' ';' <good.csv >semicolons.csv
-expect_status 1 cdmp-fit semicolons.csv -o out.json
-expect_err_match "^cdmp-fit: error: semicolons\.csv:1: unknown column 'demo;t;px;py;pz;qw;qx;qy;qz;s0': its names are separated by ';', but the file is read as comma-separated text"
-tr ',' '\t' <good.csv >tabs.csv
-expect_status 2 quat-diff good.csv tabs.csv
-expect_err_match "^quat-diff: error: tabs\.csv:1: unknown column .*: its names are separated by '\\\\t'"
-
 echo "hostile_shapes: all checks passed"
