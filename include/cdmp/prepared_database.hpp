@@ -105,8 +105,11 @@ class PreparedDatabase {
   /// database's and one demo's. With options.fit.basis_search the source is read twice (each
   /// demo's N first, then the fits with the largest of them, as Eq. 22 needs one N); a demo
   /// that differs in the second read from the first (another count or name) is a DataError.
-  /// Alignment (options.align = dtw) needs the reference demo beside every other: the demos are
-  /// read once and held, as by the constructor above. The same errors as that constructor's;
+  /// With alignment (options.align = dtw) the source is read three times, four with a basis
+  /// search: the queries (which give the reference), the reference, each demo's N on its aligned
+  /// copy (keeping its DTW match, one time per reference sample), the fits; the memory is the
+  /// prepared database's, the reference's, one demo's and those matches. The same errors as that
+  /// constructor's;
   /// a demo's query is checked when it comes, so with several faults the first demo's is
   /// reported.
   PreparedDatabase(const DemoSource& source, const PrepareOptions& options,
@@ -156,6 +159,11 @@ class PreparedDatabase {
   void finish(const Build& build);
   /// The demos aligned to the reference (PrepareOptions::align); sets reference_ and warps_.
   Database align_demos(const Database& db);
+  /// `demo` aligned to `ref` (from its DTW match `map`, or computed when null) and its warp.
+  Trajectory align(const Trajectory& ref, const Trajectory& demo, const Eigen::VectorXd* map,
+                   Eigen::VectorXd& warp) const;
+  /// The DemoSource preparation with alignment.
+  void prepare_aligned(const DemoSource& source);
   /// Integrate `dmp` from 0 to tau at dt as rollout() does, into `out`.
   static void integrate(const CartesianDmp& dmp, double dt, Rollout& out);
 

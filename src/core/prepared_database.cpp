@@ -46,16 +46,17 @@ Eigen::MatrixXd weighted_rhs(const Basis& basis, const Eigen::VectorXd& xs,
 // The reference of the alignment: the demo whose scaled query is nearest the mean of the scaled
 // queries (the lowest index among equals). Chosen from the queries alone, before any alignment,
 // and central in the space the regression weighs the demos in; M - 1 alignments in all.
-Eigen::Index central_demo(const Database& db, const Eigen::VectorXd& scale) {
-  const Eigen::Index dims = db.front().query.size();
+Eigen::Index central_demo(const std::vector<Eigen::VectorXd>& queries,
+                          const Eigen::VectorXd& scale) {
+  const Eigen::Index dims = queries.front().size();
   const Eigen::VectorXd s = scale.size() == dims ? scale : Eigen::VectorXd::Ones(dims);
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(dims);
-  for (const Trajectory& demo : db) mean += demo.query.cwiseQuotient(s);
-  mean /= static_cast<double>(db.size());
+  for (const Eigen::VectorXd& query : queries) mean += query.cwiseQuotient(s);
+  mean /= static_cast<double>(queries.size());
   Eigen::Index best = 0;
   double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < db.size(); ++i) {
-    const double d = (db[i].query.cwiseQuotient(s) - mean).norm();
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const double d = (queries[i].cwiseQuotient(s) - mean).norm();
     if (d < best_d) {
       best_d = d;
       best = static_cast<Eigen::Index>(i);
@@ -97,13 +98,17 @@ Eigen::VectorXd warp_of(const Eigen::VectorXd& ref_ts, const Eigen::VectorXd& ma
   return smooth;
 }
 
-// `demo` aligned to `ref` by DTW (PrepareOptions::align): its poses at the times it matches the
-// reference's samples, stamped with the reference's normalized times over its own duration;
-// and its warp (Demo::warp).
-Trajectory aligned_demo(const Trajectory& ref, const Trajectory& demo, const DtwOptions& dtw,
+// The times of `demo` (from its start) that DTW matches to the reference's samples.
+Eigen::VectorXd matched_map(const Trajectory& ref, const Trajectory& demo, const DtwOptions& dtw) {
+  return matched_times(ref, demo, dtw).array() - demo.ts(0);
+}
+
+// `demo` aligned to `ref` by DTW (PrepareOptions::align) from its matched times `map`
+// (matched_map): its poses at the times it matches the reference's samples, stamped with the
+// reference's normalized times over its own duration; and its warp (Demo::warp).
+Trajectory aligned_demo(const Trajectory& ref, const Trajectory& demo, const Eigen::VectorXd& map,
                         Eigen::VectorXd& warp) {
   const Eigen::VectorXd ref_ts = ref.ts.array() - ref.ts(0);
-  const Eigen::VectorXd map = matched_times(ref, demo, dtw).array() - demo.ts(0);
   const double r = ref.duration(), d = demo.duration();
   Trajectory out;
   out.name = demo.name;
@@ -122,22 +127,37 @@ Trajectory aligned_demo(const Trajectory& ref, const Trajectory& demo, const Dtw
   return out;
 }
 
+// The error for a source whose demos differ between two of its reads (`count` at first).
+DataError changed_between_reads(const std::string& where, std::size_t count) {
+  return DataError(where, fmt::format("the demonstrations changed between the two reads of the "
+                                      "preparation ({} demos at first)",
+                                      count));
+}
+
 }  // namespace
 
 Database PreparedDatabase::align_demos(const Database& db) {
-  reference_ = central_demo(db, options_.query_scale);
+  std::vector<Eigen::VectorXd> queries;
+  for (const Trajectory& demo : db) queries.push_back(demo.query);
+  reference_ = central_demo(queries, options_.query_scale);
   const Trajectory& ref = db[static_cast<std::size_t>(reference_)];
   Database out;
   out.reserve(db.size());
   warps_.resize(db.size());
   for (std::size_t i = 0; i < db.size(); ++i) {
-    try {
-      out.push_back(aligned_demo(ref, db[i], options_.dtw, warps_[i]));
-    } catch (const DataError& e) {
-      throw DataError(where_, e.what());
-    }
+    out.push_back(align(ref, db[i], nullptr, warps_[i]));
   }
   return out;
+}
+
+Trajectory PreparedDatabase::align(const Trajectory& ref, const Trajectory& demo,
+                                   const Eigen::VectorXd* map, Eigen::VectorXd& warp) const {
+  try {
+    return aligned_demo(ref, demo, map != nullptr ? *map : matched_map(ref, demo, options_.dtw),
+                        warp);
+  } catch (const DataError& e) {
+    throw DataError(where_, e.what());
+  }
 }
 
 struct PreparedDatabase::Build {
@@ -150,6 +170,54 @@ struct PreparedDatabase::Build {
   std::vector<Eigen::VectorXd> queries;
 };
 
+// The streaming preparation with alignment: the demos are read for their checks and queries
+// (which give the reference), for the reference, with a basis search for each one's N on its
+// aligned copy (keeping its matched times), and for the fits; each read is checked against the
+// first (the same names in the same order).
+void PreparedDatabase::prepare_aligned(const DemoSource& source) {
+  Build build;
+  std::vector<Eigen::VectorXd> queries;
+  source([&](const Trajectory& demo) {
+    check_demo(demo, build);
+    build.names.push_back(demo.name);
+    queries.push_back(demo.query);
+  });
+  if (queries.empty()) throw DataError(where_, "the database holds no demonstrations");
+  reference_ = central_demo(queries, options_.query_scale);
+  // Each later read: demo i must be the first read's demo i.
+  const auto read = [&](const auto& visit) {
+    std::size_t i = 0;
+    source([&](const Trajectory& demo) {
+      if (i >= build.names.size() || demo.name != build.names[i])
+        throw changed_between_reads(where_, build.names.size());
+      visit(i++, demo);
+    });
+    if (i != build.names.size()) throw changed_between_reads(where_, build.names.size());
+  };
+  Trajectory ref;
+  read([&](std::size_t i, const Trajectory& demo) {
+    if (static_cast<Eigen::Index>(i) == reference_) ref = demo;
+  });
+  std::vector<Eigen::VectorXd> maps;  // each demo's matched times, kept from the basis search
+  if (options_.fit.basis_search) {
+    maps.reserve(build.names.size());
+    read([&](std::size_t, const Trajectory& demo) {
+      maps.push_back(matched_map(ref, demo, options_.dtw));
+      Eigen::VectorXd warp;
+      widen_basis(align(ref, demo, &maps.back(), warp), build);
+    });
+    fix_basis(build);
+  }
+  demos_.reserve(build.names.size());
+  read([&](std::size_t i, const Trajectory& demo) {
+    warps_.emplace_back();
+    const Trajectory aligned = align(ref, demo, maps.empty() ? nullptr : &maps[i], warps_.back());
+    if (!maps.empty()) Eigen::VectorXd().swap(maps[i]);  // no longer needed
+    add_demo(aligned, build);
+  });
+  finish(build);
+}
+
 PreparedDatabase::PreparedDatabase(const Database& db, const PrepareOptions& options,
                                    const std::string& where)
     : options_(options), where_(where) {
@@ -161,9 +229,7 @@ PreparedDatabase::PreparedDatabase(const DemoSource& source, const PrepareOption
     : options_(options), where_(where) {
   if (!(options.dense_dt > 0.0)) throw UsageError("the dense time step must be > 0");
   if (options.align == TimeAlignment::dtw) {
-    Database db;
-    source([&db](const Trajectory& demo) { db.push_back(demo); });
-    prepare_held(db);
+    prepare_aligned(source);
     return;
   }
   const std::string empty = "the database holds no demonstrations";
@@ -180,11 +246,7 @@ PreparedDatabase::PreparedDatabase(const DemoSource& source, const PrepareOption
   }
   // The second read is checked against the first: the N chosen is for these demos.
   const bool again = !first.names.empty();
-  const auto changed = [&] {
-    return DataError(where, fmt::format("the demonstrations changed between the two reads of the "
-                                        "preparation ({} demos at first)",
-                                        first.names.size()));
-  };
+  const auto changed = [&] { return changed_between_reads(where, first.names.size()); };
   Build build;
   source([&](const Trajectory& demo) {
     if (again && (demos_.size() >= first.names.size() || demo.name != first.names[demos_.size()])) {

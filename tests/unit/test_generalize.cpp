@@ -779,10 +779,12 @@ void check_same_preparation(const PreparedDatabase& a, const PreparedDatabase& b
   CHECK(a.keeps_rollouts() == b.keeps_rollouts());
   CHECK(a.queries() == b.queries());
   CHECK(a.median_spacing() == b.median_spacing());
+  CHECK(a.reference() == b.reference());
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     const PreparedDatabase::Demo& x = a.demo(i);
     const PreparedDatabase::Demo& y = b.demo(i);
     CHECK(x.dmp.name == y.dmp.name);
+    CHECK(x.warp == y.warp);
     CHECK(x.dmp.weights_p == y.dmp.weights_p);
     CHECK(x.dmp.weights_o == y.dmp.weights_o);
     CHECK(x.ts == y.ts);
@@ -824,6 +826,27 @@ TEST_CASE("a database prepared as it streams is the one prepared from the held d
     for (const Trajectory& demo : db) largest = std::max(largest, choose_basis(demo, p.fit));
     CHECK(streamed.options().fit.n_basis == largest);
   }
+  SECTION("aligned by DTW: three reads, four with a basis search, the held preparation") {
+    const Database valve =
+        synthetic::valve_database(synthetic::ValveFamily{}, synthetic::ValveSpec{});
+    const PreparedDatabase::DemoSource valves = [&](const PreparedDatabase::DemoVisitor& visit) {
+      ++reads;
+      for (const Trajectory& demo : valve) visit(demo);
+    };
+    PrepareOptions p;
+    p.align = TimeAlignment::dtw;
+    const PreparedDatabase streamed(valves, p, "valve");
+    CHECK(reads == 3);
+    const PreparedDatabase held(valve, p, "valve");
+    CHECK(held.reference() >= 0);
+    REQUIRE(held.demo(0).warp.size() == PreparedDatabase::kWarpSamples);
+    check_same_preparation(streamed, held);
+    p.fit.basis_search = BasisSearch{};
+    reads = 0;
+    const PreparedDatabase searched(valves, p, "valve");
+    CHECK(reads == 4);
+    check_same_preparation(searched, PreparedDatabase(valve, p, "valve"));
+  }
   SECTION("rollouts beyond max_dense_bytes: none kept, the same answers") {
     PrepareOptions p = paper_prepare();
     p.max_dense_bytes = 1000;
@@ -858,6 +881,17 @@ TEST_CASE("a streamed preparation refuses a source that changes or holds nothing
     for (std::size_t i = 0; i < n; ++i) visit(db[i % db.size()]);
   };
   CHECK_THROWS_WITH(PreparedDatabase(growing, p, "db.h5"), Catch::Contains("changed between"));
+  // Aligned: every read after the first is checked against it.
+  PrepareOptions aligned = paper_prepare();
+  aligned.align = TimeAlignment::dtw;
+  for (const std::size_t count : {db.size() - 1, db.size() + 1}) {
+    reads = 0;
+    second_count = count;
+    CHECK_THROWS_WITH(PreparedDatabase(growing, aligned, "db.h5"),
+                      Catch::StartsWith("db.h5: the demonstrations changed between the two reads"));
+  }
+  CHECK_THROWS_WITH(PreparedDatabase([](const PreparedDatabase::DemoVisitor&) {}, aligned, "e.h5"),
+                    Catch::Equals("e.h5: the database holds no demonstrations"));
   const PreparedDatabase::DemoSource nothing = [](const PreparedDatabase::DemoVisitor&) {};
   CHECK_THROWS_WITH(PreparedDatabase(nothing, p, "empty.h5"),
                     Catch::Equals("empty.h5: the database holds no demonstrations"));

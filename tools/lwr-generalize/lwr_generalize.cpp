@@ -330,13 +330,14 @@ class DatabaseReader {
   int reads_ = 0;
 };
 
-// The prepared database. The raw demos go to `held` when given (to compare with, or for the
-// alignment, which needs them all); else each is prepared as it is read and dropped, read twice
-// for a basis search (each demo's N, then the fits), so that the memory is the prepared
-// database's and one demo's.
+// The prepared database. The raw demos go to `held` when given (to compare with); else each is
+// prepared as it is read and dropped, read again for a basis search (each demo's N, then the
+// fits) and for the alignment (the reference first: PreparedDatabase's DemoSource constructor),
+// so that the memory is the prepared database's and one demo's (and the reference's).
 PreparedDatabase prepare(const Args& a, const PrepareOptions& prep, cli::InputNotes& notes,
                          Database* held) {
-  DatabaseReader reader(a, notes, held == nullptr && prep.fit.basis_search.has_value());
+  const bool again = prep.fit.basis_search.has_value() || prep.align == TimeAlignment::dtw;
+  DatabaseReader reader(a, notes, held == nullptr && again);
   if (held != nullptr) {
     reader.read([held](Trajectory& demo) { held->push_back(std::move(demo)); });
     return PreparedDatabase(*held, prep, a.database.display());
@@ -672,13 +673,11 @@ int run(const Args& a, cli::Streams& streams) {
   prep.dtw.length_scale = a.align_scale;
   cli::InputNotes notes;
   // The prepared database holds what queries need; the demos themselves are needed only to
-  // compare with them (leave-one-out, the automatic bandwidth) or to align them. Otherwise they
-  // are never held together (bench/memory.sh).
+  // compare with them (leave-one-out, the automatic bandwidth). Otherwise they are never held
+  // together, aligned or not (bench/memory.sh).
   const bool compares = a.leave_one_out || a.bandwidth == "auto";
   Database db;
-  const PreparedDatabase prepared =
-      prepare(a, prep, notes, compares || a.align == TimeAlignment::dtw ? &db : nullptr);
-  if (!compares) Database().swap(db);
+  const PreparedDatabase prepared = prepare(a, prep, notes, compares ? &db : nullptr);
 
   GeneralizeOptions options = generalize_options(a);
   const std::string how = choose(a, prepared, db, options);
