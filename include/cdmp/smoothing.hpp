@@ -73,7 +73,9 @@ double noise_level(const Eigen::VectorXd& ts, const std::vector<Quat>& qs);
 /// steps either side, so that the cost stays O(T) per candidate; C_p's minimum may lie beyond it
 /// for a slow, smooth movement, whose fit that window already leaves within its tolerance. tr(L)
 /// counts each sample's weight on itself (not on its reflection). A noise at most 1e-7 of the
-/// movement's range (the largest over the axes) is none: 0.
+/// movement's range (the largest over the axes) or of the largest |y| (the rounding of the
+/// stored numbers, float32's included) is none: 0. (choose_smoothing measures the orientations'
+/// rounding against 2 rad, the full angle of a unit quaternion's largest component.)
 double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree);
 
 /// The sigmas smooth_positions and smooth_orientations use for this recording under `options`

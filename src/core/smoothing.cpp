@@ -956,17 +956,28 @@ double noise_level(const Eigen::VectorXd& ts, const std::vector<Quat>& qs) {
 
 namespace {
 
-// choose_bandwidth with the rows of the periodic C_p shared with other curves on ts.
+// The size of the values a recording stores, against which their rounding is measured
+// (choose_bandwidth): for positions their largest coordinate (a float's rounding grows with the
+// value, not with the movement); for orientations 2 rad, the full angle of a unit quaternion's
+// largest component.
+double position_magnitude(const MatrixX3& ps) { return ps.cwiseAbs().maxCoeff(); }
+constexpr double kOrientationMagnitude = 2.0;
+
+// choose_bandwidth with the rows of the periodic C_p shared with other curves on ts, and the
+// magnitude of the stored values.
 double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double noise, int degree,
-                        PeriodicRows& rows) {
+                        PeriodicRows& rows, double magnitude) {
   // Mallows' C_p (Technometrics 15, 1973) for the linear smoother L_sigma, the unbiased
   // estimate of its mean squared error: |y - L y|^2 + 2 noise^2 tr(L) - n noise^2 per axis,
   // minimized over the candidates and sigma = 0 (no smoothing: L = I, C_p = n noise^2). The
   // candidates are tried from the smallest and the search stops once C_p has risen twice.
-  // Noise below this share of the movement's range is the rounding of the file's digits (or
-  // the leak of a smooth movement into the differences), nothing that smoothing should average.
+  // Noise below this share of the movement's range, or of the values' magnitude, is the
+  // rounding of the file's digits or of its float32 numbers (whose rounding has a standard
+  // deviation of up to 2^-23 / sqrt(12) = 3.4e-8 of the value), or the leak of a smooth movement
+  // into the differences: nothing that smoothing should average. (A float32 recording of a
+  // clean movement 0.9 m from the base had a noise of 2e-8 m, 1.5e-7 of its range of 0.13 m.)
   constexpr double kCleanShare = 1e-7;
-  if (!(noise > kCleanShare * range_of(ys))) return 0.0;
+  if (!(noise > kCleanShare * std::max(range_of(ys), magnitude))) return 0.0;
   const double n = 3.0 * static_cast<double>(ts.size());
   const double variance = noise * noise;
   double best = 0.0;
@@ -993,8 +1004,17 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   check_sizes(ts, ys.rows());
   check_options(SmoothingOptions{true, false, 1.0, degree});
   PeriodicRows rows(ts, degree);
-  return choose_bandwidth(ts, ys, noise, degree, rows);
+  return choose_bandwidth(ts, ys, noise, degree, rows, position_magnitude(ys));
 }
+
+namespace {
+// choose_bandwidth for the orientation curve of a recording.
+double orientation_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& curve, double noise,
+                             int degree) {
+  PeriodicRows rows(ts, degree);
+  return choose_bandwidth(ts, curve, noise, degree, rows, kOrientationMagnitude);
+}
+}  // namespace
 
 SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
                                  const std::vector<Quat>& qs, const SmoothingOptions& options) {
@@ -1008,8 +1028,10 @@ SmoothingChoice choose_smoothing(const Eigen::VectorXd& ts, const MatrixX3& ps,
   out.noise_orientation = noise_level(ts, curve);
   if (options.automatic) {
     PeriodicRows rows(ts, options.degree);
-    out.position_s = choose_bandwidth(ts, ps, out.noise_position, options.degree, rows);
-    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree, rows);
+    out.position_s =
+        choose_bandwidth(ts, ps, out.noise_position, options.degree, rows, position_magnitude(ps));
+    out.orientation_s = choose_bandwidth(ts, curve, out.noise_orientation, options.degree, rows,
+                                         kOrientationMagnitude);
   } else {
     out.position_s = options.bandwidth_s;
     out.orientation_s = options.bandwidth_s;
@@ -1137,8 +1159,8 @@ std::vector<Quat> smooth_orientations_in_charts(const Eigen::VectorXd& ts,
   check_sizes(ts, static_cast<Eigen::Index>(qs.size()));
   const MatrixX3 curve = orientation_curve(qs);
   const double noise = noise_level(ts, curve);
-  const double sigma =
-      options.automatic ? choose_bandwidth(ts, curve, noise, options.degree) : options.bandwidth_s;
+  const double sigma = options.automatic ? orientation_bandwidth(ts, curve, noise, options.degree)
+                                         : options.bandwidth_s;
   if (sigma == 0.0) return qs;
   return smooth_orientations_at(ts, qs, sigma, options.degree, ends_of(ts, curve, sigma, noise),
                                 block);

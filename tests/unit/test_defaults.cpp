@@ -153,6 +153,52 @@ TEST_CASE("smoothing auto: (almost) none for clean data, a bandwidth for noisy d
   CHECK(some.orientation_rest[1]);
 }
 
+// A clean movement 0.9 m from the base stored as float32 (robomimic's observations, many
+// numpy files): 20 Hz, 6 s, 0.1 m and 46 degrees.
+cdmp::Trajectory float32_demo() {
+  cdmp::synthetic::SlerpFamily family;
+  family.axis = Eigen::Vector3d(1.0, 0.0, 0.0);
+  family.start = cdmp::quat_wxyz(1.0, 0.0, 0.0, 0.0);
+  family.duration = 5.95;
+  family.rate_hz = 20.0;
+  family.p_start = Eigen::Vector3d(0.1, 0.0, 0.9);
+  family.translation = Eigen::Vector3d(0.1, 0.05, -0.05);
+  cdmp::Trajectory demo = cdmp::synthetic::slerp_trajectory(
+      family, Eigen::VectorXd::Constant(1, 0.8 / kDeg), "float32");
+  demo.vs.reset();
+  demo.as.reset();
+  demo.omegas_world.reset();
+  demo.domegas_world.reset();
+  for (Eigen::Index j = 0; j < demo.size(); ++j) {
+    for (int c = 0; c < 3; ++c) demo.ps(j, c) = static_cast<float>(demo.ps(j, c));
+    Quat& q = demo.qs[static_cast<std::size_t>(j)];
+    q = cdmp::quat_wxyz(static_cast<float>(q.w()), static_cast<float>(q.x()),
+                        static_cast<float>(q.y()), static_cast<float>(q.z()));
+  }
+  return demo;
+}
+
+TEST_CASE("smoothing auto: float32 rounding is no noise; a micrometre of noise is", "[defaults]") {
+  cdmp::SmoothingOptions automatic;
+  automatic.automatic = true;
+  const cdmp::Trajectory stored = float32_demo();
+  const cdmp::SmoothingChoice none =
+      cdmp::choose_smoothing(stored.ts, stored.ps, stored.qs, automatic);
+  INFO("float32: noise " << none.noise_position << " m, " << none.noise_orientation << " rad");
+  // The rounding of float32 is there (about 2e-8 m at 0.9 m): over 1e-7 of the movement's
+  // range of 0.1 m, and below 1e-7 of the magnitude of the positions, 0.9 m.
+  CHECK(none.noise_position > 1.2e-7 * 0.1);
+  CHECK(none.noise_position < 1e-7 * 0.9);
+  CHECK(none.position_s == 0.0);
+  CHECK(none.orientation_s == 0.0);
+  const cdmp::Trajectory noisy = with_noise(stored, 2e-6, 2e-6, 5);
+  const cdmp::SmoothingChoice some =
+      cdmp::choose_smoothing(noisy.ts, noisy.ps, noisy.qs, automatic);
+  INFO("2 um of noise: sigma " << some.position_s << " s, " << some.orientation_s << " s");
+  CHECK(some.position_s > 0.0);
+  CHECK(some.orientation_s > 0.0);
+}
+
 TEST_CASE("rest to rest: no motion invented at the ends, clean or noisy, auto or given",
           "[defaults]") {
   struct Case {
