@@ -43,9 +43,7 @@ using detail::Member;
 /// man/cdmp-formats.5).
 class CsvLines {
  public:
-  /// The longest line read from a stream: far beyond a row of every column (under 1 KiB) and the
-  /// header of a million columns (cli.hostile, 8 MiB).
-  static constexpr std::size_t kMaxLineBytes = std::size_t{16} << 20;
+  static constexpr std::size_t kMaxLineBytes = kMaxCsvLineBytes;
 
   explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
   /// The lines of `in`, read chunk by chunk: only the line being read is held, at most
@@ -99,12 +97,7 @@ class CsvLines {
         return true;
       }
       carry_.append(begin, length);
-      if (carry_.size() > kMaxLineBytes) {
-        throw DataError(fmt::format("{}:{}", *name_, line_ + 1),
-                        fmt::format("a line longer than {} MiB: not a CSV text (a file without "
-                                    "line ends, a device?)",
-                                    kMaxLineBytes >> 20));
-      }
+      if (carry_.size() > kMaxLineBytes) throw line_too_long(*name_, line_ + 1);
       if (newline != nullptr || !refill()) {
         line = carry_;
         carried_ = true;
@@ -859,6 +852,20 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
     db.push_back(std::move(demo));
   });
   return db;
+}
+
+DataError line_too_long(const std::string& name, std::size_t line) {
+  return DataError(fmt::format("{}:{}", name, line),
+                   fmt::format("a line longer than {} MiB: not a CSV text (a file without line "
+                               "ends, a device?)",
+                               kMaxCsvLineBytes >> 20));
+}
+
+void refuse_csv_without_line_end(InputStream& in, const std::string& name) {
+  const std::string_view head = in.peek(kMaxCsvLineBytes + 1);
+  if (head.size() > kMaxCsvLineBytes && head.find('\n') == std::string_view::npos) {
+    throw line_too_long(name, 1);
+  }
 }
 
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -105,6 +107,26 @@ std::string temporary_folder() {
   return folder != nullptr && *folder != '\0' ? folder : "/tmp";
 }
 
+// The most bytes a stream is copied to a temporary file (SpooledInput), in MiB: 16 GiB, or
+// $CDMP_SPOOL_MAX_MIB (man/cdmp-formats.5). Far beyond a database of demonstrations (a CSV sample
+// line of make-synthetic is about 220 bytes: 16 GiB are some 78 million samples, 21 hours at
+// 1 kHz), and reached by an endless stream (a device, a program that never stops writing) in
+// seconds (about 1 s per GiB from /dev/zero on the development machine), before it fills the disk.
+constexpr std::uint64_t kSpoolMaxMiB = std::uint64_t{16} << 10;
+
+std::uint64_t spool_max_mib() {
+  const char* setting = std::getenv("CDMP_SPOOL_MAX_MIB");
+  if (setting == nullptr || *setting == '\0') return kSpoolMaxMiB;
+  std::uint64_t mib = 0;
+  const char* end = setting + std::strlen(setting);
+  const auto [rest, err] = std::from_chars(setting, end, mib);
+  if (err != std::errc() || rest != end || mib == 0 || mib > (std::uint64_t{1} << 40)) {
+    throw UsageError(fmt::format("CDMP_SPOOL_MAX_MIB='{}' is not a number of MiB (an integer >= 1)",
+                                 detail::printable(setting)));
+  }
+  return mib;
+}
+
 // A name in `folder` that no file has yet, for linkat (the process id and a count make it unique
 // among cdmp's processes; EEXIST makes the caller try the next).
 std::string spool_name(const std::string& folder) {
@@ -128,7 +150,16 @@ SpooledInput::SpooledInput(InputStream& in) {
                               error_text(errno)));
   }
   try {
+    const std::uint64_t max_mib = spool_max_mib();
+    std::uint64_t copied = 0;
     for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
+      copied += chunk.size();
+      if (copied > (max_mib << 20)) {
+        throw IoError(
+            fmt::format("{}: longer than {} MiB, the most a stream is copied to a "
+                        "temporary file in {} (CDMP_SPOOL_MAX_MIB): an endless input?",
+                        in.name(), max_mib, folder));
+      }
       const int err = write_fully(fd_, chunk.data(), chunk.size());
       if (err != 0) {
         throw IoError(fmt::format("cannot copy {} to a temporary file in {}: {}", in.name(), folder,

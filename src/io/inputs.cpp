@@ -160,11 +160,13 @@ void for_each_trajectory(const std::vector<InputFile>& inputs, const ReadOptions
   for_each_input(inputs, {}, options, sink);
 }
 
-ReplayableInputs::ReplayableInputs(std::vector<InputFile> inputs) : inputs_(std::move(inputs)) {
+ReplayableInputs::ReplayableInputs(std::vector<InputFile> inputs, TrajectoryFormat layout)
+    : inputs_(std::move(inputs)) {
   sources_.resize(inputs_.size());
   for (std::size_t i = 0; i < inputs_.size(); ++i) {
     if (!read_once(inputs_[i].path)) continue;
     InputStream in(inputs_[i].path);
+    refuse_stream_before_copy(in, in.name(), layout);
     spools_.push_back(std::make_unique<SpooledInput>(in));
     sources_[i] = spools_.back()->path();
   }

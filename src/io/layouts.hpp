@@ -4,9 +4,11 @@
 // Private to src/io.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
+#include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 
 namespace cdmp::io {
@@ -16,10 +18,25 @@ class InputStream;
 /// Whether `bytes` start with the .npy signature "\x93NUMPY" (src/io/npy.cpp).
 bool has_npy_signature(std::string_view bytes);
 
+/// The longest line the CSV reader takes from a stream: far beyond a row of every column (under
+/// 1 KiB) and the header of a million columns (cli.hostile, 8 MiB) (src/io/csv.cpp).
+inline constexpr std::size_t kMaxCsvLineBytes = std::size_t{16} << 20;
+/// The CSV reader's error for line `line` of `name`, longer than kMaxCsvLineBytes.
+DataError line_too_long(const std::string& name, std::size_t line);
+/// Throws line_too_long for `in` when its first kMaxCsvLineBytes + 1 bytes hold no line end: the
+/// CSV reader would refuse it there, and a stream with no line end (/dev/zero) may never end.
+void refuse_csv_without_line_end(InputStream& in, const std::string& name);
+
 /// read_csv of an input read as it streams, each demo handed to `sink` as soon as it is read and
 /// checked, with count 0 (src/io/csv.cpp).
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,
                    const DemoSink& sink);
+
+/// Refuses, from its first bytes, a stream about to be copied whole (ReplayableInputs) that its
+/// layout (`layout`, else told from them) would refuse there: JSON, a ZIP archive or a first line
+/// longer than kMaxCsvLineBytes for CSV, so that /dev/zero is not copied until the copy's bound
+/// (src/io/trajectory_io.cpp).
+void refuse_stream_before_copy(InputStream& in, const std::string& name, TrajectoryFormat layout);
 
 /// for_each_trajectory of the file `path`, named `name` in messages: a copy of an input read
 /// from there (ReplayableInputs' spooled stdin) reads as the input itself would, named as it is

@@ -267,6 +267,14 @@ void read_stream(const std::string& path, const std::string& name, const ReadOpt
 }
 }  // namespace
 
+void refuse_stream_before_copy(InputStream& in, const std::string& name, TrajectoryFormat layout) {
+  const TrajectoryFormat format =
+      layout == TrajectoryFormat::automatic ? detect_stream_layout(in) : layout;
+  if (format != TrajectoryFormat::csv) return;
+  refuse_not_csv(in.peek(kHeadBytes), name);
+  refuse_csv_without_line_end(in, name);
+}
+
 void for_each_trajectory(const std::string& path, const ReadOptions& options,
                          const DemoSink& sink) {
   for_each_trajectory_named(path, display_name(path), options, sink);

@@ -122,6 +122,35 @@ endless 1 cdmp-run /dev/urandom -o out.csv
 expect_err_match '^cdmp-run: error: /dev/urandom:1: '
 [ ! -e out.json ] && [ ! -e out.csv ] || fail "an output was written for an endless input"
 
+# lwr-generalize's --basis auto (the default) reads its database twice: a stream is first copied
+# to TMPDIR, and /dev/zero was copied until the disk was full. Now a stream its layout refuses
+# from its first bytes is refused before the copy, and a copy stops at 16 GiB
+# (CDMP_SPOOL_MAX_MIB, here 4 MiB), also for the copy of HDF5 on stdin that cdmp-fit reads: one
+# line naming the input, exit 1, no output and nothing left in TMPDIR.
+mkdir -p spool
+endless 1 env TMPDIR="$PWD/spool" lwr-generalize --query 0.5 /dev/zero -o out.json
+expect_err_match '^lwr-generalize: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 env TMPDIR="$PWD/spool" lwr-generalize --query 0.5 - -o out.json </dev/zero
+expect_err_match '^lwr-generalize: error: <stdin>:1: a line longer than 16 MiB'
+make-synthetic slerp --count 3 --rate 20 -o db.csv
+endless_csv() { head -n 1 db.csv; yes "$(tail -n 1 db.csv)" || true; }
+endless_hdf5() { head -c 8 db.h5; cat /dev/zero || true; }
+for stream in endless_csv endless_hdf5; do
+  for tool in lwr-generalize cdmp-fit; do
+    [ "$tool.$stream" != cdmp-fit.endless_csv ] || continue  # CSV is read as it streams there
+    args=(-o out.json)
+    [ "$tool" = cdmp-fit ] || args+=(--query 0.5)
+    endless 1 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 "$tool" - "${args[@]}" < <("$stream")
+    expect_err_match "^$tool: error: <stdin>: longer than 4 MiB, the most a stream is copied to a temporary file in $PWD/spool \(CDMP_SPOOL_MAX_MIB\): an endless input\?$"
+  done
+done
+[ -z "$(ls -A spool)" ] || fail "a copy was left in TMPDIR: $(ls -A spool)"
+[ ! -e out.json ] || fail "an output was written for an endless input"
+expect_status 2 env CDMP_SPOOL_MAX_MIB=4x lwr-generalize --query 0.5 - -o out.json <db.h5
+expect_err_match "^lwr-generalize: error: CDMP_SPOOL_MAX_MIB='4x' is not a number of MiB"
+expect_status 0 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 lwr-generalize --query 0.5 - \
+  -o out.json <db.h5  # a database under the bound is copied and read as before
+
 # A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
 # in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not
 # a number at all.

@@ -285,7 +285,7 @@ class DatabaseReader {
  public:
   DatabaseReader(const Args& a, cli::InputNotes& notes, bool replay) : a_(a), notes_(notes) {
     if (!a.query_table.empty()) table_ = io::read_query_table(a.query_table);
-    if (replay) replay_.emplace(a.database.inputs);
+    if (replay) replay_.emplace(a.database.inputs, a.read.layout);
   }
 
   // Each demo to `use`, which may move from it.

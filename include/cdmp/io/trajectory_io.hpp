@@ -257,10 +257,14 @@ class SpooledInput;
 /// file or folder (stdin, a pipe, a device) is copied once, when the object is made, to a
 /// temporary file in $TMPDIR (else /tmp; removed with the object, or by the signal handlers of
 /// cdmp's tools), which every read then takes as the input, named as given in messages and in the
-/// names of its demos. Regular files are read from their paths each time.
+/// names of its demos. Regular files are read from their paths each time. An input that its
+/// layout (`layout`, else told from its first bytes) refuses from them (JSON, a CSV's first line
+/// over 16 MiB: /dev/zero) is refused before it is copied (DataError); a copy longer than the
+/// bound of SpooledInput (16 GiB, man/cdmp-formats.5) is an IoError naming the input.
 class ReplayableInputs {
  public:
-  explicit ReplayableInputs(std::vector<InputFile> inputs);
+  explicit ReplayableInputs(std::vector<InputFile> inputs,
+                            TrajectoryFormat layout = TrajectoryFormat::automatic);
   ~ReplayableInputs();
   ReplayableInputs(const ReplayableInputs&) = delete;
   ReplayableInputs& operator=(const ReplayableInputs&) = delete;
