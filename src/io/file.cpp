@@ -107,14 +107,23 @@ std::string temporary_folder() {
   return folder != nullptr && *folder != '\0' ? folder : "/tmp";
 }
 
-// The most bytes a stream is copied to a temporary file (SpooledInput), in MiB: 16 GiB, or
+// A name in `folder` that no file has yet, for linkat (the process id and a count make it unique
+// among cdmp's processes; EEXIST makes the caller try the next).
+std::string spool_name(const std::string& folder) {
+  static std::atomic<unsigned> count{0};
+  return fmt::format("{}/.cdmp-spool.{}.{}", folder, ::getpid(), count++);
+}
+}  // namespace
+
+// The most bytes of a stream copied to a temporary file (SpooledInput) or read whole
+// (read_whole_input), in MiB: 16 GiB, or
 // $CDMP_SPOOL_MAX_MIB (man/cdmp-formats.5). Far beyond a database of demonstrations (a CSV sample
 // line of make-synthetic is about 220 bytes: 16 GiB are some 78 million samples, 21 hours at
 // 1 kHz), and reached by an endless stream (a device, a program that never stops writing) in
 // seconds (about 1 s per GiB from /dev/zero on the development machine), before it fills the disk.
 constexpr std::uint64_t kSpoolMaxMiB = std::uint64_t{16} << 10;
 
-std::uint64_t spool_max_mib() {
+std::uint64_t stream_max_mib() {
   const char* setting = std::getenv("CDMP_SPOOL_MAX_MIB");
   if (setting == nullptr || *setting == '\0') return kSpoolMaxMiB;
   std::uint64_t mib = 0;
@@ -127,13 +136,12 @@ std::uint64_t spool_max_mib() {
   return mib;
 }
 
-// A name in `folder` that no file has yet, for linkat (the process id and a count make it unique
-// among cdmp's processes; EEXIST makes the caller try the next).
-std::string spool_name(const std::string& folder) {
-  static std::atomic<unsigned> count{0};
-  return fmt::format("{}/.cdmp-spool.{}.{}", folder, ::getpid(), count++);
+IoError stream_too_long(const std::string& name, std::uint64_t max_mib, const std::string& where) {
+  return IoError(
+      fmt::format("{}: longer than {} MiB, the most of a stream {} (CDMP_SPOOL_MAX_MIB): "
+                  "an endless input?",
+                  name, max_mib, where));
 }
-}  // namespace
 
 SpooledInput::SpooledInput(InputStream& in) {
   const std::string folder = temporary_folder();
@@ -150,15 +158,12 @@ SpooledInput::SpooledInput(InputStream& in) {
                               error_text(errno)));
   }
   try {
-    const std::uint64_t max_mib = spool_max_mib();
+    const std::uint64_t max_mib = stream_max_mib();
     std::uint64_t copied = 0;
     for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
       copied += chunk.size();
       if (copied > (max_mib << 20)) {
-        throw IoError(
-            fmt::format("{}: longer than {} MiB, the most a stream is copied to a "
-                        "temporary file in {} (CDMP_SPOOL_MAX_MIB): an endless input?",
-                        in.name(), max_mib, folder));
+        throw stream_too_long(in.name(), max_mib, "copied to a temporary file in " + folder);
       }
       const int err = write_fully(fd_, chunk.data(), chunk.size());
       if (err != 0) {

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
+
+#include "cdmp/error.hpp"
 
 namespace cdmp::io {
 
@@ -46,6 +49,13 @@ class InputStream {
   bool ended_ = false;       // read(2) returned 0
   std::string chunk_;
 };
+
+/// The most MiB of a stream copied or read whole: 16 GiB, or $CDMP_SPOOL_MAX_MIB (src/io/file.cpp
+/// says why). Throws UsageError for a setting that is not a positive integer.
+std::uint64_t stream_max_mib();
+/// The error for the stream `name` found longer than `max_mib` MiB; `where` says where it went
+/// ("copied to a temporary file in /tmp", "read").
+IoError stream_too_long(const std::string& name, std::uint64_t max_mib, const std::string& where);
 
 /// The rest of `in` copied into a temporary file in $TMPDIR (else /tmp), for a reader that needs a
 /// file by its path (libhdf5). The file has no name while it is written (O_TMPFILE), then one,

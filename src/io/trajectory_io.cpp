@@ -275,6 +275,60 @@ void refuse_stream_before_copy(InputStream& in, const std::string& name, Traject
   refuse_csv_without_line_end(in, name);
 }
 
+namespace {
+// Whether `head`, an input's first bytes, starts a text read by lines: not JSON (whose reader has
+// no lines), HDF5 or .npy.
+bool text_by_lines(std::string_view head) {
+  const std::string_view body = without_utf8_bom(head);
+  const std::size_t first = body.find_first_not_of(" \t\r\n");
+  const bool json = first != std::string_view::npos && (body[first] == '{' || body[first] == '[');
+  return !json && detect_layout(head) == TrajectoryFormat::csv;
+}
+
+// Counts the lines of a text as it comes, chunk by chunk: refuses the first one longer than
+// kMaxCsvLineBytes as the CSV reader does.
+class LineLengths {
+ public:
+  explicit LineLengths(const std::string& name) : name_(name) {}
+  void add(std::string_view chunk) {
+    for (std::size_t end = chunk.find('\n'); end != std::string_view::npos;
+         end = chunk.find('\n')) {
+      check(end);
+      ++line_;
+      length_ = 0;
+      chunk.remove_prefix(end + 1);
+    }
+    check(chunk.size());
+    length_ += chunk.size();
+  }
+
+ private:
+  void check(std::size_t more) const {
+    if (length_ + more > kMaxCsvLineBytes) throw line_too_long(name_, line_);
+  }
+  const std::string& name_;
+  std::size_t line_ = 1;
+  std::size_t length_ = 0;
+};
+}  // namespace
+
+std::string read_whole_input(const std::string& path) {
+  InputStream in(path);
+  const bool text = text_by_lines(in.peek(kHeadBytes));
+  const std::uint64_t max_bytes = stream_max_mib() << 20;
+  LineLengths lines(in.name());
+  std::string data;
+  data.reserve(in.size_hint());  // a regular file: no reallocation
+  for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
+    if (text) lines.add(chunk);
+    if (data.size() + chunk.size() > max_bytes) {
+      throw stream_too_long(in.name(), stream_max_mib(), "read");
+    }
+    data.append(chunk);
+  }
+  return data;
+}
+
 void for_each_trajectory(const std::string& path, const ReadOptions& options,
                          const DemoSink& sink) {
   for_each_trajectory_named(path, display_name(path), options, sink);

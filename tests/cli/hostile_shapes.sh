@@ -135,17 +135,30 @@ expect_err_match '^lwr-generalize: error: <stdin>:1: a line longer than 16 MiB'
 make-synthetic slerp --count 3 --rate 20 -o db.csv
 endless_csv() { head -n 1 db.csv; yes "$(tail -n 1 db.csv)" || true; }
 endless_hdf5() { head -c 8 db.h5; cat /dev/zero || true; }
+endless_json() { echo '{'; cat /dev/zero || true; }
 for stream in endless_csv endless_hdf5; do
   for tool in lwr-generalize cdmp-fit; do
     [ "$tool.$stream" != cdmp-fit.endless_csv ] || continue  # CSV is read as it streams there
     args=(-o out.json)
     [ "$tool" = cdmp-fit ] || args+=(--query 0.5)
     endless 1 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 "$tool" - "${args[@]}" < <("$stream")
-    expect_err_match "^$tool: error: <stdin>: longer than 4 MiB, the most a stream is copied to a temporary file in $PWD/spool \(CDMP_SPOOL_MAX_MIB\): an endless input\?$"
+    expect_err_match "^$tool: error: <stdin>: longer than 4 MiB, the most of a stream copied to a temporary file in $PWD/spool \(CDMP_SPOOL_MAX_MIB\): an endless input\?$"
   done
 done
 [ -z "$(ls -A spool)" ] || fail "a copy was left in TMPDIR: $(ls -A spool)"
 [ ! -e out.json ] || fail "an output was written for an endless input"
+# cdmp-plot reads stdin whole before it knows its kind, and /dev/zero grew its memory without
+# bound: now refused as the CSV reader refuses it (a line over 16 MiB), and any other stream at
+# the bound of a copy.
+endless 1 cdmp-plot - -o plot.svg </dev/zero
+expect_err_match '^cdmp-plot: error: <stdin>:1: a line longer than 16 MiB: not a CSV text'
+endless 1 cdmp-plot /dev/zero -o plot.svg
+expect_err_match '^cdmp-plot: error: /dev/zero:1: a line longer than 16 MiB'
+for stream in endless_hdf5 endless_json; do
+  endless 1 env CDMP_SPOOL_MAX_MIB=4 cdmp-plot - -o plot.svg < <("$stream")
+  expect_err_match '^cdmp-plot: error: <stdin>: longer than 4 MiB, the most of a stream read \(CDMP_SPOOL_MAX_MIB\): an endless input\?$'
+done
+[ ! -e plot.svg ] || fail "cdmp-plot wrote plot.svg for an endless input"
 expect_status 2 env CDMP_SPOOL_MAX_MIB=4x lwr-generalize --query 0.5 - -o out.json <db.h5
 expect_err_match "^lwr-generalize: error: CDMP_SPOOL_MAX_MIB='4x' is not a number of MiB"
 expect_status 0 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 lwr-generalize --query 0.5 - \

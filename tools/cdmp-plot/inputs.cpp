@@ -235,15 +235,16 @@ InputKind detect_kind(std::string_view head) {
 Figure read_input(const std::string& path, const ReadSettings& s, cli::InputNotes& notes,
                   std::vector<std::string>& names) {
   const std::string name = io::display_name(path);
-  // stdin is read once, whole; a file's head tells its kind and its reader opens it again.
-  const std::string bytes = path == "-" ? io::read_all(path) : std::string();
+  // stdin is read once, whole (refused where a stream's reader would refuse it, as /dev/zero);
+  // a file's head tells its kind and its reader opens it again.
+  const std::string bytes = path == "-" ? io::read_whole_input(path) : std::string();
   const InputKind kind = detect_kind(path == "-" ? std::string_view(bytes) : head_of(path));
   if (kind == InputKind::trajectories) {
     return read_motions(path == "-" ? io::read_trajectories_from_bytes(bytes, name, s.read)
                                     : io::read_trajectories(path, s.read),
                         s, notes, names);
   }
-  const std::string text = path == "-" ? bytes : io::read_all(path);
+  const std::string text = path == "-" ? bytes : io::read_whole_input(path);
   if (kind == InputKind::dmps) return read_dmps(text, name, s, names);
   if (kind == InputKind::per_sample) return read_per_sample(text, name, s, names);
   return read_differences(text, name, s, names);

@@ -97,6 +97,13 @@ TrajectoryFormat resolve_format(TrajectoryFormat format, const std::string& path
 /// `path` is used in messages.
 Database read_trajectories(const std::string& path, const ReadOptions& options = {});
 
+/// read_all of `path` ("-" = stdin) for a reader that needs all of an input at once and may not
+/// read it twice (cdmp-plot), refused as it is read where the readers of a stream refuse it
+/// before its end (an input may have none: /dev/zero): a text (not JSON, HDF5 or .npy by its
+/// first bytes) at its first line longer than 16 MiB, as the CSV reader (DataError "NAME:LINE");
+/// any input beyond the bound of a stream's copy (16 GiB, CDMP_SPOOL_MAX_MIB; IoError).
+std::string read_whole_input(const std::string& path);
+
 /// Read from bytes already in memory; `name` is the file name for messages.
 Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
                                       const ReadOptions& options = {});
