@@ -86,9 +86,9 @@ cdmp-fit db7.h5 --no-provenance -j 16 -o jobs16.json
 cmp jobs1.json jobs2.json || fail "cdmp-fit --jobs 2 output differs from --jobs 1"
 cmp jobs1.json jobs16.json || fail "cdmp-fit -j 16 output differs from --jobs 1"
 cmp jobs1.csv jobs2.csv || fail "cdmp-fit --jobs 2 residuals differ from --jobs 1"
-expect_status 1 cdmp-fit db7.h5 -N 400 --jobs 1 -o none.json
+expect_status 2 cdmp-fit db7.h5 -N 400 --jobs 1 -o none.json
 cp last.err jobs1.err
-expect_status 1 cdmp-fit db7.h5 -N 400 --jobs 2 -o none.json
+expect_status 2 cdmp-fit db7.h5 -N 400 --jobs 2 -o none.json
 cmp jobs1.err last.err || fail "cdmp-fit --jobs 2 reports another error than --jobs 1"
 [ ! -e none.json ] || fail "a failed --jobs 2 fit left an output file"
 expect_status 2 cdmp-fit db7.h5 --jobs 0 -o none.json

@@ -164,6 +164,35 @@ expect_err_match "^lwr-generalize: error: CDMP_SPOOL_MAX_MIB='4x' is not a numbe
 expect_status 0 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 lwr-generalize --query 0.5 - \
   -o out.json <db.h5  # a database under the bound is copied and read as before
 
+# An absurd basis size: -N 100000 on a short demo said only "out of memory" (its 80 GB normal
+# matrix). Now a usage error before the fit, naming the option: more kernels than the demo's
+# samples can determine without a ridge, or a normal matrix beyond the memory (RAM, ulimit -v).
+# Every N that fitted still does: N = T, and N > T with a ridge.
+make-synthetic slerp --truth 30 -o truth30.csv  # the default demo: 2 s at 500 Hz, 1001 samples
+make-synthetic slerp --count 3 -o db3.csv
+for tool in "cdmp-fit truth30.csv" "lwr-generalize --query 30 db3.csv"; do
+  # shellcheck disable=SC2086
+  expect_status 2 $tool -N 100000 -o out.json
+  expect_err_match "^${tool%% *}: error: -N/--basis 100000: "
+  # shellcheck disable=SC2086
+  expect_status 2 $tool -N 1002 -o out.json
+  expect_err_match "^${tool%% *}: error: -N/--basis 1002: more basis functions than the 1001 samples of demo '(truth|demo_00)' of (truth30|db3)\.csv can determine .*use -N 1001 or fewer, --basis auto, or --ridge > 0"
+  # shellcheck disable=SC2086
+  expect_status 0 $tool -N 1001 -o out.json
+done
+expect_status 0 cdmp-fit -N 1100 --ridge 1e-6 truth30.csv -o out.json
+rm -f out.json
+if [ "${CDMP_SANITIZED:-0}" = 1 ]; then
+  echo "note: the ulimit -v case of -N is not run under a sanitizer (its shadow memory needs more)"
+else
+  (
+    ulimit -v 2000000
+    expect_status 2 cdmp-fit --ridge 1e-6 -N 20000 truth30.csv -o out.json
+    expect_err_match "^cdmp-fit: error: -N/--basis 20000: the fit's normal matrix alone \(20000 x 20000 doubles\) needs 3\.2 GB, more than the 2\.05 GB of memory this process may use"
+  )
+fi
+[ ! -e out.json ] || fail "an output was written for a refused -N"
+
 # A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
 # in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not
 # a number at all.

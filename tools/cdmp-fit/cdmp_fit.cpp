@@ -46,6 +46,7 @@ Reproduction reproduction_error(const CartesianDmp& dmp, const Trajectory& demo)
 // `report` may be null: the forcing residuals then cost nothing (a second pass over the demo).
 CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, FitReport* report,
                             FitRecord* record, const std::string& input) {
+  cli::check_basis_for(options, demo, io::display_name(input));
   try {
     return fit(demo, options, report, record);
   } catch (const DataError& e) {

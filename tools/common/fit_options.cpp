@@ -1,7 +1,10 @@
 #include "common/fit_options.hpp"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
@@ -40,7 +43,54 @@ CLI::Validator auto_or(const std::string& what, bool (*accept)(double)) {
       "auto|" + what);
 }
 
+// The bytes this process may allocate at most: the physical memory, or less under a limit of
+// its address space (ulimit -v); 0 when unknown.
+double memory_available() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  double bytes = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0;
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    const auto address_space = static_cast<double>(limit.rlim_cur);
+    bytes = bytes > 0 ? std::min(bytes, address_space) : address_space;
+  }
+  return bytes;
+}
+
+// Refuses an N whose normal matrix alone (N x N doubles, the least squares of fit(), Eq. 5)
+// exceeds the memory the process may use: N = 100000 needs 80 GB, and was "out of memory" after
+// the allocation failed.
+void check_basis_memory(int n) {
+  const double need = 8.0 * static_cast<double>(n) * static_cast<double>(n);
+  const double have = memory_available();
+  if (have > 0 && need > have) {
+    throw UsageError(fmt::format(
+        "-N/--basis {}: the fit's normal matrix alone ({} x {} doubles) needs {:.3g} GB, more "
+        "than the {:.3g} GB of memory this process may use (RAM, ulimit -v); use fewer basis "
+        "functions or --basis auto",
+        n, n, n, need / 1e9, have / 1e9));
+  }
+}
+
 }  // namespace
+
+void check_basis_for(const FitOptions& options, const Trajectory& demo, const std::string& input) {
+  // fit()'s fewest samples (kMinFitSamples, src/core/fit.cpp): fewer is its DataError, which says
+  // more than a smaller N would.
+  constexpr Eigen::Index kFewestSamples = 4;
+  if (options.basis_search || options.ridge > 0.0 || options.n_basis <= demo.size() ||
+      demo.size() < kFewestSamples) {
+    return;
+  }
+  const std::string name = demo.name.empty()
+                               ? std::string()
+                               : fmt::format("demo '{}' of ", detail::printable(demo.name));
+  throw UsageError(fmt::format(
+      "-N/--basis {}: more basis functions than the {} samples of {}{} can determine (the least "
+      "squares of their weights, without --ridge, has more unknowns than equations); use -N {} "
+      "or fewer, --basis auto, or --ridge > 0",
+      options.n_basis, demo.size(), name, input, demo.size()));
+}
 
 FitOptions FitArgs::resolve() const {
   FitOptions options = fit;
@@ -58,6 +108,7 @@ FitOptions FitArgs::resolve() const {
     options.basis_search = search;
   } else {
     options.n_basis = static_cast<int>(*number(basis));
+    check_basis_memory(options.n_basis);
   }
   const std::optional<double> sigma = number(smooth);
   options.smoothing.enabled = !no_smooth && (smooth == "auto" || *sigma > 0.0);

@@ -26,9 +26,17 @@ struct FitArgs {
 
   /// The FitOptions the options stand for: beta_z defaults to alpha_z / 4; --basis auto sets
   /// basis_search (with --fit-tolerance), a number n_basis; --smooth auto chooses the smoothing
-  /// from the data, a number of seconds fixes it, --smooth 0 or --no-smooth turn it off.
+  /// from the data, a number of seconds fixes it, --smooth 0 or --no-smooth turn it off. An N
+  /// whose N x N normal matrix exceeds the memory the process may use is a UsageError.
   FitOptions resolve() const;
 };
+
+/// Refuses (UsageError, before the fit allocates) a fixed N that `demo`, read from `input` (its
+/// name in messages), has too few samples to determine: without a ridge, N > T kernels make the
+/// least squares of the weights singular (rank <= T), which fit() found only after it had
+/// allocated and filled the N x N normal matrix. --basis auto (capped at T / 2) and a ridge > 0
+/// pass.
+void check_basis_for(const FitOptions& options, const Trajectory& demo, const std::string& input);
 
 /// -N/--basis, --fit-tolerance, --alpha-z, --beta-z, --alpha-x, --ridge, --smooth, --no-smooth,
 /// --smooth-degree, and --formulation (add_formulation_option).

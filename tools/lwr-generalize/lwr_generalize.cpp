@@ -283,7 +283,8 @@ void check_usage(const Args& a) {
 // on each call: with `replay`, stdin and pipes are copied once to temporary files for that.
 class DatabaseReader {
  public:
-  DatabaseReader(const Args& a, cli::InputNotes& notes, bool replay) : a_(a), notes_(notes) {
+  DatabaseReader(const Args& a, const FitOptions& fit, cli::InputNotes& notes, bool replay)
+      : a_(a), fit_(fit), notes_(notes) {
     if (!a.query_table.empty()) table_ = io::read_query_table(a.query_table);
     if (replay) replay_.emplace(a.database.inputs, a.read.layout);
   }
@@ -317,6 +318,8 @@ class DatabaseReader {
       demo.query = row->query;
     }
     cli::scale_positions(demo, a_.position_scale);
+    // With --align dtw each demo is fitted at the reference's samples, known once all are read.
+    if (a_.align != TimeAlignment::dtw) cli::check_basis_for(fit_, demo, a_.database.display());
     if (first && a_.query_scale.size() && a_.query_scale.size() != demo.query.size()) {
       throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
                                    a_.query_scale.size(), demo.query.size()));
@@ -324,6 +327,7 @@ class DatabaseReader {
   }
 
   const Args& a_;
+  const FitOptions& fit_;
   cli::InputNotes& notes_;
   std::optional<io::QueryTable> table_;
   std::optional<io::ReplayableInputs> replay_;
@@ -336,7 +340,7 @@ class DatabaseReader {
 // database's and one demo's.
 PreparedDatabase prepare(const Args& a, const PrepareOptions& prep, cli::InputNotes& notes,
                          Database* held) {
-  DatabaseReader reader(a, notes, held == nullptr && prep.fit.basis_search.has_value());
+  DatabaseReader reader(a, prep.fit, notes, held == nullptr && prep.fit.basis_search.has_value());
   if (held != nullptr) {
     reader.read([held](Trajectory& demo) { held->push_back(std::move(demo)); });
     return PreparedDatabase(*held, prep, a.database.display());
