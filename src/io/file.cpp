@@ -224,7 +224,7 @@ InputStream::InputStream(const std::string& path) : name_(display_name(path)) {
   const bool use_stdin = path == "-";
   if (use_stdin && stdin_read_hook != nullptr) stdin_read_hook();
   fd_ = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
+  if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", name_, error_text(errno)));
   owned_ = !use_stdin;
   struct stat info {};
   if (::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode)) {
@@ -308,7 +308,7 @@ std::string name_list(const std::vector<std::string>& names, std::size_t shown) 
 
 std::string display_name(const std::string& path, bool output) {
   if (path == "-") return output ? "<stdout>" : "<stdin>";
-  return path;
+  return detail::escaped(path);
 }
 
 /// Buffers output to a file descriptor and writes it with write(2), keeping the errno of the first
@@ -365,14 +365,18 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
     // A device, a FIFO, /dev/stdout: there is no file to replace, and renaming over it would
     // replace the device itself. Write to it in place.
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
-    if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
+    if (fd_ < 0)
+      throw IoError(
+          fmt::format("cannot open {}: {}", display_name(path_, true), error_text(errno)));
   } else {
     const std::size_t slash = path_.find_last_of('/');
     const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
     const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
     std::string name = folder + "." + base + ".tmp.XXXXXX";
     fd_ = ::mkostemp(name.data(), O_CLOEXEC);
-    if (fd_ < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+    if (fd_ < 0)
+      throw IoError(
+          fmt::format("cannot create {}: {}", display_name(path_, true), error_text(errno)));
     temp_path_ = name;
     temp_slot_ = register_temporary(temp_path_);
     // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
@@ -383,7 +387,8 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
       ::close(fd_);
       ::unlink(temp_path_.c_str());
       forget_temporary(temp_slot_);
-      throw IoError(fmt::format("cannot create {}: {}", path_, error_text(err)));
+      throw IoError(
+          fmt::format("cannot create {}: {}", display_name(path_, true), error_text(err)));
     }
   }
   buffer_ = std::make_unique<FdBuffer>(fd_);
@@ -409,7 +414,8 @@ void AtomicOutput::commit() {
   }
   if (err != 0) throw IoError(write_failure(display_name(path_, true), err > 0 ? err : 0));
   if (!temp_path_.empty() && std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
-    throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
+    throw IoError(
+        fmt::format("cannot replace {}: {}", display_name(path_, true), error_text(errno)));
   }
   committed_ = true;
   forget_temporary(temp_slot_);  // renamed: the name is the target's now

@@ -193,6 +193,27 @@ else
 fi
 [ ! -e out.json ] || fail "an output was written for a refused -N"
 
+# A file name with control characters (a newline, ESC, a tab) was printed as it is in errors: the
+# line broke in two, and ESC sequences reached the terminal. Now every error line naming a file
+# escapes them (\x0a, \x1b, \x09), for an input, an input that does not exist and an output.
+hostile_name=$'two\nlines\e[31m\tred.csv'
+printf 't,px\n0,0\n' >"$hostile_name"
+escaped_name='two\\x0alines\\x1b\[31m\\x09red\.csv'
+for tool in cdmp-fit quat-diff lwr-generalize; do
+  args=("$hostile_name" -o out.json)
+  [ "$tool" != quat-diff ] || args=("$hostile_name" good.csv)
+  [ "$tool" != lwr-generalize ] || args+=(--query 1)
+  expect_status "$([ "$tool" = quat-diff ] && echo 2 || echo 1)" "$tool" "${args[@]}"
+  expect_err_match "^$tool: error: $escaped_name:1: missing columns py, pz"
+done
+expect_status 1 cdmp-run "$hostile_name" -o out.csv
+expect_err_match "^cdmp-run: error: $escaped_name:1: not JSON"
+expect_status 1 cdmp-fit "missing-$hostile_name" -o out.json
+expect_err_match "^cdmp-fit: error: cannot open missing-$escaped_name: No such file"
+expect_status 1 cdmp-fit good.csv -o "$hostile_name/out.json"
+expect_err_match "^cdmp-fit: error: cannot create $escaped_name/out\.json: Not a directory"
+if grep -q $'\e' last.err; then fail "an ESC reached stderr"; fi
+
 # A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
 # in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not
 # a number at all.

@@ -499,6 +499,15 @@ TEST_CASE("Text from hostile files is quoted on one short line") {
   CHECK(quoted.find("(1048576 bytes)") != std::string::npos);
 }
 
+TEST_CASE("A file name in a message is escaped whole and never cut") {
+  using cdmp::detail::escaped;
+  const std::string long_name = std::string(100, 'd') + "/demo\n\x1b[31m\t.csv";
+  CHECK(escaped(long_name) == std::string(100, 'd') + "/demo\\x0a\\x1b[31m\\x09.csv");
+  CHECK(escaped(escaped(long_name)) == escaped(long_name));  // escaped again: unchanged
+  CHECK(cdmp::io::display_name("a\nb.csv") == "a\\x0ab.csv");
+  CHECK(cdmp::io::display_name("-") == "<stdin>");
+}
+
 namespace {
 
 // Kilobytes of transparent huge pages in this process (/proc/self/smaps_rollup), or -1.

@@ -70,14 +70,16 @@ std::string command_line(int argc, const char* const* argv) {
   return out;
 }
 
-/// `message` on one line: line breaks (CLI11 uses some) become "; ".
+/// `message` on one line: line breaks (CLI11 uses some) become "; ", and any other control
+/// character left (a file name, a value typed with one) is escaped (detail::escaped), so that
+/// no message moves a terminal's cursor or sets its colours.
 std::string one_line(std::string message) {
   while (!message.empty() && message.back() == '\n') message.pop_back();
   for (std::size_t pos = message.find('\n'); pos != std::string::npos;
        pos = message.find('\n', pos)) {
     message.replace(pos, 1, "; ");
   }
-  return message;
+  return detail::escaped(message);
 }
 
 /// `line` (with its line end), formatted first and written to stderr with one write(2) (more

@@ -22,8 +22,8 @@ inline bool invisible(char32_t c) {
 }
 
 /// `text` with control characters, invisible code points (`invisible`) and bytes that are not
-/// valid UTF-8 written as \xNN (each byte), and cut to kPrintableMax bytes ("...(N bytes)").
-inline std::string printable(std::string_view text) {
+/// valid UTF-8 written as \xNN (each byte), cut to about `max` bytes ("...(N bytes)").
+inline std::string escaped(std::string_view text, std::size_t max) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   std::size_t k = 0;
@@ -32,7 +32,7 @@ inline std::string printable(std::string_view text) {
     out += kHex[c >> 4];
     out += kHex[c & 15];
   };
-  while (k < text.size() && out.size() < kPrintableMax) {
+  while (k < text.size() && out.size() < max) {
     const auto c = static_cast<unsigned char>(text[k]);
     if (c < 0x20 || c == 0x7f) {
       escape(c);
@@ -71,5 +71,12 @@ inline std::string printable(std::string_view text) {
   if (k < text.size()) out += "...(" + std::to_string(text.size()) + " bytes)";
   return out;
 }
+
+/// escaped(text) cut to kPrintableMax bytes: text from a file (a field, an object name).
+inline std::string printable(std::string_view text) { return escaped(text, kPrintableMax); }
+
+/// escaped(text) whole: a file name given by the user, which a message names in full, on one
+/// line and without control characters for the terminal (a newline is "\x0a", ESC "\x1b").
+inline std::string escaped(std::string_view text) { return escaped(text, std::string_view::npos); }
 
 }  // namespace cdmp::detail

@@ -38,7 +38,9 @@ inline std::string_view without_utf8_bom(std::string_view text) {
   return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text;
 }
 
-/// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path itself.
+/// The name to use for `path` in messages: "<stdin>"/"<stdout>" for "-", else the path with its
+/// control characters, invisible code points and invalid UTF-8 escaped (detail::escaped: a
+/// newline is "\x0a"), so that an error naming a file stays one line that changes no terminal.
 std::string display_name(const std::string& path, bool output = false);
 
 /// Names for a message, quoted and comma-separated: the first `shown`, then "and K more", so a
