@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <iterator>
 #include <limits>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <unordered_set>
 #include <utility>
@@ -587,7 +589,25 @@ struct DemoRows {
   std::string name;
   std::vector<double> values;
   std::vector<std::size_t> lines;
+  /// The file's rows so far, all demos (the next value of a pandas index), and whether its
+  /// unnamed first field is that index: unknown before the first row.
+  std::size_t file_rows = 0;
+  std::optional<bool> pandas_index;
 };
+
+// pandas' to_csv writes its default index as an unnamed first column holding 0, 1, 2, ... in
+// order: that column, and only that (man/cdmp-formats.5), is skipped. Whether field `f` is it
+// (an unnamed first field whose first row holds "0"); an index that breaks its count is an error.
+bool skipped_index(std::size_t f, std::string_view text, const LinePlace& where, DemoRows& rows) {
+  if (f != 0) return false;
+  if (!rows.pandas_index) rows.pandas_index = rows.file_rows == 0 && text == "0";
+  if (!*rows.pandas_index) return false;
+  if (text == std::to_string(rows.file_rows)) return true;
+  throw DataError(where, fmt::format("field 1 holds '{}' but its column has no name in the header, "
+                                     "and it is not a pandas index (0, 1, 2, ...: {} here); name "
+                                     "it, or skip it with --ignore-columns all",
+                                     detail::printable(text), rows.file_rows));
+}
 
 Trajectory make_trajectory(const DemoRows& rows, const Layout& layout, const ReadOptions& options) {
   const auto t = static_cast<Eigen::Index>(rows.lines.size());
@@ -727,7 +747,7 @@ void append_row(const std::vector<Field>& fields, const Layout& layout, const Li
   }
   for (const int f : layout.unnamed_fields) {
     const std::string_view text = fields[static_cast<std::size_t>(f)].text;
-    if (text.empty()) continue;
+    if (skipped_index(static_cast<std::size_t>(f), text, where, rows) || text.empty()) continue;
     throw DataError(where, fmt::format("field {} holds '{}' but its column has no name in the "
                                        "header; name it, or skip it with --ignore-columns all",
                                        f + 1, detail::printable(text)));
@@ -836,6 +856,10 @@ void read_csv_lines(CsvLines& lines, const std::string& name, const ReadOptions&
     started = true;
     append_row(fields, layout, where, rows);
     rows.lines.push_back(number);
+    ++rows.file_rows;
+  }
+  if (rows.pandas_index.value_or(false) && options.notes != nullptr) {
+    options.notes->pandas_index_rows = rows.file_rows;
   }
   if (!started) {
     throw DataError(LinePlace{name, header_line}, "no samples after the header");

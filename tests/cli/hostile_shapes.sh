@@ -25,12 +25,22 @@ for tool in "cdmp-fit unnamed_value.csv -o out.json" "quat-diff unnamed_value.cs
   expect_err_match "^${tool%% *}: error: unnamed_value\.csv:2: field 11 holds '1' but its column has no name in the header"
 done
 [ ! -e out.json ] || fail "cdmp-fit wrote out.json for a file it refused"
-# The leading unnamed column pandas writes for its index holds values: skipped when asked.
+# The leading unnamed column pandas' to_csv writes for its default index (0, 1, 2, ... in order)
+# was an error: now exactly that column is skipped, with a note. Any other unnamed first column
+# with values (an index from 1, one that breaks its count) is still an error.
 awk '{ print (NR == 1 ? "" : NR - 2) "," $0 }' good.csv >index_column.csv
-expect_status 1 cdmp-fit index_column.csv -o out.json
-expect_err_match "index_column\.csv:2: field 1 holds '0' but its column has no name"
+expect_status 0 cdmp-fit --no-provenance index_column.csv -o index.json
+expect_err_match "^cdmp-fit: note: index_column\.csv: the unnamed first column holds 0 to 100, pandas' index: skipped$"
+cmp good.json index.json || fail "the pandas index column changed the DMP"
 expect_status 0 cdmp-fit --no-provenance --ignore-columns all index_column.csv -o index.json
 cmp good.json index.json || fail "--ignore-columns all read another DMP from index_column.csv"
+awk '{ print (NR == 1 ? "" : NR - 1) "," $0 }' good.csv >index_from_1.csv
+expect_status 1 cdmp-fit index_from_1.csv -o out.json
+expect_err_match "^cdmp-fit: error: index_from_1\.csv:2: field 1 holds '1' but its column has no name"
+awk '{ print (NR == 1 ? "" : (NR == 40 ? 7 : NR - 2)) "," $0 }' good.csv >index_broken.csv
+expect_status 1 cdmp-fit index_broken.csv -o out.json
+expect_err_match "^cdmp-fit: error: index_broken\.csv:40: field 1 holds '7' but its column has no name in the header, and it is not a pandas index \(0, 1, 2, \.\.\.: 38 here\)"
+[ ! -e out.json ] || fail "cdmp-fit wrote out.json for an unnamed column that is no index"
 
 # A DMP file whose start, goal or start velocity is near the largest double: the rollout
 # overflows, and it was written with nan and inf (exit 0), which no reader takes back. Now the

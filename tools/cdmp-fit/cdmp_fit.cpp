@@ -374,7 +374,7 @@ void FitBatch::drain() {
 }
 
 void FitBatch::read_and_fit() {
-  const io::ReadOptions read = a_.read.options(notes_.normalized());
+  const io::ReadOptions read = a_.read.options(notes_.normalized(), notes_.skipped());
   try {
     io::for_each_trajectory(a_.input.inputs, read,
                             [this](std::size_t, std::size_t count, Trajectory&& demo) {

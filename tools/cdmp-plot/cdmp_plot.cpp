@@ -186,7 +186,7 @@ Figure read_figure(const Args& a, cli::Streams& streams) {
   for (const std::string& path : a.inputs) {
     cli::InputNotes notes(a.position_scale);
     const ReadSettings settings{a.demos, a.dt, a.position_scale,
-                                a.read.options(notes.normalized())};
+                                a.read.options(notes.normalized(), notes.skipped())};
     const std::size_t before = names.size();
     Figure part = read_input(path, settings, notes, names);
     merge(figure, std::move(part), io::display_name(path), names.size() - before,

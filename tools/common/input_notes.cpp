@@ -72,6 +72,12 @@ void InputNotes::print(std::ostream& err, const std::string& tool, const std::st
                        const std::string& scale_hint) const {
   note_normalized(err, tool, input, normalized_);
   const std::string name = io::display_name(input);
+  if (skipped_.pandas_index_rows > 0) {
+    err << fmt::format(
+        "{}: note: {}: the unnamed first column holds 0 to {}, pandas' index: "
+        "skipped\n",
+        tool, name, skipped_.pandas_index_rows - 1);
+  }
   if (largest_position_ > kFarPosition) {
     const std::string where =
         far_demo_.empty() ? "" : fmt::format(" (demo '{}')", detail::printable(far_demo_));

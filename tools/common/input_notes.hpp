@@ -9,6 +9,7 @@
 #include <ostream>
 #include <string>
 
+#include "cdmp/io/trajectory_io.hpp"
 #include "cdmp/trajectory.hpp"
 
 namespace cdmp::cli {
@@ -31,6 +32,8 @@ class InputNotes {
 
   /// The quaternions the reading normalized: ReadArgs::options fills it.
   NormalizationReport* normalized() { return &normalized_; }
+  /// What the reading skipped (a pandas index column): ReadArgs::options fills it.
+  io::ReadNotes* skipped() { return &skipped_; }
 
   /// The notes on `err`, "<tool>: note: <input>: ...", one line each; nothing when all is well.
   /// `scale_hint` is what the tool offers for far positions ("--position-scale 0.001"), or
@@ -40,6 +43,7 @@ class InputNotes {
 
  private:
   NormalizationReport normalized_;
+  io::ReadNotes skipped_;
   double position_scale_;
   double largest_position_ = 0.0;
   std::string far_demo_;  // the demo of the largest position beyond kFarPosition

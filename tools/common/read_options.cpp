@@ -20,8 +20,9 @@ const std::pair<const char*, double> kTimeUnits[] = {
 
 }  // namespace
 
-io::ReadOptions ReadArgs::options(NormalizationReport* normalized) const {
+io::ReadOptions ReadArgs::options(NormalizationReport* normalized, io::ReadNotes* notes) const {
   io::ReadOptions read;
+  read.notes = notes;
   read.quat_order = quat_order;
   read.validation.norm_tolerance = norm_tolerance;
   read.validation.normalized = normalized;

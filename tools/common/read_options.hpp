@@ -29,7 +29,7 @@ struct ReadArgs {
 
   /// The ReadOptions these stand for; the reading adds what it normalizes to `normalized`
   /// (may be null).
-  io::ReadOptions options(NormalizationReport* normalized) const;
+  io::ReadOptions options(NormalizationReport* normalized, io::ReadNotes* notes = nullptr) const;
 };
 
 /// --quat-order, --norm-tolerance, --time-unit, --rate, --input-layout, --columns and

@@ -292,7 +292,8 @@ class DatabaseReader {
   // Each demo to `use`, which may move from it.
   void read(const std::function<void(Trajectory&)>& use) {
     const bool first = reads_++ == 0;
-    const io::ReadOptions options = a_.read.options(first ? notes_.normalized() : nullptr);
+    const io::ReadOptions options =
+        first ? a_.read.options(notes_.normalized(), notes_.skipped()) : a_.read.options(nullptr);
     std::size_t count = 0;
     const auto sink = [&](std::size_t, std::size_t, Trajectory&& demo) {
       ready(demo, count++ == 0);

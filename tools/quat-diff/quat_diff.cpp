@@ -237,8 +237,8 @@ Args parse(CLI::App& app, int argc, const char* const* argv) {
 int run(const Args& d, cli::Streams& streams) {
   const double scale_b = d.position_scale_b.value_or(d.position_scale);
   cli::InputNotes notes_a(d.position_scale), notes_b(scale_b);
-  const io::ReadOptions read_a = d.read.options(notes_a.normalized());
-  const io::ReadOptions read_b = d.read.options(notes_b.normalized());
+  const io::ReadOptions read_a = d.read.options(notes_a.normalized(), notes_a.skipped());
+  const io::ReadOptions read_b = d.read.options(notes_b.normalized(), notes_b.skipped());
   const std::string name_a = io::inputs_name(d.inputs_a);
   const std::string name_b = io::inputs_name(d.inputs_b);
   // A file is read before stdin: in `producer | quat-diff - file` it is parsed while the

@@ -56,6 +56,12 @@ void add_column_mapping(ColumnMap& map, const std::string& text);
 /// The --ignore-columns text "NAME,..." or "all", added to `map`.
 void add_ignored_columns(ColumnMap& map, const std::string& text);
 
+/// What a reader skipped, for the tools' notes (ReadOptions::notes).
+struct ReadNotes {
+  /// The rows of a CSV whose unnamed first column was pandas' index (0, 1, 2, ...), skipped.
+  std::size_t pandas_index_rows = 0;
+};
+
 struct ReadOptions {
   QuatOrder quat_order = QuatOrder::unstated;
   ColumnMap columns;  ///< --columns, --ignore-columns
@@ -70,6 +76,8 @@ struct ReadOptions {
   /// (a t column, a cdmp HDF5 demo) is a UsageError.
   double rate = 0.0;
   ValidationOptions validation;
+  /// When set, the reader says there what it skipped.
+  ReadNotes* notes = nullptr;
 };
 
 struct WriteOptions {
