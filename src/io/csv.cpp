@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <iterator>
 #include <limits>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <unordered_set>
 #include <utility>
@@ -43,9 +45,7 @@ using detail::Member;
 /// man/cdmp-formats.5).
 class CsvLines {
  public:
-  /// The longest line read from a stream: far beyond a row of every column (under 1 KiB) and the
-  /// header of a million columns (cli.hostile, 8 MiB).
-  static constexpr std::size_t kMaxLineBytes = std::size_t{16} << 20;
+  static constexpr std::size_t kMaxLineBytes = kMaxCsvLineBytes;
 
   explicit CsvLines(std::string_view text) : text_(without_utf8_bom(text)) {}
   /// The lines of `in`, read chunk by chunk: only the line being read is held, at most
@@ -99,12 +99,7 @@ class CsvLines {
         return true;
       }
       carry_.append(begin, length);
-      if (carry_.size() > kMaxLineBytes) {
-        throw DataError(fmt::format("{}:{}", *name_, line_ + 1),
-                        fmt::format("a line longer than {} MiB: not a CSV text (a file without "
-                                    "line ends, a device?)",
-                                    kMaxLineBytes >> 20));
-      }
+      if (carry_.size() > kMaxLineBytes) throw line_too_long(*name_, line_ + 1);
       if (newline != nullptr || !refill()) {
         line = carry_;
         carried_ = true;
@@ -629,7 +624,25 @@ struct DemoRows {
   std::string name;
   std::vector<double> values;
   std::vector<std::size_t> lines;
+  /// The file's rows so far, all demos (the next value of a pandas index), and whether its
+  /// unnamed first field is that index: unknown before the first row.
+  std::size_t file_rows = 0;
+  std::optional<bool> pandas_index;
 };
+
+// pandas' to_csv writes its default index as an unnamed first column holding 0, 1, 2, ... in
+// order: that column, and only that (man/cdmp-formats.5), is skipped. Whether field `f` is it
+// (an unnamed first field whose first row holds "0"); an index that breaks its count is an error.
+bool skipped_index(std::size_t f, std::string_view text, const LinePlace& where, DemoRows& rows) {
+  if (f != 0) return false;
+  if (!rows.pandas_index) rows.pandas_index = rows.file_rows == 0 && text == "0";
+  if (!*rows.pandas_index) return false;
+  if (text == std::to_string(rows.file_rows)) return true;
+  throw DataError(where, fmt::format("field 1 holds '{}' but its column has no name in the header, "
+                                     "and it is not a pandas index (0, 1, 2, ...: {} here); name "
+                                     "it, or skip it with --ignore-columns all",
+                                     detail::printable(text), rows.file_rows));
+}
 
 Trajectory make_trajectory(const DemoRows& rows, const Layout& layout, const ReadOptions& options) {
   const auto t = static_cast<Eigen::Index>(rows.lines.size());
@@ -769,7 +782,7 @@ void append_row(const std::vector<Field>& fields, const Layout& layout, const Li
   }
   for (const int f : layout.unnamed_fields) {
     const std::string_view text = fields[static_cast<std::size_t>(f)].text;
-    if (text.empty()) continue;
+    if (skipped_index(static_cast<std::size_t>(f), text, where, rows) || text.empty()) continue;
     throw DataError(where, fmt::format("field {} holds '{}' but its column has no name in the "
                                        "header; name it, or skip it with --ignore-columns all",
                                        f + 1, detail::printable(text)));
@@ -885,6 +898,10 @@ void read_csv_lines(CsvLines& lines, const std::string& name, const ReadOptions&
     started = true;
     append_row(fields, layout, where, rows);
     rows.lines.push_back(number);
+    ++rows.file_rows;
+  }
+  if (rows.pandas_index.value_or(false) && options.notes != nullptr) {
+    options.notes->pandas_index_rows = rows.file_rows;
   }
   if (!started) {
     throw DataError(LinePlace{name, header_line}, "no samples after the header");
@@ -901,6 +918,20 @@ Database read_csv(const std::string& text, const std::string& name, const ReadOp
     db.push_back(std::move(demo));
   });
   return db;
+}
+
+DataError line_too_long(const std::string& name, std::size_t line) {
+  return DataError(fmt::format("{}:{}", name, line),
+                   fmt::format("a line longer than {} MiB: not a CSV text (a file without line "
+                               "ends, a device?)",
+                               kMaxCsvLineBytes >> 20));
+}
+
+void refuse_csv_without_line_end(InputStream& in, const std::string& name) {
+  const std::string_view head = in.peek(kMaxCsvLineBytes + 1);
+  if (head.size() > kMaxCsvLineBytes && head.find('\n') == std::string_view::npos) {
+    throw line_too_long(name, 1);
+  }
 }
 
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,

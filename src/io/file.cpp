@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -113,6 +115,34 @@ std::string spool_name(const std::string& folder) {
 }
 }  // namespace
 
+// The most bytes of a stream copied to a temporary file (SpooledInput) or read whole
+// (read_whole_input), in MiB: 16 GiB, or
+// $CDMP_SPOOL_MAX_MIB (man/cdmp-formats.5). Far beyond a database of demonstrations (a CSV sample
+// line of make-synthetic is about 220 bytes: 16 GiB are some 78 million samples, 21 hours at
+// 1 kHz), and reached by an endless stream (a device, a program that never stops writing) in
+// seconds (about 1 s per GiB from /dev/zero on the development machine), before it fills the disk.
+constexpr std::uint64_t kSpoolMaxMiB = std::uint64_t{16} << 10;
+
+std::uint64_t stream_max_mib() {
+  const char* setting = std::getenv("CDMP_SPOOL_MAX_MIB");
+  if (setting == nullptr || *setting == '\0') return kSpoolMaxMiB;
+  std::uint64_t mib = 0;
+  const char* end = setting + std::strlen(setting);
+  const auto [rest, err] = std::from_chars(setting, end, mib);
+  if (err != std::errc() || rest != end || mib == 0 || mib > (std::uint64_t{1} << 40)) {
+    throw UsageError(fmt::format("CDMP_SPOOL_MAX_MIB='{}' is not a number of MiB (an integer >= 1)",
+                                 detail::printable(setting)));
+  }
+  return mib;
+}
+
+IoError stream_too_long(const std::string& name, std::uint64_t max_mib, const std::string& where) {
+  return IoError(
+      fmt::format("{}: longer than {} MiB, the most of a stream {} (CDMP_SPOOL_MAX_MIB): "
+                  "an endless input?",
+                  name, max_mib, where));
+}
+
 SpooledInput::SpooledInput(InputStream& in) {
   const std::string folder = temporary_folder();
   // Without a name while it is written (O_TMPFILE); where the file system has none, a mkstemp
@@ -128,7 +158,13 @@ SpooledInput::SpooledInput(InputStream& in) {
                               error_text(errno)));
   }
   try {
+    const std::uint64_t max_mib = stream_max_mib();
+    std::uint64_t copied = 0;
     for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
+      copied += chunk.size();
+      if (copied > (max_mib << 20)) {
+        throw stream_too_long(in.name(), max_mib, "copied to a temporary file in " + folder);
+      }
       const int err = write_fully(fd_, chunk.data(), chunk.size());
       if (err != 0) {
         throw IoError(fmt::format("cannot copy {} to a temporary file in {}: {}", in.name(), folder,
@@ -188,7 +224,7 @@ InputStream::InputStream(const std::string& path) : name_(display_name(path)) {
   const bool use_stdin = path == "-";
   if (use_stdin && stdin_read_hook != nullptr) stdin_read_hook();
   fd_ = use_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path, error_text(errno)));
+  if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", name_, error_text(errno)));
   owned_ = !use_stdin;
   struct stat info {};
   if (::fstat(fd_, &info) == 0 && S_ISREG(info.st_mode)) {
@@ -272,7 +308,7 @@ std::string name_list(const std::vector<std::string>& names, std::size_t shown) 
 
 std::string display_name(const std::string& path, bool output) {
   if (path == "-") return output ? "<stdout>" : "<stdin>";
-  return path;
+  return detail::escaped(path);
 }
 
 /// Buffers output to a file descriptor and writes it with write(2), keeping the errno of the first
@@ -329,14 +365,18 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
     // A device, a FIFO, /dev/stdout: there is no file to replace, and renaming over it would
     // replace the device itself. Write to it in place.
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
-    if (fd_ < 0) throw IoError(fmt::format("cannot open {}: {}", path_, error_text(errno)));
+    if (fd_ < 0)
+      throw IoError(
+          fmt::format("cannot open {}: {}", display_name(path_, true), error_text(errno)));
   } else {
     const std::size_t slash = path_.find_last_of('/');
     const std::string folder = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
     const std::string base = slash == std::string::npos ? path_ : path_.substr(slash + 1);
     std::string name = folder + "." + base + ".tmp.XXXXXX";
     fd_ = ::mkostemp(name.data(), O_CLOEXEC);
-    if (fd_ < 0) throw IoError(fmt::format("cannot create {}: {}", path_, error_text(errno)));
+    if (fd_ < 0)
+      throw IoError(
+          fmt::format("cannot create {}: {}", display_name(path_, true), error_text(errno)));
     temp_path_ = name;
     temp_slot_ = register_temporary(temp_path_);
     // mkstemp makes the file 0600; give it the permissions of a file created the usual way.
@@ -347,7 +387,8 @@ AtomicOutput::AtomicOutput(std::string path) : path_(std::move(path)) {
       ::close(fd_);
       ::unlink(temp_path_.c_str());
       forget_temporary(temp_slot_);
-      throw IoError(fmt::format("cannot create {}: {}", path_, error_text(err)));
+      throw IoError(
+          fmt::format("cannot create {}: {}", display_name(path_, true), error_text(err)));
     }
   }
   buffer_ = std::make_unique<FdBuffer>(fd_);
@@ -373,7 +414,8 @@ void AtomicOutput::commit() {
   }
   if (err != 0) throw IoError(write_failure(display_name(path_, true), err > 0 ? err : 0));
   if (!temp_path_.empty() && std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
-    throw IoError(fmt::format("cannot replace {}: {}", path_, error_text(errno)));
+    throw IoError(
+        fmt::format("cannot replace {}: {}", display_name(path_, true), error_text(errno)));
   }
   committed_ = true;
   forget_temporary(temp_slot_);  // renamed: the name is the target's now

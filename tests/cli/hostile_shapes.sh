@@ -25,12 +25,22 @@ for tool in "cdmp-fit unnamed_value.csv -o out.json" "quat-diff unnamed_value.cs
   expect_err_match "^${tool%% *}: error: unnamed_value\.csv:2: field 11 holds '1' but its column has no name in the header"
 done
 [ ! -e out.json ] || fail "cdmp-fit wrote out.json for a file it refused"
-# The leading unnamed column pandas writes for its index holds values: skipped when asked.
+# The leading unnamed column pandas' to_csv writes for its default index (0, 1, 2, ... in order)
+# was an error: now exactly that column is skipped, with a note. Any other unnamed first column
+# with values (an index from 1, one that breaks its count) is still an error.
 awk '{ print (NR == 1 ? "" : NR - 2) "," $0 }' good.csv >index_column.csv
-expect_status 1 cdmp-fit index_column.csv -o out.json
-expect_err_match "index_column\.csv:2: field 1 holds '0' but its column has no name"
+expect_status 0 cdmp-fit --no-provenance index_column.csv -o index.json
+expect_err_match "^cdmp-fit: note: index_column\.csv: the unnamed first column holds 0 to 100, pandas' index: skipped$"
+cmp good.json index.json || fail "the pandas index column changed the DMP"
 expect_status 0 cdmp-fit --no-provenance --ignore-columns all index_column.csv -o index.json
 cmp good.json index.json || fail "--ignore-columns all read another DMP from index_column.csv"
+awk '{ print (NR == 1 ? "" : NR - 1) "," $0 }' good.csv >index_from_1.csv
+expect_status 1 cdmp-fit index_from_1.csv -o out.json
+expect_err_match "^cdmp-fit: error: index_from_1\.csv:2: field 1 holds '1' but its column has no name"
+awk '{ print (NR == 1 ? "" : (NR == 40 ? 7 : NR - 2)) "," $0 }' good.csv >index_broken.csv
+expect_status 1 cdmp-fit index_broken.csv -o out.json
+expect_err_match "^cdmp-fit: error: index_broken\.csv:40: field 1 holds '7' but its column has no name in the header, and it is not a pandas index \(0, 1, 2, \.\.\.: 38 here\)"
+[ ! -e out.json ] || fail "cdmp-fit wrote out.json for an unnamed column that is no index"
 
 # A DMP file whose start, goal or start velocity is near the largest double: the rollout
 # overflows, and it was written with nan and inf (exit 0), which no reader takes back. Now the
@@ -121,6 +131,98 @@ expect_err_match '^cdmp-run: error: /dev/zero:1: not JSON'
 endless 1 cdmp-run /dev/urandom -o out.csv
 expect_err_match '^cdmp-run: error: /dev/urandom:1: '
 [ ! -e out.json ] && [ ! -e out.csv ] || fail "an output was written for an endless input"
+
+# lwr-generalize's --basis auto (the default) reads its database twice: a stream is first copied
+# to TMPDIR, and /dev/zero was copied until the disk was full. Now a stream its layout refuses
+# from its first bytes is refused before the copy, and a copy stops at 16 GiB
+# (CDMP_SPOOL_MAX_MIB, here 4 MiB), also for the copy of HDF5 on stdin that cdmp-fit reads: one
+# line naming the input, exit 1, no output and nothing left in TMPDIR.
+mkdir -p spool
+endless 1 env TMPDIR="$PWD/spool" lwr-generalize --query 0.5 /dev/zero -o out.json
+expect_err_match '^lwr-generalize: error: /dev/zero:1: a line longer than 16 MiB'
+endless 1 env TMPDIR="$PWD/spool" lwr-generalize --query 0.5 - -o out.json </dev/zero
+expect_err_match '^lwr-generalize: error: <stdin>:1: a line longer than 16 MiB'
+make-synthetic slerp --count 3 --rate 20 -o db.csv
+endless_csv() { head -n 1 db.csv; yes "$(tail -n 1 db.csv)" || true; }
+endless_hdf5() { head -c 8 db.h5; cat /dev/zero || true; }
+endless_json() { echo '{'; cat /dev/zero || true; }
+for stream in endless_csv endless_hdf5; do
+  for tool in lwr-generalize cdmp-fit; do
+    [ "$tool.$stream" != cdmp-fit.endless_csv ] || continue  # CSV is read as it streams there
+    args=(-o out.json)
+    [ "$tool" = cdmp-fit ] || args+=(--query 0.5)
+    endless 1 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 "$tool" - "${args[@]}" < <("$stream")
+    expect_err_match "^$tool: error: <stdin>: longer than 4 MiB, the most of a stream copied to a temporary file in $PWD/spool \(CDMP_SPOOL_MAX_MIB\): an endless input\?$"
+  done
+done
+[ -z "$(ls -A spool)" ] || fail "a copy was left in TMPDIR: $(ls -A spool)"
+[ ! -e out.json ] || fail "an output was written for an endless input"
+# cdmp-plot reads stdin whole before it knows its kind, and /dev/zero grew its memory without
+# bound: now refused as the CSV reader refuses it (a line over 16 MiB), and any other stream at
+# the bound of a copy.
+endless 1 cdmp-plot - -o plot.svg </dev/zero
+expect_err_match '^cdmp-plot: error: <stdin>:1: a line longer than 16 MiB: not a CSV text'
+endless 1 cdmp-plot /dev/zero -o plot.svg
+expect_err_match '^cdmp-plot: error: /dev/zero:1: a line longer than 16 MiB'
+for stream in endless_hdf5 endless_json; do
+  endless 1 env CDMP_SPOOL_MAX_MIB=4 cdmp-plot - -o plot.svg < <("$stream")
+  expect_err_match '^cdmp-plot: error: <stdin>: longer than 4 MiB, the most of a stream read \(CDMP_SPOOL_MAX_MIB\): an endless input\?$'
+done
+[ ! -e plot.svg ] || fail "cdmp-plot wrote plot.svg for an endless input"
+expect_status 2 env CDMP_SPOOL_MAX_MIB=4x lwr-generalize --query 0.5 - -o out.json <db.h5
+expect_err_match "^lwr-generalize: error: CDMP_SPOOL_MAX_MIB='4x' is not a number of MiB"
+expect_status 0 env TMPDIR="$PWD/spool" CDMP_SPOOL_MAX_MIB=4 lwr-generalize --query 0.5 - \
+  -o out.json <db.h5  # a database under the bound is copied and read as before
+
+# An absurd basis size: -N 100000 on a short demo said only "out of memory" (its 80 GB normal
+# matrix). Now a usage error before the fit, naming the option: more kernels than the demo's
+# samples can determine without a ridge, or a normal matrix beyond the memory (RAM, ulimit -v).
+# Every N that fitted still does: N = T, and N > T with a ridge.
+make-synthetic slerp --truth 30 -o truth30.csv  # the default demo: 2 s at 500 Hz, 1001 samples
+make-synthetic slerp --count 3 -o db3.csv
+for tool in "cdmp-fit truth30.csv" "lwr-generalize --query 30 db3.csv"; do
+  # shellcheck disable=SC2086
+  expect_status 2 $tool -N 100000 -o out.json
+  expect_err_match "^${tool%% *}: error: -N/--basis 100000: "
+  # shellcheck disable=SC2086
+  expect_status 2 $tool -N 1002 -o out.json
+  expect_err_match "^${tool%% *}: error: -N/--basis 1002: more basis functions than the 1001 samples of demo '(truth|demo_00)' of (truth30|db3)\.csv can determine .*use -N 1001 or fewer, --basis auto, or --ridge > 0"
+  # shellcheck disable=SC2086
+  expect_status 0 $tool -N 1001 -o out.json
+done
+expect_status 0 cdmp-fit -N 1100 --ridge 1e-6 truth30.csv -o out.json
+rm -f out.json
+if [ "${CDMP_SANITIZED:-0}" = 1 ]; then
+  echo "note: the ulimit -v case of -N is not run under a sanitizer (its shadow memory needs more)"
+else
+  (
+    ulimit -v 2000000
+    expect_status 2 cdmp-fit --ridge 1e-6 -N 20000 truth30.csv -o out.json
+    expect_err_match "^cdmp-fit: error: -N/--basis 20000: the fit's normal matrix alone \(20000 x 20000 doubles\) needs 3\.2 GB, more than the 2\.05 GB of memory this process may use"
+  )
+fi
+[ ! -e out.json ] || fail "an output was written for a refused -N"
+
+# A file name with control characters (a newline, ESC, a tab) was printed as it is in errors: the
+# line broke in two, and ESC sequences reached the terminal. Now every error line naming a file
+# escapes them (\x0a, \x1b, \x09), for an input, an input that does not exist and an output.
+hostile_name=$'two\nlines\e[31m\tred.csv'
+printf 't,px\n0,0\n' >"$hostile_name"
+escaped_name='two\\x0alines\\x1b\[31m\\x09red\.csv'
+for tool in cdmp-fit quat-diff lwr-generalize; do
+  args=("$hostile_name" -o out.json)
+  [ "$tool" != quat-diff ] || args=("$hostile_name" good.csv)
+  [ "$tool" != lwr-generalize ] || args+=(--query 1)
+  expect_status "$([ "$tool" = quat-diff ] && echo 2 || echo 1)" "$tool" "${args[@]}"
+  expect_err_match "^$tool: error: $escaped_name:1: missing columns py, pz"
+done
+expect_status 1 cdmp-run "$hostile_name" -o out.csv
+expect_err_match "^cdmp-run: error: $escaped_name:1: not JSON"
+expect_status 1 cdmp-fit "missing-$hostile_name" -o out.json
+expect_err_match "^cdmp-fit: error: cannot open missing-$escaped_name: No such file"
+expect_status 1 cdmp-fit good.csv -o "$hostile_name/out.json"
+expect_err_match "^cdmp-fit: error: cannot create $escaped_name/out\.json: Not a directory"
+if grep -q $'\e' last.err; then fail "an ESC reached stderr"; fi
 
 # A number option out of its range: the message says what is wanted; it was CLI11's "Value 0 not
 # in range 0.000000 to" and the 309 digits of the largest double, also for a value that was not

@@ -46,6 +46,7 @@ Reproduction reproduction_error(const CartesianDmp& dmp, const Trajectory& demo)
 // `report` may be null: the forcing residuals then cost nothing (a second pass over the demo).
 CartesianDmp fit_with_place(const Trajectory& demo, const FitOptions& options, FitReport* report,
                             FitRecord* record, const std::string& input) {
+  cli::check_basis_for(options, demo, io::display_name(input));
   try {
     return fit(demo, options, report, record);
   } catch (const DataError& e) {
@@ -373,7 +374,7 @@ void FitBatch::drain() {
 }
 
 void FitBatch::read_and_fit() {
-  const io::ReadOptions read = a_.read.options(notes_.normalized());
+  const io::ReadOptions read = a_.read.options(notes_.normalized(), notes_.skipped());
   try {
     io::for_each_trajectory(a_.input.inputs, read,
                             [this](std::size_t, std::size_t count, Trajectory&& demo) {

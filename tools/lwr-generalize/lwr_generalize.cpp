@@ -283,15 +283,17 @@ void check_usage(const Args& a) {
 // on each call: with `replay`, stdin and pipes are copied once to temporary files for that.
 class DatabaseReader {
  public:
-  DatabaseReader(const Args& a, cli::InputNotes& notes, bool replay) : a_(a), notes_(notes) {
+  DatabaseReader(const Args& a, const FitOptions& fit, cli::InputNotes& notes, bool replay)
+      : a_(a), fit_(fit), notes_(notes) {
     if (!a.query_table.empty()) table_ = io::read_query_table(a.query_table);
-    if (replay) replay_.emplace(a.database.inputs);
+    if (replay) replay_.emplace(a.database.inputs, a.read.layout);
   }
 
   // Each demo to `use`, which may move from it.
   void read(const std::function<void(Trajectory&)>& use) {
     const bool first = reads_++ == 0;
-    const io::ReadOptions options = a_.read.options(first ? notes_.normalized() : nullptr);
+    const io::ReadOptions options =
+        first ? a_.read.options(notes_.normalized(), notes_.skipped()) : a_.read.options(nullptr);
     std::size_t count = 0;
     const auto sink = [&](std::size_t, std::size_t, Trajectory&& demo) {
       ready(demo, count++ == 0);
@@ -317,6 +319,8 @@ class DatabaseReader {
       demo.query = row->query;
     }
     cli::scale_positions(demo, a_.position_scale);
+    // With --align dtw each demo is fitted at the reference's samples, known once all are read.
+    if (a_.align != TimeAlignment::dtw) cli::check_basis_for(fit_, demo, a_.database.display());
     if (first && a_.query_scale.size() && a_.query_scale.size() != demo.query.size()) {
       throw UsageError(fmt::format("--scale has {} values but the queries have {} dimensions",
                                    a_.query_scale.size(), demo.query.size()));
@@ -324,6 +328,7 @@ class DatabaseReader {
   }
 
   const Args& a_;
+  const FitOptions& fit_;
   cli::InputNotes& notes_;
   std::optional<io::QueryTable> table_;
   std::optional<io::ReplayableInputs> replay_;
@@ -337,7 +342,7 @@ class DatabaseReader {
 PreparedDatabase prepare(const Args& a, const PrepareOptions& prep, cli::InputNotes& notes,
                          Database* held) {
   const bool again = prep.fit.basis_search.has_value() || prep.align == TimeAlignment::dtw;
-  DatabaseReader reader(a, notes, held == nullptr && again);
+  DatabaseReader reader(a, prep.fit, notes, held == nullptr && again);
   if (held != nullptr) {
     reader.read([held](Trajectory& demo) { held->push_back(std::move(demo)); });
     return PreparedDatabase(*held, prep, a.database.display());

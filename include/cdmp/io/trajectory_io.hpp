@@ -56,6 +56,12 @@ void add_column_mapping(ColumnMap& map, const std::string& text);
 /// The --ignore-columns text "NAME,..." or "all", added to `map`.
 void add_ignored_columns(ColumnMap& map, const std::string& text);
 
+/// What a reader skipped, for the tools' notes (ReadOptions::notes).
+struct ReadNotes {
+  /// The rows of a CSV whose unnamed first column was pandas' index (0, 1, 2, ...), skipped.
+  std::size_t pandas_index_rows = 0;
+};
+
 struct ReadOptions {
   QuatOrder quat_order = QuatOrder::unstated;
   ColumnMap columns;  ///< --columns, --ignore-columns
@@ -70,6 +76,8 @@ struct ReadOptions {
   /// (a t column, a cdmp HDF5 demo) is a UsageError.
   double rate = 0.0;
   ValidationOptions validation;
+  /// When set, the reader says there what it skipped.
+  ReadNotes* notes = nullptr;
 };
 
 struct WriteOptions {
@@ -96,6 +104,13 @@ TrajectoryFormat resolve_format(TrajectoryFormat format, const std::string& path
 /// Read all demonstrations from `path` ("-" = stdin), format detected from the content.
 /// `path` is used in messages.
 Database read_trajectories(const std::string& path, const ReadOptions& options = {});
+
+/// read_all of `path` ("-" = stdin) for a reader that needs all of an input at once and may not
+/// read it twice (cdmp-plot), refused as it is read where the readers of a stream refuse it
+/// before its end (an input may have none: /dev/zero): a text (not JSON, HDF5 or .npy by its
+/// first bytes) at its first line longer than 16 MiB, as the CSV reader (DataError "NAME:LINE");
+/// any input beyond the bound of a stream's copy (16 GiB, CDMP_SPOOL_MAX_MIB; IoError).
+std::string read_whole_input(const std::string& path);
 
 /// Read from bytes already in memory; `name` is the file name for messages.
 Database read_trajectories_from_bytes(const std::string& bytes, const std::string& name,
@@ -257,10 +272,14 @@ class SpooledInput;
 /// file or folder (stdin, a pipe, a device) is copied once, when the object is made, to a
 /// temporary file in $TMPDIR (else /tmp; removed with the object, or by the signal handlers of
 /// cdmp's tools), which every read then takes as the input, named as given in messages and in the
-/// names of its demos. Regular files are read from their paths each time.
+/// names of its demos. Regular files are read from their paths each time. An input that its
+/// layout (`layout`, else told from its first bytes) refuses from them (JSON, a CSV's first line
+/// over 16 MiB: /dev/zero) is refused before it is copied (DataError); a copy longer than the
+/// bound of SpooledInput (16 GiB, man/cdmp-formats.5) is an IoError naming the input.
 class ReplayableInputs {
  public:
-  explicit ReplayableInputs(std::vector<InputFile> inputs);
+  explicit ReplayableInputs(std::vector<InputFile> inputs,
+                            TrajectoryFormat layout = TrajectoryFormat::automatic);
   ~ReplayableInputs();
   ReplayableInputs(const ReplayableInputs&) = delete;
   ReplayableInputs& operator=(const ReplayableInputs&) = delete;
