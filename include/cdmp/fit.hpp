@@ -12,6 +12,9 @@
 
 namespace cdmp {
 
+/// The fewest samples fit() takes (a DataError below).
+inline constexpr Eigen::Index kMinFitSamples = 4;
+
 /// How N is chosen for a demo when it is not given (the tools' --basis auto): the smallest N
 /// from `smallest` upwards whose fit, run again (reproduction_error), reproduces the demo as
 /// prepared (smoothed when it was smoothed: the fit should follow the movement, not its noise)

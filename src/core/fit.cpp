@@ -21,8 +21,6 @@ namespace cdmp {
 
 namespace {
 
-constexpr Eigen::Index kMinFitSamples = 4;
-
 std::string num(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", value);

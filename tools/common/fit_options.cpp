@@ -75,11 +75,9 @@ void check_basis_memory(int n) {
 }  // namespace
 
 void check_basis_for(const FitOptions& options, const Trajectory& demo, const std::string& input) {
-  // fit()'s fewest samples (kMinFitSamples, src/core/fit.cpp): fewer is its DataError, which says
-  // more than a smaller N would.
-  constexpr Eigen::Index kFewestSamples = 4;
+  // Fewer than fit()'s fewest samples is its DataError, which says more than a smaller N would.
   if (options.basis_search || options.ridge > 0.0 || options.n_basis <= demo.size() ||
-      demo.size() < kFewestSamples) {
+      demo.size() < kMinFitSamples) {
     return;
   }
   const std::string name = demo.name.empty()
