@@ -975,7 +975,7 @@ double choose_bandwidth(const Eigen::VectorXd& ts, const MatrixX3& ys, double no
   // rounding of the file's digits or of its float32 numbers (whose rounding has a standard
   // deviation of up to 2^-23 / sqrt(12) = 3.4e-8 of the value), or the leak of a smooth movement
   // into the differences: nothing that smoothing should average. (A float32 recording of a
-  // clean movement 0.9 m from the base had a noise of 2e-8 m, 1.5e-7 of its range of 0.13 m.)
+  // clean movement 0.9 m from the base had a noise of 2.0e-8 m, 1.005e-7 of its range of 0.2 m.)
   constexpr double kCleanShare = 1e-7;
   if (!(noise > kCleanShare * std::max(range_of(ys), magnitude))) return 0.0;
   const double n = 3.0 * static_cast<double>(ts.size());

@@ -928,6 +928,9 @@ DataError line_too_long(const std::string& name, std::size_t line) {
 }
 
 void refuse_csv_without_line_end(InputStream& in, const std::string& name) {
+  // A line end in the first bytes settles it: a CSV file is not held 16 MiB at a time here.
+  constexpr std::size_t kFirstLook = 4096;
+  if (in.peek(kFirstLook).find('\n') != std::string_view::npos) return;
   const std::string_view head = in.peek(kMaxCsvLineBytes + 1);
   if (head.size() > kMaxCsvLineBytes && head.find('\n') == std::string_view::npos) {
     throw line_too_long(name, 1);

@@ -62,6 +62,13 @@ bool any_content(std::string_view) { return true; }
 // (hdf5.cpp); detection by the first bytes alone never picks this layout, --input-layout does.
 bool never(std::string_view) { return false; }
 
+// Whether `head`, an input's first bytes, is JSON: '{' or '[' after a BOM and blanks.
+bool starts_json(std::string_view head) {
+  const std::string_view body = without_utf8_bom(head);
+  const std::size_t first = body.find_first_not_of(" \t\r\n");
+  return first != std::string_view::npos && (body[first] == '{' || body[first] == '[');
+}
+
 // A CSV file starts with a comment or a header of column names; '{' or '[' is JSON, most likely a
 // DMP parameter file given where trajectories are expected, and a ZIP archive's signature most
 // likely NumPy's .npz (its error quoted the binary header as an unknown column). `head`: the
@@ -72,9 +79,7 @@ void refuse_not_csv(std::string_view head, const std::string& name) {
                     "this is a ZIP archive (a NumPy .npz?), not a trajectory file: save "
                     "each array with numpy.save as a .npy file and read that");
   }
-  const std::string_view body = without_utf8_bom(head);
-  const std::size_t first = body.find_first_not_of(" \t\r\n");
-  if (first != std::string_view::npos && (body[first] == '{' || body[first] == '[')) {
+  if (starts_json(head)) {
     throw DataError(name,
                     "this is JSON (a DMP parameter file?), not a trajectory file (CSV or HDF5)");
   }
@@ -279,10 +284,7 @@ namespace {
 // Whether `head`, an input's first bytes, starts a text read by lines: not JSON (whose reader has
 // no lines), HDF5 or .npy.
 bool text_by_lines(std::string_view head) {
-  const std::string_view body = without_utf8_bom(head);
-  const std::size_t first = body.find_first_not_of(" \t\r\n");
-  const bool json = first != std::string_view::npos && (body[first] == '{' || body[first] == '[');
-  return !json && detect_layout(head) == TrajectoryFormat::csv;
+  return !starts_json(head) && detect_layout(head) == TrajectoryFormat::csv;
 }
 
 // Counts the lines of a text as it comes, chunk by chunk: refuses the first one longer than
@@ -321,9 +323,8 @@ std::string read_whole_input(const std::string& path) {
   data.reserve(in.size_hint());  // a regular file: no reallocation
   for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
     if (text) lines.add(chunk);
-    if (data.size() + chunk.size() > max_bytes) {
-      throw stream_too_long(in.name(), stream_max_mib(), "read");
-    }
+    if (data.size() + chunk.size() > max_bytes)
+      throw stream_too_long(in.name(), max_bytes >> 20, "read");
     data.append(chunk);
   }
   return data;

@@ -185,7 +185,7 @@ TEST_CASE("smoothing auto: float32 rounding is no noise; a micrometre of noise i
   const cdmp::SmoothingChoice none =
       cdmp::choose_smoothing(stored.ts, stored.ps, stored.qs, automatic);
   INFO("float32: noise " << none.noise_position << " m, " << none.noise_orientation << " rad");
-  // The rounding of float32 is there (about 2e-8 m at 0.9 m): over 1e-7 of the movement's
+  // The rounding of float32 is there (about 1.4e-8 m near 0.9 m): over 1e-7 of the movement's
   // range of 0.1 m, and below 1e-7 of the magnitude of the positions, 0.9 m.
   CHECK(none.noise_position > 1.2e-7 * 0.1);
   CHECK(none.noise_position < 1e-7 * 0.9);
