@@ -749,24 +749,31 @@ std::int64_t stamp_integer(const std::vector<Field>& fields, const Layout& layou
   return value;
 }
 
+constexpr std::int64_t kNanoPerSecond = 1000000000;
+constexpr std::int64_t kMaxStamp = std::numeric_limits<std::int64_t>::max();
+
 // The time of a row from its integer time columns, in seconds: the nanoseconds are summed as
 // integers (exact; a stamp of 2^63 ns is the year 2262) and divided by 1e9 once in long double,
-// whose 64-bit significand holds every such integer, then rounded to a double.
-double stamp_seconds(const std::vector<Field>& fields, const Layout& layout,
-                     const LinePlace& where) {
-  constexpr std::int64_t kNanoPerSecond = 1000000000;
-  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+// whose 64-bit significand holds every such integer, then rounded to a double. `part(field, low,
+// high)` is the integer of a field, checked to lie in [low, high].
+template <class Part>
+double seconds_of_stamp(const Layout& layout, Part&& part) {
   std::int64_t ns = 0;
   if (layout.stamp_field[kStampNs] >= 0) {
-    ns = stamp_integer(fields, layout, layout.stamp_field[kStampNs], -kMax, kMax, where);
+    ns = part(layout.stamp_field[kStampNs], -kMaxStamp, kMaxStamp);
   } else {
-    const std::int64_t sec =
-        stamp_integer(fields, layout, layout.stamp_field[kStampSec], -kMax / kNanoPerSecond + 1,
-                      kMax / kNanoPerSecond - 1, where);
-    ns = sec * kNanoPerSecond + stamp_integer(fields, layout, layout.stamp_field[kStampNanosec], 0,
-                                              kNanoPerSecond - 1, where);
+    const std::int64_t sec = part(layout.stamp_field[kStampSec], -kMaxStamp / kNanoPerSecond + 1,
+                                  kMaxStamp / kNanoPerSecond - 1);
+    ns = sec * kNanoPerSecond + part(layout.stamp_field[kStampNanosec], 0, kNanoPerSecond - 1);
   }
   return static_cast<double>(static_cast<long double>(ns) / 1e9L);
+}
+
+double stamp_seconds(const std::vector<Field>& fields, const Layout& layout,
+                     const LinePlace& where) {
+  return seconds_of_stamp(layout, [&](int f, std::int64_t low, std::int64_t high) {
+    return stamp_integer(fields, layout, f, low, high, where);
+  });
 }
 
 // Appends the numbers of one line's fields to the demo's rows (before its line is recorded),
@@ -941,6 +948,67 @@ void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& 
                    const DemoSink& sink) {
   CsvLines lines(in, name);
   read_csv_lines(lines, name, options, sink);
+}
+
+namespace {
+// The integer of a table's number (a time part): finite, whole and within [low, high].
+std::int64_t table_integer(double value, std::int64_t low, std::int64_t high,
+                           const std::string& column, const std::string& where) {
+  // 2^63 as a double: every double below it converts to an int64 exactly.
+  constexpr double kLimit = 9223372036854775808.0;
+  if (!(std::abs(value) < kLimit) || value != std::trunc(value) ||
+      static_cast<std::int64_t>(value) < low || static_cast<std::int64_t>(value) > high) {
+    throw DataError(where, fmt::format("column {}: {} is not an integer in [{}, {}]", column,
+                                       value, low, high));
+  }
+  return static_cast<std::int64_t>(value);
+}
+}  // namespace
+
+Database read_numeric_table(const NumericTable& table, const std::string& name,
+                            const ReadOptions& options) {
+  std::vector<Field> header;
+  header.reserve(table.names.size());
+  for (const std::string& column : table.names) header.push_back(Field{column});
+  const Layout layout = parse_header(header, name, options);
+  if (layout.demo_field >= 0) {
+    throw DataError(name, "a column read as 'demo': the demos of an array are its first "
+                          "dimension, not a column");
+  }
+  const std::size_t width = static_cast<std::size_t>(layout.width);
+  Database db;
+  db.reserve(table.demos);
+  for (std::size_t m = 0; m < table.demos; ++m) {
+    DemoRows rows;
+    rows.name = table.demo_name(m);
+    rows.values.resize(table.samples * width);
+    for (std::size_t j = 0; j < table.samples; ++j) {
+      double* row = rows.values.data() + j * width;
+      for (std::size_t f = 0; f < table.names.size(); ++f) {
+        const int slot = layout.slot[f];
+        if (slot >= 0) row[slot] = table.value(m, j, f);
+      }
+      if (layout.stamped()) {
+        row[kSlotTime] = seconds_of_stamp(layout, [&](int f, std::int64_t low, std::int64_t high) {
+          const auto field = static_cast<std::size_t>(f);
+          return table_integer(table.value(m, j, field), low, high, table.names[field],
+                               table.place(m, static_cast<std::ptrdiff_t>(j)));
+        });
+      }
+      for (int d = layout.query_slot; d < layout.width && j > 0; ++d) {
+        if (row[d] != rows.values[static_cast<std::size_t>(d)]) {
+          throw DataError(table.place(m, static_cast<std::ptrdiff_t>(j)),
+                          fmt::format("query s{} is {}, {} at sample 0 of the same demo; a query "
+                                      "is constant within a demo",
+                                      d - layout.query_slot, row[d],
+                                      rows.values[static_cast<std::size_t>(d)]));
+        }
+      }
+      rows.lines.push_back(j);
+    }
+    db.push_back(make_trajectory(rows, layout, options));
+  }
+  return db;
 }
 
 std::string csv_field(const std::string& text) {

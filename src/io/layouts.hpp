@@ -5,8 +5,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
@@ -17,6 +20,14 @@ class InputStream;
 
 /// Whether `bytes` start with the .npy signature "\x93NUMPY" (src/io/npy.cpp).
 bool has_npy_signature(std::string_view bytes);
+
+/// How many of a .npy file's first bytes `head` it takes to hold its whole header, or enough of a
+/// header longer than the reader takes (64 KiB) to refuse it: 10 or 12 until the header's length
+/// is in `head` (src/io/npy.cpp).
+std::size_t npy_header_bytes(std::string_view head);
+/// The size of the .npy file whose first bytes `head` hold its whole header: the header and the
+/// data its shape and dtype need. Throws DataError naming `name` for a header the reader refuses.
+std::uint64_t npy_file_bytes(std::string_view head, const std::string& name);
 
 /// The longest line the CSV reader takes from a stream: far beyond a row of every column (under
 /// 1 KiB) and the header of a million columns (cli.hostile, 8 MiB) (src/io/csv.cpp).
@@ -31,6 +42,23 @@ void refuse_csv_without_line_end(InputStream& in, const std::string& name);
 /// checked, with count 0 (src/io/csv.cpp).
 void read_csv_each(InputStream& in, const std::string& name, const ReadOptions& options,
                    const DemoSink& sink);
+
+/// A table of numbers without text, whose columns have names (a .npy array's): `value(m, j, f)`
+/// is field f of sample j of demo m, `demo_name(m)` demo m's name ("" for a table of one unnamed
+/// demo), `place(m, j)` where sample j of demo m is for messages (j < 0: the demo).
+struct NumericTable {
+  std::vector<std::string> names;
+  std::size_t demos = 0;
+  std::size_t samples = 0;
+  std::function<double(std::size_t, std::size_t, std::size_t)> value;
+  std::function<std::string(std::size_t)> demo_name;
+  std::function<std::string(std::size_t, std::ptrdiff_t)> place;
+};
+/// The demos of `table`, its columns read as a CSV header of its names is (ReadOptions::columns,
+/// the quaternion order, the time columns and units, --rate): not yet validated
+/// (src/io/csv.cpp). Errors name `name` (the header) or table.place.
+Database read_numeric_table(const NumericTable& table, const std::string& name,
+                            const ReadOptions& options);
 
 /// Refuses, from its first bytes, a stream about to be copied whole (ReplayableInputs) that its
 /// layout (`layout`, else told from them) would refuse there: JSON, a ZIP archive or a first line

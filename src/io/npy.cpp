@@ -1,11 +1,13 @@
-// NumPy .npy arrays of poses (man/cdmp-formats.5, "NUMPY ARRAYS"): shape (T x 7) for one demo or
-// (M x T x 7) for M demos, each row a position x, y, z then a quaternion in the order
-// ReadOptions::quat_order states, float32 or float64 of either byte order, C or Fortran order;
-// no time stamps (ReadOptions::rate). The header is parsed here (the .npy format, version 1.0 to
+// NumPy .npy arrays of poses (man/cdmp-formats.5, "NUMPY ARRAYS"): shape (T x W) for one demo or
+// (M x T x W) for M demos, float32 or float64 of either byte order, C or Fortran order. W = 7: each
+// row a position x, y, z then a quaternion in the order ReadOptions::quat_order states, no time
+// stamps (ReadOptions::rate); any W: columns 0 .. W - 1 named by ReadOptions::columns, read as a
+// CSV with that header is (read_numeric_table). The header is parsed here (the .npy format, version 1.0 to
 // 3.0, as numpy's documentation of numpy.lib.format defines it), strictly: anything else is a
 // DataError naming the file.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdint>
@@ -196,14 +198,15 @@ NpyHeader read_header(std::string_view bytes, const std::string& name) {
   return header;
 }
 
-// The demos of the array: (T x 7) or (M x T x 7), every dimension checked against the bytes the
+// The demos of the array: (T x W) or (M x T x W), every dimension checked against the bytes the
 // file has before anything is allocated.
 void check_shape(const NpyHeader& header, std::size_t data_bytes, const std::string& name) {
   const auto& shape = header.shape;
   const std::string text = fmt::format("({})", fmt::join(shape, " x "));
-  if ((shape.size() != 2 && shape.size() != 3) || shape.back() != kPoseWidth) {
+  if (shape.size() != 2 && shape.size() != 3) {
     throw DataError(name, fmt::format("array of shape {}; expected (T x 7) or (M x T x 7): "
-                                      "position x, y, z, then the quaternion",
+                                      "position x, y, z, then the quaternion (or other columns "
+                                      "named by --columns)",
                                       text));
   }
   std::size_t count = 1;
@@ -219,6 +222,59 @@ void check_shape(const NpyHeader& header, std::size_t data_bytes, const std::str
                                       "data; the file has {} (truncated?)",
                                       text, header.item, count * header.item, data_bytes));
   }
+}
+
+// Whether `text` names a column of an array of `width` by its number (0 .. width - 1).
+bool column_number(std::string_view text, std::size_t width) {
+  std::size_t value = 0;
+  const auto [stop, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return !text.empty() && ec == std::errc() && stop == text.data() + text.size() &&
+         value < width && (text.size() == 1 || text[0] != '0');
+}
+
+// The names of an array's columns (man/cdmp-formats.5, NUMPY ARRAYS): a (.. x 7) array without
+// --columns naming its columns by number is px, py, pz, q0 .. q3; any other is 0, 1, ..., W - 1,
+// which --columns must map (and --ignore-columns may skip).
+std::vector<std::string> column_names(const NpyHeader& header, const std::string& name,
+                                      const ReadOptions& options) {
+  const std::size_t width = header.shape.back();
+  const ColumnMap& map = options.columns;
+  bool by_number = false;
+  bool timed = false;
+  for (const auto& [column, target] : map.names) {
+    if (!column_number(column, width)) continue;
+    by_number = true;
+    timed = timed || target == "t" || target == "t.ns" || target == "t.sec";
+  }
+  if (width == kPoseWidth && !by_number) {
+    if (options.quat_order == QuatOrder::unstated) {
+      throw UsageError(
+          fmt::format("{}: the quaternion order of a .npy array is not in the file: "
+                      "pass --quat-order wxyz or --quat-order xyzw",
+                      name));
+    }
+    if (options.rate <= 0.0) {
+      throw UsageError(fmt::format("{}: a .npy array has no time stamps: pass --rate HZ", name));
+    }
+    return {"px", "py", "pz", "q0", "q1", "q2", "q3"};
+  }
+  if (!by_number) {
+    throw DataError(name, fmt::format("array of shape ({}); one of 7 columns is x, y, z and the "
+                                      "quaternion, any other is read by column number: name its "
+                                      "columns with --columns (e.g. --columns "
+                                      "0=t,1=px,2=py,3=pz,4=qx,5=qy,6=qz,7=qw) and skip the rest "
+                                      "with --ignore-columns (numbers, or all)",
+                                      fmt::join(header.shape, " x ")));
+  }
+  if (!timed && options.rate <= 0.0) {
+    throw UsageError(fmt::format("{}: no column of the .npy array is mapped to the time (t, "
+                                 "t.ns, or t.sec with t.nanosec): map one with --columns, or "
+                                 "pass --rate HZ",
+                                 name));
+  }
+  std::vector<std::string> names(width);
+  for (std::size_t k = 0; k < width; ++k) names[k] = std::to_string(k);
+  return names;
 }
 
 double value_at(const char* data, std::size_t index, const NpyHeader& header) {
@@ -239,52 +295,64 @@ double value_at(const char* data, std::size_t index, const NpyHeader& header) {
 
 }  // namespace
 
+std::size_t npy_header_bytes(std::string_view head) {
+  if (head.size() < 10 || !has_npy_signature(head)) return 10;
+  const auto byte = [&](std::size_t k) {
+    return static_cast<std::size_t>(static_cast<unsigned char>(head[k]));
+  };
+  if (byte(6) < 2) return 10 + (byte(8) | byte(9) << 8);
+  if (head.size() < 12) return 12;
+  // A longer header is refused by read_header, from its first kMaxHeader + 1 bytes.
+  return 12 + std::min(kMaxHeader + 1, byte(8) | byte(9) << 8 | byte(10) << 16 | byte(11) << 24);
+}
+
+std::uint64_t npy_file_bytes(std::string_view head, const std::string& name) {
+  const NpyHeader header = read_header(head, name);
+  std::uint64_t count = header.item;
+  for (std::size_t dim : header.shape) {
+    if (dim != 0 && count > std::numeric_limits<std::uint64_t>::max() / dim) {
+      throw DataError(name, fmt::format("array of shape ({}) is larger than memory",
+                                        fmt::join(header.shape, " x ")));
+    }
+    count *= dim;
+  }
+  if (count > std::numeric_limits<std::uint64_t>::max() - header.data_offset) {
+    throw DataError(name, fmt::format("array of shape ({}) is larger than memory",
+                                      fmt::join(header.shape, " x ")));
+  }
+  return header.data_offset + count;
+}
+
 bool has_npy_signature(std::string_view bytes) { return bytes.substr(0, kMagic.size()) == kMagic; }
 
 Database read_npy(const std::string& bytes, const std::string& name, const ReadOptions& options) {
   const NpyHeader header = read_header(bytes, name);
   check_shape(header, bytes.size() - header.data_offset, name);
-  if (options.quat_order == QuatOrder::unstated) {
-    throw UsageError(
-        fmt::format("{}: the quaternion order of a .npy array is not in the file: "
-                    "pass --quat-order wxyz or --quat-order xyzw",
-                    name));
-  }
-  if (options.rate <= 0.0) {
-    throw UsageError(fmt::format("{}: a .npy array has no time stamps: pass --rate HZ", name));
-  }
   const bool one = header.shape.size() == 2;
-  const std::size_t demos = one ? 1 : header.shape[0];
-  const std::size_t samples = header.shape[one ? 0 : 1];
+  NumericTable table;
+  table.names = column_names(header, name, options);
+  table.demos = one ? 1 : header.shape[0];
+  table.samples = header.shape[one ? 0 : 1];
+  const std::size_t width = header.shape.back();
   const char* data = bytes.data() + header.data_offset;
-  // The flat index of element (demo m, sample j, component k), C or Fortran order.
-  const auto index = [&](std::size_t m, std::size_t j, std::size_t k) {
-    if (header.fortran) return m + demos * (j + samples * k);
-    return (m * samples + j) * kPoseWidth + k;
+  const std::size_t demos = table.demos;
+  const std::size_t samples = table.samples;
+  // Element (demo m, sample j, column k), C or Fortran order.
+  table.value = [&](std::size_t m, std::size_t j, std::size_t k) {
+    const std::size_t index =
+        header.fortran ? m + demos * (j + samples * k) : (m * samples + j) * width + k;
+    return value_at(data, index, header);
   };
-  Database db(demos);
-  for (std::size_t m = 0; m < demos; ++m) {
-    Trajectory& traj = db[m];
-    if (!one) traj.name = fmt::format("demo_{}", m);
-    const auto t = static_cast<Eigen::Index>(samples);
-    traj.ts.resize(t);
-    traj.ps.resize(t, 3);
-    traj.qs.reserve(samples);
-    for (std::size_t j = 0; j < samples; ++j) {
-      double v[kPoseWidth];
-      for (std::size_t k = 0; k < kPoseWidth; ++k) v[k] = value_at(data, index(m, j, k), header);
-      const auto row = static_cast<Eigen::Index>(j);
-      traj.ts(row) = static_cast<double>(j) / options.rate;
-      traj.ps.row(row) << v[0], v[1], v[2];
-      traj.qs.push_back(options.quat_order == QuatOrder::wxyz ? quat_wxyz(v[3], v[4], v[5], v[6])
-                                                              : quat_xyzw(v[3], v[4], v[5], v[6]));
-    }
-  }
+  table.demo_name = [one](std::size_t m) { return one ? std::string() : fmt::format("demo_{}", m); };
+  table.place = [&](std::size_t m, std::ptrdiff_t j) {
+    const std::string part = one ? "" : fmt::format(", demo {}", m);
+    if (j < 0) return name + part;
+    return fmt::format("{}{}, sample {}", name, part, j);
+  };
+  Database db = read_numeric_table(table, name, options);
   detail::validate(db, options.validation,
                    [&](std::size_t demo, detail::Member, Eigen::Index row) -> std::string {
-                     const std::string part = one ? "" : fmt::format(", demo {}", demo);
-                     if (row < 0) return name + part;
-                     return fmt::format("{}{}, sample {}", name, part, row);
+                     return table.place(demo, static_cast<std::ptrdiff_t>(row));
                    });
   return db;
 }

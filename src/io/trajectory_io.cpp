@@ -263,9 +263,26 @@ void read_stream(const std::string& path, const std::string& name, const ReadOpt
                             spool.drop_name();
                             sink(i, count, std::move(demo));
                           });
-  } else {
+  } else {  // TrajectoryFormat::npy
+    // A .npy array, whose header says how long it is: read that far (and a byte more, to tell a
+    // longer stream), within the bound of a stream read whole.
+    const std::uint64_t expected = npy_file_bytes(in.peek(npy_header_bytes(in.peek(12))), name);
+    const std::uint64_t max_mib = stream_max_mib();
+    if (expected > (max_mib << 20)) {
+      throw IoError(fmt::format("{}: its .npy header declares {} bytes, more than the {} MiB a "
+                                "stream is read to (CDMP_SPOOL_MAX_MIB)",
+                                name, expected, max_mib));
+    }
     std::string bytes;
-    for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) bytes += chunk;
+    bytes.reserve(static_cast<std::size_t>(expected));
+    for (std::string_view chunk = in.read(); !chunk.empty(); chunk = in.read()) {
+      if (bytes.size() + chunk.size() > expected) {
+        throw DataError(name, fmt::format("more bytes than the {} of the .npy array its header "
+                                          "declares: not one .npy array",
+                                          expected));
+      }
+      bytes += chunk;
+    }
     Database db = layout.read(bytes, name, options);
     for (std::size_t i = 0; i < db.size(); ++i) sink(i, db.size(), std::move(db[i]));
   }

@@ -109,7 +109,7 @@ cmp many.json many-stdin.json || fail ".npy from stdin reads another database"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 ints.npy -o /dev/null
 expect_err_match "^cdmp-fit: error: ints\.npy: not a readable \.npy header: dtype '<i8' is not float32 or float64"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 shape.npy -o /dev/null
-expect_err_match "^cdmp-fit: error: shape\.npy: array of shape \(60 x 6\); expected \(T x 7\) or \(M x T x 7\)"
+expect_err_match "^cdmp-fit: error: shape\.npy: array of shape \(60 x 6\); one of 7 columns is x, y, z and the quaternion"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 structured.npy -o /dev/null
 expect_err_match "^cdmp-fit: error: structured\.npy: not a readable \.npy header: expected a string"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 nan.npy -o /dev/null

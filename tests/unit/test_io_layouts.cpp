@@ -108,8 +108,8 @@ TEST_CASE(".npy arrays: what the reader refuses, in one line naming the file", "
   };
   CHECK_THAT(npy_error(npy_bytes(header("<i8", "(3, 7)"), data)),
              Contains("a.npy: not a readable .npy header: dtype '<i8' is not float32"));
-  CHECK_THAT(npy_error(npy_bytes(header("<f8", "(3, 6)"), data)),
-             Contains("array of shape (3 x 6); expected (T x 7) or (M x T x 7)"));
+  CHECK_THAT(npy_error(npy_bytes(header("<f8", "(3, 6)"), std::string(144, '\0'))),
+             Contains("array of shape (3 x 6); one of 7 columns is x, y, z and the quaternion"));
   CHECK_THAT(npy_error(npy_bytes(header("<f8", "(4, 7)"), data)),
              Contains("needs 224 bytes of data; the file has 168 (truncated?)"));
   CHECK_THAT(npy_error(npy_bytes(header("<f8", "(4611686018427387904, 7)"), data)),
@@ -128,6 +128,49 @@ TEST_CASE(".npy arrays: what the reader refuses, in one line naming the file", "
   with_nan[8] = std::nan("");
   CHECK_THAT(npy_error(npy_bytes(header("<f8", "(3, 7)"), raw<double>(with_nan, false))),
              Contains("a.npy, sample 1"));
+}
+
+TEST_CASE(".npy arrays of other widths: columns by number, as --columns maps them",
+          "[io_layouts]") {
+  // Rows of (gripper, t in ns, qw, qx, qy, qz, x, y, z): another order, a time, a column skipped.
+  std::vector<double> rows;
+  for (int j = 0; j < 3; ++j) {
+    const double* pose = &kRows[static_cast<std::size_t>(7 * j)];
+    for (double v : {0.04, 2e9 + 1e7 * j, pose[6], pose[3], pose[4], pose[5], pose[0], pose[1],
+                     pose[2]}) {
+      rows.push_back(v);
+    }
+  }
+  const std::string bytes =
+      npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 9), }", raw<double>(rows, false));
+  ReadOptions options;
+  cdmp::io::add_column_mapping(options.columns, "1=t.ns,2=qw,3=qx,4=qy,5=qz,6=px,7=py,8=pz");
+  SECTION("mapped and skipped") {
+    cdmp::io::add_ignored_columns(options.columns, "0");
+    const cdmp::Database db = cdmp::io::read_npy(bytes, "a.npy", options);
+    REQUIRE(db.size() == 1);
+    CHECK(db[0].ts(0) == 2.0);
+    CHECK(db[0].ts(2) == 2.02);
+    CHECK(db[0].ps(1, 0) == 0.2);
+    CHECK(db[0].qs[1].w() == 0.8);
+    CHECK(db[0].qs[1].z() == 0.6);
+  }
+  SECTION("a column neither mapped nor skipped") {
+    CHECK_THAT(npy_error(bytes, options), Contains("a.npy: unknown column '0'"));
+  }
+  SECTION("no mapping by number") {
+    CHECK_THAT(npy_error(bytes, npy_options()),
+               Contains("a.npy: array of shape (3 x 9); one of 7 columns is x, y, z"));
+  }
+  SECTION("a time part that is no integer") {
+    std::vector<double> half = rows;
+    half[9 + 1] += 0.5;
+    cdmp::io::add_ignored_columns(options.columns, "0");
+    CHECK_THAT(npy_error(npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 9), }",
+                                   raw<double>(half, false)),
+                         options),
+               Contains("a.npy, sample 1: column 1: 2010000000.5 is not an integer"));
+  }
 }
 
 TEST_CASE("content detection tells .npy, HDF5 and CSV apart", "[io_layouts]") {

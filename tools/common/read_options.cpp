@@ -72,20 +72,22 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
   layouts.insert(layouts.begin(), {"auto", io::TrajectoryFormat::automatic});
   add_choice_option(app, "--input-layout", args.layout, layouts,
                     "layout of input trajectory files: auto (detected from the content), csv, "
-                    "hdf5 (cdmp's), npy (NumPy arrays T x 7 or M x T x 7) or robomimic (HDF5 "
+                    "hdf5 (cdmp's), npy (NumPy arrays T x W or M x T x W) or robomimic (HDF5 "
                     "datasets, data/demo_N/obs/robot0_eef_pos and robot0_eef_quat)")
       ->type_name("LAYOUT");
   app.add_option("--columns", args.column_texts,
-                 fmt::format("map the columns of input CSV files to cdmp's: NAME=COLUMN,... (e.g. "
-                             "time=t,x=px), or a preset: {} (geometry_msgs/PoseStamped as "
+                 fmt::format("map the columns of input CSV files (and of .npy arrays, named 0, 1, "
+                             "...) to cdmp's: NAME=COLUMN,... (e.g. time=t,x=px or "
+                             "0=t.ns,1=px), or a preset: {} (geometry_msgs/PoseStamped as "
                              "rostopic echo -p and ros2 topic echo write it); repeatable",
                              fmt::join(io::column_presets(), ", ")))
       ->type_name("MAP")
       ->allow_extra_args(false)
       ->each([&args](const std::string& text) { io::add_column_mapping(args.columns, text); });
   app.add_option("--ignore-columns", args.ignore_texts,
-                 "skip these columns of input CSV files (NAME,...), or every column that is not "
-                 "cdmp's or mapped (all); without it an unknown column is an error; repeatable")
+                 "skip these columns of input CSV files and .npy arrays (NAME,...), or every "
+                 "column that is not cdmp's or mapped (all); without it an unknown column is an "
+                 "error; repeatable")
       ->type_name("NAMES")
       ->allow_extra_args(false)
       ->each([&args](const std::string& text) { io::add_ignored_columns(args.columns, text); });
