@@ -991,6 +991,9 @@ Database read_numeric_table(const NumericTable& table, const std::string& name,
       if (layout.stamped()) {
         row[kSlotTime] = seconds_of_stamp(layout, [&](int f, std::int64_t low, std::int64_t high) {
           const auto field = static_cast<std::size_t>(f);
+          const std::optional<std::int64_t> exact =
+              table.integer ? table.integer(m, j, field) : std::nullopt;
+          if (exact && *exact >= low && *exact <= high) return *exact;
           return table_integer(table.value(m, j, field), low, high, table.names[field],
                                table.place(m, static_cast<std::ptrdiff_t>(j)));
         });

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,6 +52,9 @@ struct NumericTable {
   std::size_t demos = 0;
   std::size_t samples = 0;
   std::function<double(std::size_t, std::size_t, std::size_t)> value;
+  /// The same field as an integer, exactly, where it is one (an int64 stamp beyond 2^53), else
+  /// nothing; may be empty (no field is).
+  std::function<std::optional<std::int64_t>(std::size_t, std::size_t, std::size_t)> integer;
   std::function<std::string(std::size_t)> demo_name;
   std::function<std::string(std::size_t, std::ptrdiff_t)> place;
 };

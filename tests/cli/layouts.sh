@@ -110,8 +110,10 @@ expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 ints.npy -o /dev/null
 expect_err_match "^cdmp-fit: error: ints\.npy: not a readable \.npy header: dtype '<i8' is not float32 or float64"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 shape.npy -o /dev/null
 expect_err_match "^cdmp-fit: error: shape\.npy: array of shape \(60 x 6\); one of 7 columns is x, y, z and the quaternion"
+# A structured array is read by its fields' names (tests/cli/npy_columns.sh): this one's x is
+# not a cdmp column.
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 structured.npy -o /dev/null
-expect_err_match "^cdmp-fit: error: structured\.npy: not a readable \.npy header: expected a string"
+expect_err_match "^cdmp-fit: error: structured\.npy: unknown column 'x'"
 expect_status 1 cdmp-fit -N 10 --quat-order xyzw --rate 20 nan.npy -o /dev/null
 expect_err_match "^cdmp-fit: error: nan\.npy, sample 0: .*(finite|nan)"
 head -c 200 one.npy >truncated.npy

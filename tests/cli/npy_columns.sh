@@ -104,4 +104,74 @@ expect_status 1 env CDMP_SPOOL_MAX_MIB=1 cdmp-fit --quat-order xyzw --rate 20 - 
 expect_err_match "^cdmp-fit: error: <stdin>: its .npy header declares 5600000128 bytes, more than the 1 MiB"
 expect_status 1 fit $cols - -o /dev/null < <(cat seconds.npy /dev/zero)
 expect_err_match "^cdmp-fit: error: <stdin>: more bytes than the 5888 of the .npy array"
+
+# Structured arrays (numpy's records, as DataFrame.to_records writes them): fields by name, int64
+# nanosecond stamps read exactly (these are not multiples of 256: a float64 would round them),
+# float32 quaternion fields, pandas' index field skipped with a note, padding of an aligned dtype,
+# datetime64[ns] stamps, M x T records; the same demo as the CSV of the same numbers.
+"$py" - <<'PY'
+import numpy as np
+rng = np.random.default_rng(5)
+M, T = 2, 60
+ns = 1_700_000_000_000_000_001 + 16_666_667 * np.arange(T)   # 60 Hz, odd: no float64 holds them
+pos = np.cumsum(rng.normal(0, 0.01, (M, T, 3)), axis=1)
+half = np.linspace(0, 0.5, T)
+quat = np.stack([np.zeros(T), np.sin(half), np.zeros(T), np.cos(half)], axis=1).astype("<f4")
+fields = [("index", "<i8"), ("timestamp", "<i8"), ("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
+          ("qx", "<f4"), ("qy", "<f4"), ("qz", "<f4"), ("qw", "<f4"), ("gripper", "<f8")]
+def records(m, dtype):
+    r = np.zeros(T, dtype=dtype)
+    r["index"] = np.arange(T)
+    r["timestamp"] = ns
+    for k, axis in enumerate("xyz"):
+        r[axis] = pos[m, :, k]
+    for k, c in enumerate(["qx", "qy", "qz", "qw"]):
+        r[c] = quat[:, k]
+    r["gripper"] = rng.uniform(0, 0.08, T)
+    return r
+np.save("records.npy", records(0, fields))
+aligned = np.dtype([("flag", "u1")] + fields, align=True)   # padding after the byte: '|V7'
+assert any(name == "" for name, *_ in aligned.descr)
+np.save("aligned.npy", records(0, aligned))
+dated = np.zeros(T, dtype=[("time", "<M8[ns]"), ("px", "<f8"), ("py", "<f8"), ("pz", "<f8"),
+                           ("qw", "<f8"), ("qx", "<f8"), ("qy", "<f8"), ("qz", "<f8")])
+dated["time"] = ns.astype("datetime64[ns]")
+for k, axis in enumerate(["px", "py", "pz"]):
+    dated[axis] = pos[0, :, k]
+for k, c in enumerate(["qx", "qy", "qz", "qw"]):
+    dated[c] = quat[:, k]
+np.save("dated.npy", dated)
+np.save("dated-us.npy", dated.astype([(n, "<M8[us]" if n == "time" else t) for n, t in dated.dtype.descr]))
+np.save("records-many.npy", np.stack([records(m, fields) for m in range(M)]))
+np.save("subarray.npy", np.zeros(T, dtype=[("t", "<f8"), ("pos", "<f8", (3,))]))
+with open("records.csv", "w") as f:
+    f.write("demo,stamp,px,py,pz,qw,qx,qy,qz\n")
+    for m in range(M):
+        for j in range(T):
+            q = [repr(float(v)) for v in (quat[j, 3], quat[j, 0], quat[j, 1], quat[j, 2])]
+            f.write(f"demo_{m},{int(ns[j])}," + ",".join(repr(float(v)) for v in pos[m, j]) +
+                    "," + ",".join(q) + "\n")
+PY
+head -n $((1 + 60)) records.csv | cut -d, -f2- >records-one.csv
+rec='--columns timestamp=t.ns,x=px,y=py,z=pz --ignore-columns gripper'
+expect_status 0 fit1 --columns stamp=t.ns records-one.csv -o records-csv.json
+expect_status 0 fit1 $rec records.npy -o records.json
+cmp records.json records-csv.json || fail "a structured array reads another demo than its CSV"
+grep -q "note: records\.npy: field 'index' holds 0 to 59, pandas' index: skipped" last.err ||
+  fail "no note for the pandas index field"
+expect_status 0 fit1 $rec --ignore-columns flag aligned.npy -o aligned.json
+cmp aligned.json records-csv.json || fail "an aligned structured array (with padding) is misread"
+expect_status 0 fit1 --columns time=t.ns dated.npy -o dated.json
+cmp dated.json records-csv.json || fail "datetime64[ns] stamps are misread"
+expect_status 0 fit $rec --ignore-columns index records-many.npy -o records-many.json
+expect_status 0 fit --columns stamp=t.ns records.csv -o records-many-csv.json
+cmp records-many.json records-many-csv.json || fail "M x T records read other demos"
+expect_status 1 fit --columns time=t.ns dated-us.npy -o /dev/null
+expect_err_match "^cdmp-fit: error: dated-us\.npy: not a readable \.npy header: dtype '<M8\[us\]': a datetime64 or timedelta64 is read in nanoseconds only"
+expect_status 1 fit subarray.npy -o /dev/null
+expect_err_match "^cdmp-fit: error: subarray\.npy: not a readable \.npy header: field 'pos' holds an array of numbers in each record"
+expect_status 2 fit --columns x=px,y=py,z=pz --ignore-columns gripper,timestamp records.npy -o /dev/null
+expect_err_match "^cdmp-fit: error: records\.npy: no field of the \.npy array is the time"
+expect_status 1 fit --columns timestamp=t.ns,x=px,y=py,z=pz records.npy -o /dev/null
+expect_err_match "^cdmp-fit: error: records\.npy: unknown column 'gripper'"
 echo "npy_columns: ok"

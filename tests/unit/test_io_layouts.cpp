@@ -173,6 +173,39 @@ TEST_CASE(".npy arrays of other widths: columns by number, as --columns maps the
   }
 }
 
+TEST_CASE(".npy structured arrays: fields by name, integers exact and sign-extended",
+          "[io_layouts]") {
+  // Records of (t: >i2 in ms, pad: 1 byte of padding, px..pz: <f8, q0..q3: <f4 w x y z, k: |i1).
+  const std::string header =
+      "{'descr': [('t', '>i2'), ('', '|V1'), ('px', '<f8'), ('py', '<f8'), ('pz', '<f8'), "
+      "('q0', '<f4'), ('q1', '<f4'), ('q2', '<f4'), ('q3', '<f4'), ('k', '|i1')], "
+      "'fortran_order': False, 'shape': (2,), }";
+  std::string data;
+  for (int j = 0; j < 2; ++j) {
+    const std::int16_t ms = static_cast<std::int16_t>(j == 0 ? -300 : 700);
+    data += raw<double>({}, false);
+    data += static_cast<char>((static_cast<std::uint16_t>(ms) >> 8) & 0xff);  // big-endian
+    data += static_cast<char>(static_cast<std::uint16_t>(ms) & 0xff);
+    data += '\x55';  // padding
+    data += raw<double>({0.5 * j, 0.25, -1.0}, false);
+    data += raw<float>({0.6, 0.8, 0.0, 0.0}, false);
+    data += static_cast<char>(-5);
+  }
+  ReadOptions options;
+  options.quat_order = QuatOrder::wxyz;
+  options.time_units_per_second = 1e3;
+  cdmp::io::add_ignored_columns(options.columns, "k");
+  const cdmp::Database db = cdmp::io::read_npy(npy_bytes(header, data), "a.npy", options);
+  REQUIRE(db.size() == 1);
+  REQUIRE(db[0].ts.size() == 2);
+  CHECK(db[0].ts(0) == -0.3);  // the big-endian int16 -300 sign-extended (not 65236)
+  CHECK(db[0].ts(1) == 0.7);
+  CHECK(db[0].ps(1, 0) == 0.5);
+  CHECK(db[0].ps(1, 2) == -1.0);
+  CHECK(std::abs(db[0].qs[0].w() - 0.6) < 1e-6);
+  CHECK(std::abs(db[0].qs[0].x() - 0.8) < 1e-6);
+}
+
 TEST_CASE("content detection tells .npy, HDF5 and CSV apart", "[io_layouts]") {
   CHECK(cdmp::io::detect_format(npy_bytes("{}", "")) == TrajectoryFormat::npy);
   CHECK(cdmp::io::detect_format("t,px,py,pz,qw,qx,qy,qz\n") == TrajectoryFormat::csv);

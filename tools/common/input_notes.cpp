@@ -73,10 +73,12 @@ void InputNotes::print(std::ostream& err, const std::string& tool, const std::st
   note_normalized(err, tool, input, normalized_);
   const std::string name = io::display_name(input);
   if (skipped_.pandas_index_rows > 0) {
-    err << fmt::format(
-        "{}: note: {}: the unnamed first column holds 0 to {}, pandas' index: "
-        "skipped\n",
-        tool, name, skipped_.pandas_index_rows - 1);
+    const std::string column =
+        skipped_.pandas_index_column.empty()
+            ? std::string("the unnamed first column")
+            : fmt::format("field '{}'", detail::printable(skipped_.pandas_index_column));
+    err << fmt::format("{}: note: {}: {} holds 0 to {}, pandas' index: skipped\n", tool, name,
+                       column, skipped_.pandas_index_rows - 1);
   }
   if (largest_position_ > kFarPosition) {
     const std::string where =

@@ -58,8 +58,10 @@ void add_ignored_columns(ColumnMap& map, const std::string& text);
 
 /// What a reader skipped, for the tools' notes (ReadOptions::notes).
 struct ReadNotes {
-  /// The rows of a CSV whose unnamed first column was pandas' index (0, 1, 2, ...), skipped.
+  /// The rows of a CSV whose unnamed first column, or of a structured .npy array whose field
+  /// `pandas_index_column`, was pandas' index (0, 1, 2, ...), skipped.
   std::size_t pandas_index_rows = 0;
+  std::string pandas_index_column;  ///< "" for a CSV's unnamed first column
 };
 
 struct ReadOptions {
