@@ -26,34 +26,62 @@ struct Preset {
 // `ros2 topic echo --csv` writes no header, the fields in the message's order: stamp seconds,
 // stamp nanoseconds, frame id, position x y z, orientation x y z w. The header's stamp is the
 // time of the sample; the frame id, the sequence number and the receipt time are skipped.
+// bagpy's message_by_topic (ROS 1 bags to CSV) writes "Time" (the receipt, in seconds), then the
+// message's fields by their dotted paths, the stamp as header.stamp.secs and header.stamp.nsecs.
+// geometry_msgs/TransformStamped (vicon_bridge, tf's transforms one at a time) is the same with
+// child_frame_id and transform.translation / transform.rotation for the pose: preset
+// ros-transform.
+constexpr std::pair<const char*, const char*> kRosHeader[] = {
+    {"%time", ""},
+    {"field.header.seq", ""},
+    {"field.header.stamp", "t.ns"},
+    {"field.header.frame_id", ""},
+    {"header.stamp.sec", "t.sec"},
+    {"header.stamp.nanosec", "t.nanosec"},
+    {"header.frame_id", ""},
+    {"Time", ""},
+    {"header.seq", ""},
+    {"header.stamp.secs", "t.sec"},
+    {"header.stamp.nsecs", "t.nanosec"},
+};
+
+// The names of a ROS message's pose fields under `prefix` ("pose.", "transform."): the position
+// (or translation) and the orientation (or rotation), as rostopic ("field." before them) and the
+// others write them.
+std::vector<std::pair<std::string, std::string>> ros_pose_fields(const std::string& position,
+                                                                 const std::string& rotation) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [file, cdmp] : kRosHeader) out.emplace_back(file, cdmp);
+  for (const std::string lead : {"field.", ""}) {
+    for (const char* axis : {"x", "y", "z"}) {
+      out.emplace_back(lead + position + axis, std::string("p") + axis);
+    }
+    for (const char* axis : {"x", "y", "z", "w"}) {
+      out.emplace_back(lead + rotation + axis, std::string("q") + axis);
+    }
+  }
+  return out;
+}
+
 const std::vector<Preset>& presets() {
-  static const std::vector<Preset> kPresets = {
-      {"ros-pose",
-       {{"%time", ""},
-        {"field.header.seq", ""},
-        {"field.header.stamp", "t.ns"},
-        {"field.header.frame_id", ""},
-        {"field.pose.position.x", "px"},
-        {"field.pose.position.y", "py"},
-        {"field.pose.position.z", "pz"},
-        {"field.pose.orientation.x", "qx"},
-        {"field.pose.orientation.y", "qy"},
-        {"field.pose.orientation.z", "qz"},
-        {"field.pose.orientation.w", "qw"},
-        {"header.stamp.sec", "t.sec"},
-        {"header.stamp.nanosec", "t.nanosec"},
-        {"header.frame_id", ""},
-        {"pose.position.x", "px"},
-        {"pose.position.y", "py"},
-        {"pose.position.z", "pz"},
-        {"pose.orientation.x", "qx"},
-        {"pose.orientation.y", "qy"},
-        {"pose.orientation.z", "qz"},
-        {"pose.orientation.w", "qw"}},
-       {"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "pose.position.x",
-        "pose.position.y", "pose.position.z", "pose.orientation.x", "pose.orientation.y",
-        "pose.orientation.z", "pose.orientation.w"}},
-  };
+  static const std::vector<Preset> kPresets = [] {
+    std::vector<Preset> out = {
+        {"ros-pose",
+         ros_pose_fields("pose.position.", "pose.orientation."),
+         {"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "pose.position.x",
+          "pose.position.y", "pose.position.z", "pose.orientation.x", "pose.orientation.y",
+          "pose.orientation.z", "pose.orientation.w"}},
+        {"ros-transform",
+         ros_pose_fields("transform.translation.", "transform.rotation."),
+         {"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "child_frame_id",
+          "transform.translation.x", "transform.translation.y", "transform.translation.z",
+          "transform.rotation.x", "transform.rotation.y", "transform.rotation.z",
+          "transform.rotation.w"}},
+    };
+    out[1].names.emplace_back("field.child_frame_id", "");
+    out[1].names.emplace_back("child_frame_id", "");
+    return out;
+  }();
   return kPresets;
 }
 

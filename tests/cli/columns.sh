@@ -53,7 +53,7 @@ expect_err_match "^cdmp-fit: error: renamed\.csv:1: unknown column 'time'"
 expect_status 2 cdmp-fit --columns time=t,time=px renamed.csv -o /dev/null
 expect_err_match "^cdmp-fit: error: --columns: column 'time' is mapped twice"
 expect_status 2 cdmp-fit --columns ros-twist renamed.csv -o /dev/null
-expect_err_match "^cdmp-fit: error: --columns: 'ros-twist' is neither NAME=COLUMN nor a preset \(ros-pose\)"
+expect_err_match "^cdmp-fit: error: --columns: 'ros-twist' is neither NAME=COLUMN nor a preset \(ros-pose, ros-transform\)"
 expect_status 1 cdmp-fit --columns "$map,gripper=px" renamed.csv -o /dev/null
 expect_err_match "^cdmp-fit: error: renamed\.csv:1: column 'px' appears twice \(fields 3 and 11\)"
 
@@ -106,4 +106,34 @@ expect_err_match "^quat-diff: error: ros2-bad\.csv:2: column header\.stamp\.nano
 # Without the preset a header-less file is still an error.
 expect_status 2 quat-diff ros2.csv ros-same.csv
 expect_err_match "^quat-diff: error: ros2\.csv:1: unknown column '1702000000'"
+# bagpy (ROS 1 bags to CSV): Time (the receipt, in seconds) first, the message's fields by their
+# dotted paths, the stamp in header.stamp.secs and header.stamp.nsecs.
+cat >bagpy.csv <<'CSV'
+Time,header.seq,header.stamp.secs,header.stamp.nsecs,header.frame_id,pose.position.x,pose.position.y,pose.position.z,pose.orientation.x,pose.orientation.y,pose.orientation.z,pose.orientation.w
+1702000000.2,0,1702000000,123456789,base_link,0.1,0.2,0.3,0.0,0.0,0.0,1.0
+1702000000.21,1,1702000000,133456789,base_link,0.11,0.2,0.3,0.0,0.0,0.0499791692706783,0.998750260394966
+1702000000.22,2,1702000000,143456789,base_link,0.12,0.2,0.3,0.0,0.0,0.0998334166468282,0.995004165278026
+1702000000.23,3,1702000000,153456789,base_link,0.13,0.2,0.3,0.0,0.0,0.149438132473599,0.988771077936042
+1702000000.24,4,1702000000,163456789,base_link,0.14,0.2,0.3,0.0,0.0,0.198669330795061,0.980066577841242
+CSV
+expect_status 0 quat-diff --columns ros-pose --absolute-time --json bagpy.csv ros-same.csv \
+  --tolerance-rad 0 --tolerance-m 0
+grep -q '"interpolated": false' last.out || fail "bagpy's stamps are not the seconds they stand for"
+# geometry_msgs/TransformStamped (vicon_bridge): ros-transform, as rostopic, bagpy and ros2 write
+# it; the pose is the translation and the rotation, the child frame is skipped.
+sed -e '1s/field\.pose\.position\./field.transform.translation./g' \
+    -e '1s/field\.pose\.orientation\./field.transform.rotation./g' \
+    -e '1s/field\.header\.frame_id,/field.header.frame_id,field.child_frame_id,/' \
+    -e '2,$s/,base_link,/,base_link,marker,/' ros1.csv >tf1.csv
+sed -e '1s/pose\.position\./transform.translation./g' -e '1s/pose\.orientation\./transform.rotation./g' \
+    -e '1s/header\.frame_id,/header.frame_id,child_frame_id,/' \
+    -e '2,$s/,base_link,/,base_link,marker,/' bagpy.csv >tf-bagpy.csv
+sed 's/^\([0-9]*,[0-9]*,\),/\1world,marker,/' ros2.csv >tf2.csv
+for f in tf1.csv tf-bagpy.csv tf2.csv; do
+  expect_status 0 quat-diff --columns ros-transform --absolute-time --json "$f" ros-same.csv \
+    --tolerance-rad 0 --tolerance-m 0
+  grep -q '"interpolated": false' last.out || fail "$f: TransformStamped stamps are misread"
+done
+grep -q 'world,marker' tf2.csv && grep -q 'field.child_frame_id' tf1.csv ||
+  fail "the TransformStamped files were not made"
 echo "columns: ok"

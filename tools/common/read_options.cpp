@@ -78,8 +78,9 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
   app.add_option("--columns", args.column_texts,
                  fmt::format("map the columns of input CSV files (and of .npy arrays, named 0, 1, "
                              "...) to cdmp's: NAME=COLUMN,... (e.g. time=t,x=px or "
-                             "0=t.ns,1=px), or a preset: {} (geometry_msgs/PoseStamped as "
-                             "rostopic echo -p and ros2 topic echo write it); repeatable",
+                             "0=t.ns,1=px), or a preset: {} (geometry_msgs/PoseStamped and "
+                             "TransformStamped as rostopic echo -p, ros2 topic echo and bagpy "
+                             "write them); repeatable",
                              fmt::join(io::column_presets(), ", ")))
       ->type_name("MAP")
       ->allow_extra_args(false)

@@ -44,8 +44,9 @@ struct ColumnMap {
   bool empty() const { return names.empty() && presets.empty() && ignored.empty() && !ignore_all; }
 };
 
-/// The names of the column presets: "ros-pose" (geometry_msgs/PoseStamped as `rostopic echo -p`
-/// and `ros2 topic echo --csv` write it).
+/// The names of the column presets: "ros-pose" (geometry_msgs/PoseStamped as `rostopic echo -p`,
+/// `ros2 topic echo --csv` and bagpy write it) and "ros-transform" (geometry_msgs/TransformStamped
+/// the same ways).
 std::vector<std::string> column_presets();
 
 /// The --columns text "NAME=CDMP,...", items without '=' naming presets ("ros-pose"), added to
