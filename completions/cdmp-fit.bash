@@ -29,14 +29,15 @@ _cdmp_fit() {
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
     --rate) COMPREPLY=(); return ;;
-    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 npy robomimic" -- "$cur")); return ;;
+    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 mcap npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
+    --topic) COMPREPLY=(); return ;;
     --residuals-file) COMPREPLY=($(compgen -f -- "$cur")); return ;;
     -j|--jobs) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --basis --beta-z --columns --demo --fit-tolerance --formulation --help --ignore-columns --input-layout --jobs --manifest --name --no-provenance --no-recorded-derivatives --no-smooth --norm-tolerance --output --position-scale --quat-order --quiet --rate --residuals --residuals-file --ridge --smooth --smooth-degree --time-unit --verbose --version -N -h -j -o -q -v" -- "$cur"))
+    COMPREPLY=($(compgen -W "--alpha-x --alpha-z --basis --beta-z --columns --demo --fit-tolerance --formulation --help --ignore-columns --input-layout --jobs --manifest --name --no-provenance --no-recorded-derivatives --no-smooth --norm-tolerance --output --position-scale --quat-order --quiet --rate --residuals --residuals-file --ridge --smooth --smooth-degree --time-unit --topic --verbose --version -N -h -j -o -q -v" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -25,12 +25,13 @@ _cdmp_plot() {
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
     --rate) COMPREPLY=(); return ;;
-    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 npy robomimic" -- "$cur")); return ;;
+    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 mcap npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
+    --topic) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--columns --demo --dt --help --ignore-columns --input-layout --max-curves --no-provenance --norm-tolerance --output --position-scale --quat-order --quiet --rate --script --size --terminal --time-unit --title --version --what -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--columns --demo --dt --help --ignore-columns --input-layout --max-curves --no-provenance --norm-tolerance --output --position-scale --quat-order --quiet --rate --script --size --terminal --time-unit --title --topic --version --what -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

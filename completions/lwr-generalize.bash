@@ -51,12 +51,13 @@ _lwr_generalize() {
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
     --rate) COMPREPLY=(); return ;;
-    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 npy robomimic" -- "$cur")); return ;;
+    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 mcap npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
+    --topic) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--align --align-scale --alpha-x --alpha-z --bandwidth --basis --beta-z --blend --columns --difference-vectors --dt --fit-tolerance --format --formulation --help --ignore-columns --input-layout --integrator --leave-one-out --local-model --loo-shape --loo-start --loo-timed --manifest --max-spread --mean --method --name --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --rate --ridge --scale --servo-dt --smooth --smooth-degree --start-fade --start-orientation --start-position --time-unit --trajectory --version --weighting -N -h -o -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--align --align-scale --alpha-x --alpha-z --bandwidth --basis --beta-z --blend --columns --difference-vectors --dt --fit-tolerance --format --formulation --help --ignore-columns --input-layout --integrator --leave-one-out --local-model --loo-shape --loo-start --loo-timed --manifest --max-spread --mean --method --name --no-provenance --no-smooth --norm-tolerance --output --position-scale --quat-order --queries --query --query-table --quiet --rate --ridge --scale --servo-dt --smooth --smooth-degree --start-fade --start-orientation --start-position --time-unit --topic --trajectory --version --weighting -N -h -o -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

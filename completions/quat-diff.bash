@@ -24,14 +24,15 @@ _quat_diff() {
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
     --rate) COMPREPLY=(); return ;;
-    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 npy robomimic" -- "$cur")); return ;;
+    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 mcap npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
+    --topic) COMPREPLY=(); return ;;
     --position-scale) COMPREPLY=(); return ;;
     --position-scale-b) COMPREPLY=(); return ;;
   esac
   if [[ $cur == -* ]]; then
-    COMPREPLY=($(compgen -W "--absolute-time --align --align-scale --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --position-scale --position-scale-b --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --version -h -q" -- "$cur"))
+    COMPREPLY=($(compgen -W "--absolute-time --align --align-scale --also-a --also-b --columns --demo --help --ignore-columns --input-layout --json --no-provenance --norm-tolerance --overlap --per-sample --position-scale --position-scale-b --quat-order --quiet --rate --time-tolerance --time-unit --tolerance-m --tolerance-rad --topic --version -h -q" -- "$cur"))
   else
     COMPREPLY=($(compgen -f -- "$cur"))
   fi

@@ -20,12 +20,15 @@ pybind11_add_module(cdmp_python MODULE ${CDMP_PYTHON_SOURCES})
 target_link_libraries(cdmp_python PRIVATE cdmp::core cdmp_warnings)
 
 # cdmp::io, over the shared libhdf5 when the tools link it statically (CDMP_STATIC_HDF5): Debian's
-# libhdf5.a is not position-independent and cannot go into a shared module. Then the same sources
+# libhdf5.a is not position-independent and cannot go into a shared module (nor, to be sure, are
+# the other archives the tools take). Then the same sources
 # are compiled once more, as target cdmp_io_shared_hdf5, each static HDF5 library replaced by the
 # shared one beside it.
 if(CDMP_STATIC_HDF5)
+  # The shared libraries of HDF5 and of the MCAP reader's zstd, lz4 and zlib
+  # (CDMP_MCAP_LIBRARIES), each beside its archive.
   set(CDMP_PYTHON_HDF5)
-  foreach(lib IN LISTS HDF5_LIBRARIES)
+  foreach(lib IN LISTS HDF5_LIBRARIES CDMP_MCAP_LIBRARIES)
     string(REGEX REPLACE "[.]a$" ".so" shared "${lib}")
     if(NOT shared STREQUAL lib AND EXISTS "${shared}")
       set(lib "${shared}")

@@ -2,7 +2,7 @@
 # Build the `fuzz` preset (clang, libFuzzer, ASan + UBSan) and run each reader's fuzz target for a
 # bounded time: the suite's long mode, not the default CI run.
 # Usage: scripts/fuzz.sh [SECONDS per target, default 60] [READER...]
-#   (readers: csv json hdf5 npy robomimic)
+#   (readers: csv json hdf5 npy robomimic mcap)
 # Crashes are written to build/fuzz/crashes/; each one found becomes a regression test.
 # The fuzzer keeps going after a crash, a timeout or a memory blow-up (libFuzzer's fork mode), and
 # each input it kept is run again and sorted by where its report points: into libhdf5 (the first
@@ -15,10 +15,10 @@ top=$(dirname "$here")
 seconds=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 readers=("$@")
-[ ${#readers[@]} -gt 0 ] || readers=(csv json hdf5 npy robomimic)
+[ ${#readers[@]} -gt 0 ] || readers=(csv json hdf5 npy robomimic mcap)
 cd "$top"
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j 2 --target fuzz-csv fuzz-json fuzz-hdf5 fuzz-npy fuzz-robomimic \
+cmake --build --preset fuzz -j 2 --target fuzz-csv fuzz-json fuzz-hdf5 fuzz-npy fuzz-robomimic fuzz-mcap \
   make-synthetic cdmp-fit
 out="$top/build/fuzz"
 mkdir -p "$out/crashes"
@@ -51,7 +51,21 @@ seeds() {
 import sys, numpy as np
 reader, corpus = sys.argv[1:3]
 poses = np.tile([0.0, 0, 0, 0, 0, 0, 1], (5, 1))
-if reader == "npy":
+if reader == "mcap":  # a ROS 2 recording: one PoseStamped topic in a chunk, one message outside
+    import struct, zlib
+    s = lambda t: struct.pack("<I", len(t)) + t
+    rec = lambda op, c: bytes([op]) + struct.pack("<Q", len(c)) + c
+    cdr = lambda j: b"\0\1\0\0" + struct.pack("<iI", 1700000000, j * 10**7) + s(b"b\0") + \
+        b"\0" * 2 + struct.pack("<7d", 0.1 * j, 0, 0, 0, 0, 0, 1)
+    inner = rec(3, struct.pack("<H", 1) + s(b"geometry_msgs/msg/PoseStamped") + s(b"ros2msg") + s(b"")) + \
+        rec(4, struct.pack("<HH", 1, 1) + s(b"/p") + s(b"cdr") + struct.pack("<I", 0)) + \
+        b"".join(rec(5, struct.pack("<HIQQ", 1, j, j, j) + cdr(j)) for j in range(5))
+    chunk = rec(6, struct.pack("<QQQI", 0, 4, len(inner), zlib.crc32(inner)) + s(b"") +
+                struct.pack("<Q", len(inner)) + inner)
+    end = rec(15, struct.pack("<I", 0)) + rec(2, struct.pack("<QQI", 0, 0, 0)) + b"\x89MCAP0\r\n"
+    open(corpus + "/seed.mcap", "wb").write(b"\x89MCAP0\r\n" + rec(1, s(b"ros2") + s(b"")) +
+                                            chunk + rec(5, struct.pack("<HIQQ", 1, 5, 5, 5) + cdr(5)) + end)
+elif reader == "npy":
     np.save(corpus + "/seed.npy", poses)
     np.save(corpus + "/seed2.npy", np.asfortranarray(np.stack([poses, poses]).astype(">f4")))
 else:
@@ -84,7 +98,7 @@ for reader in "${readers[@]}"; do
       "$out/make-synthetic" slerp --count 2 --rate 10 -o "$corpus/seed.h5"
       "$out/make-synthetic" slerp --count 2 --rate 10 --no-derivatives --count2 2 -o "$corpus/seed2.h5"
       ;;
-    npy | robomimic) seeds "$reader" "$corpus" ;;
+    npy | robomimic | mcap) seeds "$reader" "$corpus" ;;
   esac
   echo "== fuzz-$reader: $seconds s" >&2
   started="$out/.fuzz-$reader.started"

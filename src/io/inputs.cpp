@@ -28,7 +28,10 @@ std::string place_of(const InputFile& input) {
 // demo name as every reader takes it back.
 std::string stem_of(const std::string& path) {
   if (path == "-") return "stdin";
-  std::string stem = std::filesystem::path(path).stem().string();
+  // A folder (a ROS 2 recording's) given as "rec/" is named as "rec" is.
+  const std::size_t end = path.find_last_not_of('/');
+  const std::string file = end == std::string::npos ? path : path.substr(0, end + 1);
+  std::string stem = std::filesystem::path(file).stem().string();
   if (!is_demo_name(stem)) {
     throw DataError(display_name(path),
                     fmt::format("the file name's stem '{}', the name of its demo, is not a demo "

@@ -21,6 +21,13 @@ class InputStream;
 
 /// Whether `bytes` start with the .npy signature "\x93NUMPY" (src/io/npy.cpp).
 bool has_npy_signature(std::string_view bytes);
+/// Whether `bytes` start with the MCAP signature "\x89MCAP0\r\n" (src/io/mcap.cpp).
+bool has_mcap_signature(std::string_view bytes);
+/// The folder `path` of a ROS 2 recording (ros2 bag record's: metadata.yaml and the .mcap files of
+/// a recording, split or not): its files read as one recording, one demo for `sink`; a folder
+/// without .mcap files is a DataError naming `name` (src/io/mcap.cpp).
+void read_recording_folder(const std::string& path, const std::string& name,
+                           const ReadOptions& options, const DemoSink& sink);
 
 /// How many of a .npy file's first bytes `head` it takes to hold its whole header, or enough of a
 /// header longer than the reader takes (64 KiB) to refuse it: 10 or 12 until the header's length

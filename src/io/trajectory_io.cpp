@@ -93,6 +93,16 @@ Database read_csv_not_json(const std::string& bytes, const std::string& name,
 
 // The layouts, most specific first: the last one takes any content.
 const std::vector<TrajectoryLayout> kLayouts = {
+    {TrajectoryFormat::mcap,
+     "mcap",
+     {},
+     has_mcap_signature,
+     read_mcap,
+     read_mcap_file_each,
+     nullptr,
+     nullptr,
+     nullptr,
+     nullptr},
     {TrajectoryFormat::npy,
      "npy",
      {},
@@ -354,6 +364,11 @@ void for_each_trajectory(const std::string& path, const ReadOptions& options,
 
 void for_each_trajectory_named(const std::string& path, const std::string& name,
                                const ReadOptions& options, const DemoSink& sink) {
+  std::error_code error;
+  if (path != "-" && std::filesystem::is_directory(path, error)) {
+    read_recording_folder(path, name, options, sink);
+    return;
+  }
   const TrajectoryLayout* by_path = file_layout(path, file_head(path), options.layout);
   if (by_path != nullptr) {
     by_path->read_file_each(path, name, options, sink);

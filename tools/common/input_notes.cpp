@@ -80,6 +80,12 @@ void InputNotes::print(std::ostream& err, const std::string& tool, const std::st
     err << fmt::format("{}: note: {}: {} holds 0 to {}, pandas' index: skipped\n", tool, name,
                        column, skipped_.pandas_index_rows - 1);
   }
+  if (!skipped_.recording_time_topic.empty()) {
+    err << fmt::format(
+        "{}: note: {}: the header stamps of topic {} are all zero: the times its messages were "
+        "recorded are used\n",
+        tool, name, detail::printable(skipped_.recording_time_topic));
+  }
   if (largest_position_ > kFarPosition) {
     const std::string where =
         far_demo_.empty() ? "" : fmt::format(" (demo '{}')", detail::printable(far_demo_));

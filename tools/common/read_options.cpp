@@ -30,6 +30,7 @@ io::ReadOptions ReadArgs::options(NormalizationReport* normalized, io::ReadNotes
   read.rate = rate;
   read.columns = columns;
   read.layout = layout;
+  read.topic = topic;
   // A unit or a rate given is known: only stamps taken as seconds by default are checked.
   read.validation.check_time_unit = !time_unit && rate == 0.0;
   for (const auto& [name, per_second] : kTimeUnits) {
@@ -72,8 +73,9 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
   layouts.insert(layouts.begin(), {"auto", io::TrajectoryFormat::automatic});
   add_choice_option(app, "--input-layout", args.layout, layouts,
                     "layout of input trajectory files: auto (detected from the content), csv, "
-                    "hdf5 (cdmp's), npy (NumPy arrays T x W or M x T x W) or robomimic (HDF5 "
-                    "datasets, data/demo_N/obs/robot0_eef_pos and robot0_eef_quat)")
+                    "hdf5 (cdmp's), mcap (ROS 2 recordings), npy (NumPy arrays T x W or M x T x "
+                    "W) or robomimic (HDF5 datasets, data/demo_N/obs/robot0_eef_pos and "
+                    "robot0_eef_quat)")
       ->type_name("LAYOUT");
   app.add_option("--columns", args.column_texts,
                  fmt::format("map the columns of input CSV files (and of .npy arrays, named 0, 1, "
@@ -92,6 +94,11 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
       ->type_name("NAMES")
       ->allow_extra_args(false)
       ->each([&args](const std::string& text) { io::add_ignored_columns(args.columns, text); });
+  app.add_option("--topic", args.topic,
+                 "the topic whose poses a ROS 2 recording (an MCAP file) gives (e.g. /ee_pose); "
+                 "without it, its one topic of geometry_msgs/msg/PoseStamped, "
+                 "PoseWithCovarianceStamped, TransformStamped, Pose or nav_msgs/msg/Odometry")
+      ->type_name("TOPIC");
 }
 
 void InputArgs::resolve() {

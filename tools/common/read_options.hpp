@@ -26,14 +26,15 @@ struct ReadArgs {
   io::TrajectoryFormat layout = io::TrajectoryFormat::automatic;  ///< --input-layout
   io::ColumnMap columns;                                ///< --columns, --ignore-columns, as parsed
   std::vector<std::string> column_texts, ignore_texts;  ///< their texts, as given
+  std::string topic;  ///< --topic: the topic of a ROS 2 recording
 
   /// The ReadOptions these stand for; the reading adds what it normalizes to `normalized`
   /// (may be null).
   io::ReadOptions options(NormalizationReport* normalized, io::ReadNotes* notes = nullptr) const;
 };
 
-/// --quat-order, --norm-tolerance, --time-unit, --rate, --input-layout, --columns and
-/// --ignore-columns; `quat_order_also` names what else --quat-order orders in this tool
+/// --quat-order, --norm-tolerance, --time-unit, --rate, --input-layout, --columns,
+/// --ignore-columns and --topic; `quat_order_also` names what else --quat-order orders in this tool
 /// (add_quat_order_option).
 void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_order_also = "");
 

@@ -23,8 +23,9 @@ class AtomicOutput;
 namespace cdmp::io {
 
 /// The layouts of trajectory files (man/cdmp-formats.5): cdmp's CSV and HDF5, which it reads and
-/// writes, and the foreign layouts it reads: robomimic HDF5 datasets and NumPy .npy arrays.
-enum class TrajectoryFormat { automatic, csv, hdf5, robomimic, npy };
+/// writes, and the foreign layouts it reads: robomimic HDF5 datasets, NumPy .npy arrays and ROS 2
+/// recordings in MCAP files.
+enum class TrajectoryFormat { automatic, csv, hdf5, robomimic, npy, mcap };
 
 /// Order of generic quaternion columns q0,q1,q2,q3 in CSV input. Columns named qw,qx,qy,qz need
 /// no order. `unstated` (the default) makes generic columns an error: the order is never guessed.
@@ -63,6 +64,9 @@ struct ReadNotes {
   /// `pandas_index_column`, was pandas' index (0, 1, 2, ...), skipped.
   std::size_t pandas_index_rows = 0;
   std::string pandas_index_column;  ///< "" for a CSV's unnamed first column
+  /// The topic of a ROS 2 recording whose header stamps were all zero: its messages' recording
+  /// times were used ("" for none).
+  std::string recording_time_topic;
 };
 
 struct ReadOptions {
@@ -79,6 +83,9 @@ struct ReadOptions {
   /// (a t column, a cdmp HDF5 demo) is a UsageError.
   double rate = 0.0;
   ValidationOptions validation;
+  /// The topic of a ROS 2 recording whose poses are read (--topic); "": the one topic of a pose
+  /// type it has.
+  std::string topic;
   /// When set, the reader says there what it skipped.
   ReadNotes* notes = nullptr;
 };
@@ -129,6 +136,10 @@ Database read_npy(const std::string& bytes, const std::string& name, const ReadO
 /// demos named by their groups in numerical order (demo_2 before demo_10).
 Database read_robomimic(const std::string& bytes, const std::string& name,
                         const ReadOptions& options);
+/// A ROS 2 recording in an MCAP file (ros2 bag record's default storage): the poses of
+/// options.topic, or of its one topic of geometry_msgs/msg/PoseStamped, PoseWithCovarianceStamped,
+/// TransformStamped, Pose or nav_msgs/msg/Odometry, at their header stamps (man/cdmp-formats.5).
+Database read_mcap(const std::string& bytes, const std::string& name, const ReadOptions& options);
 /// The default rate of robomimic datasets, which store no time stamps.
 inline constexpr double kRobomimicRate = 20.0;
 /// A watch over libhdf5 while it reads a file: libhdf5 1.10 loops forever in its global heap on
@@ -238,6 +249,10 @@ void for_each_trajectory(const std::string& path, const ReadOptions& options, co
 /// memory, not the whole file next to them as read_hdf5 needs (the peak of a large database).
 Database read_hdf5_file(const std::string& path, const std::string& name,
                         const ReadOptions& options);
+/// read_mcap of the file `path`, read one record at a time (a recording's images are skipped, not
+/// held), its one demo handed to `sink`.
+void read_mcap_file_each(const std::string& path, const std::string& name,
+                         const ReadOptions& options, const DemoSink& sink);
 /// read_hdf5_file, each demo handed to `sink` as it is read (for_each_trajectory).
 void read_hdf5_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink);

@@ -1,0 +1,546 @@
+// ROS 2 recordings in MCAP files (man/cdmp-formats.5, "ROS 2 RECORDINGS"): the poses of one topic
+// of a file that `ros2 bag record` wrote with its MCAP storage (the default since ROS 2 Iron).
+//
+// The container is read as the MCAP format specification (mcap.dev/spec, major version 0)
+// defines it: the magic, then records <opcode u8><length u64><content>, little-endian; Schema
+// (0x03), Channel (0x04) and Message (0x05) records, at the top level or inside Chunk records
+// (0x06) whose records are stored, zstd- or lz4-compressed (LZ4 frames), with a CRC-32 of the
+// uncompressed bytes; every other record is skipped by its length. One pass from the start: the
+// index at the end is not needed, and a file whose recording was cut short (no footer) is read
+// as far as its last whole record.
+//
+// Messages are CDR (OMG DDS-XTypes 1.3, "Extended CDR" version 1, as ROS 2's rmw writes them): a
+// 4-byte encapsulation header (0x00 0x01: little-endian, 0x00 0x00: big-endian), then the fields
+// in order, each number aligned to its size from the end of that header, a string as a uint32
+// length (its terminating NUL counted) and its bytes. The pose of geometry_msgs/msg/PoseStamped,
+// PoseWithCovarianceStamped, TransformStamped, geometry_msgs/msg/Pose and nav_msgs/msg/Odometry
+// is position x, y, z then orientation x, y, z, w, float64; the time is the message's header
+// stamp (int32 seconds, uint32 nanoseconds), or the recording time (log_time, ns) where the type
+// has no header or every stamp is zero.
+#include <fmt/format.h>
+#include <lz4frame.h>
+#include <zlib.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "cdmp/detail/printable.hpp"
+#include "cdmp/detail/trajectory_validation.hpp"
+#include "cdmp/error.hpp"
+#include "cdmp/io/trajectory_io.hpp"
+#include "layouts.hpp"
+
+namespace cdmp::io {
+
+namespace {
+
+constexpr std::string_view kMagic("\x89MCAP0\r\n", 8);
+constexpr std::uint8_t kFooter = 0x02;
+constexpr std::uint8_t kSchema = 0x03;
+constexpr std::uint8_t kChannel = 0x04;
+constexpr std::uint8_t kMessage = 0x05;
+constexpr std::uint8_t kChunk = 0x06;
+constexpr std::uint8_t kDataEnd = 0x0f;
+// The largest record or uncompressed chunk read into memory: far beyond the chunks ros2 bag writes
+// (about 1 MiB), and a bound on what a hostile length can make the reader allocate.
+constexpr std::uint64_t kMaxRecord = std::uint64_t{256} << 20;
+
+// The message types whose pose is read: their names in the schema and where the pose starts.
+enum class PoseType { pose_stamped, pose_with_covariance_stamped, transform_stamped, pose, odometry };
+struct KnownType {
+  const char* name;
+  PoseType type;
+};
+constexpr std::array<KnownType, 5> kPoseTypes = {{
+    {"geometry_msgs/msg/PoseStamped", PoseType::pose_stamped},
+    {"geometry_msgs/msg/PoseWithCovarianceStamped", PoseType::pose_with_covariance_stamped},
+    {"geometry_msgs/msg/TransformStamped", PoseType::transform_stamped},
+    {"geometry_msgs/msg/Pose", PoseType::pose},
+    {"nav_msgs/msg/Odometry", PoseType::odometry},
+}};
+
+const KnownType* pose_type(std::string_view schema) {
+  for (const KnownType& known : kPoseTypes) {
+    if (schema == known.name) return &known;
+  }
+  return nullptr;
+}
+
+// Little-endian fields of a record's content, each read checked against its end.
+class Fields {
+ public:
+  Fields(std::string_view bytes, const std::string& where) : bytes_(bytes), where_(where) {}
+  std::uint64_t number(std::size_t size) {
+    need(size);
+    std::uint64_t out = 0;
+    for (std::size_t k = 0; k < size; ++k) {
+      out |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + k])) << (8 * k);
+    }
+    pos_ += size;
+    return out;
+  }
+  std::string_view bytes(std::uint64_t size) {
+    need(size);
+    const std::string_view out = bytes_.substr(pos_, static_cast<std::size_t>(size));
+    pos_ += static_cast<std::size_t>(size);
+    return out;
+  }
+  std::string_view string() { return bytes(number(4)); }
+  std::string_view rest() { return bytes(bytes_.size() - pos_); }
+
+ private:
+  void need(std::uint64_t size) const {
+    if (size > bytes_.size() - pos_) {
+      throw DataError(where_, fmt::format("a record ends {} bytes early", size - (bytes_.size() - pos_)));
+    }
+  }
+  std::string_view bytes_;
+  const std::string& where_;
+  std::size_t pos_ = 0;
+};
+
+// A CDR-encoded message: numbers aligned to their size from the end of the encapsulation header.
+class Cdr {
+ public:
+  Cdr(std::string_view data, const std::string& where) : data_(data), where_(where) {
+    if (data.size() < 4 || data[0] != 0 || (data[1] != 0 && data[1] != 1)) {
+      throw DataError(where, "not a CDR message (its encapsulation is not plain CDR, 00 00 or 00 01)");
+    }
+    little_ = data[1] == 1;
+    pos_ = 4;
+  }
+  std::uint64_t number(std::size_t size) {
+    pos_ = 4 + (pos_ - 4 + size - 1) / size * size;
+    if (pos_ > data_.size() || size > data_.size() - pos_) {
+      throw DataError(where_, "the message ends before its pose");
+    }
+    std::uint64_t out = 0;
+    for (std::size_t k = 0; k < size; ++k) {
+      const auto byte = static_cast<std::uint64_t>(static_cast<unsigned char>(data_[pos_ + k]));
+      out |= byte << (8 * (little_ ? k : size - 1 - k));
+    }
+    pos_ += size;
+    return out;
+  }
+  double float64() {
+    const std::uint64_t bits = number(8);
+    double out = 0.0;
+    std::memcpy(&out, &bits, 8);
+    return out;
+  }
+  void skip_string() {
+    const std::uint64_t size = number(4);
+    if (size > data_.size() - pos_) throw DataError(where_, "the message ends in a string");
+    pos_ += static_cast<std::size_t>(size);
+  }
+
+ private:
+  std::string_view data_;
+  const std::string& where_;
+  bool little_ = true;
+  std::size_t pos_ = 0;
+};
+
+struct PoseSample {
+  std::int64_t stamp_ns = 0;  // the header's stamp, or the log time
+  std::int64_t log_ns = 0;
+  std::array<double, 7> pose{};  // x, y, z, qx, qy, qz, qw
+};
+
+PoseSample decode(PoseType type, std::string_view data, std::uint64_t log_time,
+                  const std::string& where) {
+  Cdr cdr(data, where);
+  PoseSample out;
+  out.log_ns = static_cast<std::int64_t>(std::min<std::uint64_t>(
+      log_time, static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())));
+  out.stamp_ns = out.log_ns;
+  if (type != PoseType::pose) {
+    const auto sec = static_cast<std::int32_t>(static_cast<std::uint32_t>(cdr.number(4)));
+    const auto nanosec = static_cast<std::uint32_t>(cdr.number(4));
+    if (nanosec >= 1000000000U) {
+      throw DataError(where, fmt::format("header stamp nanoseconds {} are not below 1e9", nanosec));
+    }
+    out.stamp_ns = std::int64_t{sec} * 1000000000 + std::int64_t{nanosec};
+    cdr.skip_string();  // header.frame_id
+    if (type == PoseType::transform_stamped || type == PoseType::odometry) cdr.skip_string();
+  }
+  for (double& v : out.pose) v = cdr.float64();
+  return out;
+}
+
+struct Channel {
+  std::string topic;
+  std::string schema;
+  std::string encoding;
+};
+
+// What one pass over an MCAP file collects: every channel, and the poses of the channels of a
+// pose type (all of them, or only those of options.topic).
+class Collector {
+ public:
+  Collector(const std::string& name, const ReadOptions& options) : name_(name), options_(options) {}
+
+  // The records of `bytes`, a top-level data section or a chunk's records (`chunk`: its number).
+  // Returns false at the footer (or the end of the data section).
+  bool records(std::string_view bytes, const std::string& where) {
+    Fields in(bytes, where);
+    std::size_t left = bytes.size();
+    while (left > 0) {
+      const auto opcode = static_cast<std::uint8_t>(in.number(1));
+      const std::uint64_t length = in.number(8);
+      left -= 9;
+      if (length > left) throw DataError(where, fmt::format("record 0x{:02x} runs past the end", opcode));
+      record(opcode, in.bytes(length), where);
+      left -= static_cast<std::size_t>(length);
+      if (opcode == kFooter || opcode == kDataEnd) return false;
+    }
+    return true;
+  }
+
+  void record(std::uint8_t opcode, std::string_view content, const std::string& where) {
+    Fields in(content, where);
+    if (opcode == kSchema) {
+      const auto id = static_cast<std::uint16_t>(in.number(2));
+      schemas_[id] = std::string(in.string());
+    } else if (opcode == kChannel) {
+      const auto id = static_cast<std::uint16_t>(in.number(2));
+      const auto schema = static_cast<std::uint16_t>(in.number(2));
+      Channel channel;
+      channel.topic = std::string(in.string());
+      channel.encoding = std::string(in.string());
+      const auto found = schemas_.find(schema);
+      channel.schema = found == schemas_.end() ? std::string() : found->second;
+      channels_[id] = std::move(channel);
+    } else if (opcode == kMessage) {
+      const auto id = static_cast<std::uint16_t>(in.number(2));
+      in.number(4);  // sequence
+      const std::uint64_t log_time = in.number(8);
+      in.number(8);  // publish_time
+      message(id, log_time, in.rest());
+    } else if (opcode == kChunk) {
+      chunk(in, where);
+    }
+  }
+
+  // The demo of the topic: options.topic, else the one channel topic of a pose type.
+  Trajectory trajectory() const {
+    const std::string topic = chosen_topic();
+    std::vector<PoseSample> samples;
+    for (const auto& [id, poses] : poses_) {
+      if (channels_.at(id).topic == topic) samples.insert(samples.end(), poses.begin(), poses.end());
+    }
+    if (samples.empty()) {
+      throw DataError(name_, fmt::format("topic {} has no messages", detail::printable(topic)));
+    }
+    const bool stamped = std::any_of(samples.begin(), samples.end(),
+                                     [](const PoseSample& s) { return s.stamp_ns != 0; });
+    if (!stamped) {
+      for (PoseSample& s : samples) s.stamp_ns = s.log_ns;
+      if (options_.notes != nullptr) options_.notes->recording_time_topic = topic;
+    }
+    std::stable_sort(samples.begin(), samples.end(), [](const PoseSample& a, const PoseSample& b) {
+      return a.stamp_ns < b.stamp_ns;
+    });
+    Trajectory traj;
+    const auto count = static_cast<Eigen::Index>(samples.size());
+    traj.ts.resize(count);
+    traj.ps.resize(count, 3);
+    traj.qs.reserve(samples.size());
+    for (Eigen::Index j = 0; j < count; ++j) {
+      const PoseSample& s = samples[static_cast<std::size_t>(j)];
+      traj.ts(j) = static_cast<double>(static_cast<long double>(s.stamp_ns) / 1e9L);
+      traj.ps.row(j) << s.pose[0], s.pose[1], s.pose[2];
+      traj.qs.push_back(quat_xyzw(s.pose[3], s.pose[4], s.pose[5], s.pose[6]));
+    }
+    return traj;
+  }
+
+ private:
+  void message(std::uint16_t id, std::uint64_t log_time, std::string_view data) {
+    const auto channel = channels_.find(id);
+    if (channel == channels_.end()) return;  // a malformed file; its topic is unknown
+    const Channel& c = channel->second;
+    if (!options_.topic.empty() && c.topic != options_.topic) return;
+    const KnownType* type = pose_type(c.schema);
+    if (type == nullptr || c.encoding != "cdr") return;
+    std::vector<PoseSample>& poses = poses_[id];
+    const std::string where =
+        fmt::format("{}: topic {}, message {}", name_, detail::printable(c.topic), poses.size());
+    poses.push_back(decode(type->type, data, log_time, where));
+  }
+
+  void chunk(Fields& in, const std::string& where) {
+    ++chunks_;
+    in.number(8);  // message_start_time
+    in.number(8);  // message_end_time
+    const std::uint64_t size = in.number(8);
+    const auto crc = static_cast<std::uint32_t>(in.number(4));
+    const std::string compression(in.string());
+    const std::string_view stored = in.bytes(in.number(8));
+    const std::string place = fmt::format("{}, chunk {}", where, chunks_);
+    if (size > kMaxRecord) {
+      throw DataError(place, fmt::format("a chunk of {} bytes, beyond the {} MiB this reader takes",
+                                         size, kMaxRecord >> 20));
+    }
+    std::string plain;
+    if (compression.empty()) {
+      plain.assign(stored);
+    } else if (compression == "zstd") {
+      plain.resize(static_cast<std::size_t>(size));
+      const std::size_t got = ZSTD_decompress(plain.data(), plain.size(), stored.data(), stored.size());
+      if (ZSTD_isError(got) || got != size) {
+        throw DataError(place, fmt::format("its zstd data do not give its {} bytes{}", size,
+                                           ZSTD_isError(got) ? fmt::format(" ({})", ZSTD_getErrorName(got)) : ""));
+      }
+    } else if (compression == "lz4") {
+      plain = lz4_frame(stored, size, place);
+    } else {
+      throw DataError(place, fmt::format("compression '{}' is not read (zstd, lz4 or none)",
+                                         detail::printable(compression)));
+    }
+    if (plain.size() != size) {
+      throw DataError(place, fmt::format("{} bytes where its header says {}", plain.size(), size));
+    }
+    if (crc != 0) {
+      const uLong sum = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(plain.data()),
+                              static_cast<uInt>(plain.size()));
+      if (static_cast<std::uint32_t>(sum) != crc) throw DataError(place, "its CRC-32 does not match its data (a damaged file)");
+    }
+    records(plain, place);
+  }
+
+  static std::string lz4_frame(std::string_view stored, std::uint64_t size, const std::string& place) {
+    LZ4F_dctx* context = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&context, LZ4F_VERSION))) {
+      throw DataError(place, "cannot set up an lz4 decompression");
+    }
+    std::string out(static_cast<std::size_t>(size), '\0');
+    std::size_t done = 0;
+    std::size_t used = 0;
+    std::size_t status = 1;
+    while (status != 0 && used < stored.size()) {
+      std::size_t space = out.size() - done;
+      std::size_t input = stored.size() - used;
+      status = LZ4F_decompress(context, out.data() + done, &space, stored.data() + used, &input, nullptr);
+      if (LZ4F_isError(status)) {
+        LZ4F_freeDecompressionContext(context);
+        throw DataError(place, fmt::format("its lz4 data are damaged ({})", LZ4F_getErrorName(status)));
+      }
+      done += space;
+      used += input;
+      if (space == 0 && input == 0) break;
+    }
+    LZ4F_freeDecompressionContext(context);
+    if (status != 0 || done != size) {
+      throw DataError(place, fmt::format("its lz4 data do not give its {} bytes", size));
+    }
+    return out;
+  }
+
+  std::string chosen_topic() const {
+    std::vector<std::string> candidates;  // the topics of a pose type, each once
+    std::vector<std::string> all;
+    for (const auto& [id, c] : channels_) {
+      const std::string described = fmt::format("{} ({})", detail::printable(c.topic),
+                                                c.schema.empty() ? "no schema" : detail::printable(c.schema));
+      if (std::find(all.begin(), all.end(), described) == all.end()) all.push_back(described);
+      if (pose_type(c.schema) != nullptr && c.encoding == "cdr" &&
+          std::find(candidates.begin(), candidates.end(), c.topic) == candidates.end()) {
+        candidates.push_back(c.topic);
+      }
+    }
+    const std::string listed = all.empty() ? "none" : fmt::format("{}", fmt::join(all, ", "));
+    if (!options_.topic.empty()) {
+      const auto named = [&](const auto& pair) { return pair.second.topic == options_.topic; };
+      const auto found = std::find_if(channels_.begin(), channels_.end(), named);
+      if (found == channels_.end()) {
+        throw DataError(name_, fmt::format("no topic {}; its topics: {}",
+                                           detail::printable(options_.topic), listed));
+      }
+      if (pose_type(found->second.schema) == nullptr || found->second.encoding != "cdr") {
+        throw DataError(name_, fmt::format("topic {} is {} in {}, not a pose this reader takes "
+                                           "(geometry_msgs/msg/PoseStamped, "
+                                           "PoseWithCovarianceStamped, TransformStamped, Pose, "
+                                           "nav_msgs/msg/Odometry, as CDR)",
+                                           detail::printable(options_.topic),
+                                           detail::printable(found->second.schema),
+                                           detail::printable(found->second.encoding)));
+      }
+      return options_.topic;
+    }
+    if (candidates.size() == 1) return candidates.front();
+    if (candidates.empty()) {
+      throw DataError(name_, fmt::format("no topic of poses (geometry_msgs/msg/PoseStamped, "
+                                         "PoseWithCovarianceStamped, TransformStamped, Pose, "
+                                         "nav_msgs/msg/Odometry); its topics: {}",
+                                         listed));
+    }
+    throw DataError(name_, fmt::format("{} topics of poses ({}): choose one with --topic",
+                                       candidates.size(), fmt::join(candidates, ", ")));
+  }
+
+  const std::string& name_;
+  const ReadOptions& options_;
+  std::map<std::uint16_t, std::string> schemas_;
+  std::map<std::uint16_t, Channel> channels_;
+  std::map<std::uint16_t, std::vector<PoseSample>> poses_;
+  std::size_t chunks_ = 0;
+};
+
+void check_options(const std::string& name, const ReadOptions& options) {
+  if (options.rate > 0.0) {
+    throw UsageError(fmt::format("--rate is for files without time stamps; {} is a ROS 2 "
+                                 "recording, whose messages have theirs",
+                                 name));
+  }
+  if (options.time_units_per_second != 1.0) {
+    throw UsageError(fmt::format("--time-unit does not apply to {}: a ROS 2 recording's stamps "
+                                 "are nanoseconds",
+                                 name));
+  }
+}
+
+// The records of an MCAP file read from `in`, one at a time (a chunk whole), into `collector`.
+void read_stream_records(std::istream& in, std::uint64_t size, const std::string& name,
+                         Collector& collector) {
+  char magic[8];
+  if (!in.read(magic, 8) || std::string_view(magic, 8) != kMagic) {
+    throw DataError(name, "not an MCAP file (no \\x89MCAP0 signature)");
+  }
+  std::uint64_t offset = 8;
+  std::string content;
+  while (true) {
+    char head[9];
+    in.read(head, 9);
+    if (in.gcount() == 0) return;  // a recording cut short after a whole record
+    if (in.gcount() < 9) throw DataError(name, fmt::format("a record cut short at byte {}", offset));
+    const std::string where = fmt::format("{}, byte {}", name, offset);
+    Fields fields(std::string_view(head, 9), where);
+    const auto opcode = static_cast<std::uint8_t>(fields.number(1));
+    const std::uint64_t length = fields.number(8);
+    offset += 9;
+    if (length > size - std::min(size, offset)) {
+      throw DataError(where, fmt::format("record 0x{:02x} of {} bytes runs past the end of the "
+                                         "file",
+                                         opcode, length));
+    }
+    const bool wanted = opcode == kSchema || opcode == kChannel || opcode == kMessage || opcode == kChunk;
+    if (!wanted) {
+      in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
+    } else {
+      if (length > kMaxRecord) {
+        throw DataError(where, fmt::format("a record of {} bytes, beyond the {} MiB this reader "
+                                           "takes",
+                                           length, kMaxRecord >> 20));
+      }
+      content.resize(static_cast<std::size_t>(length));
+      if (!in.read(content.data(), static_cast<std::streamsize>(length))) {
+        throw DataError(where, "a record cut short");
+      }
+      collector.record(opcode, content, where);
+    }
+    offset += length;
+    if (opcode == kFooter || opcode == kDataEnd) return;
+  }
+}
+
+// The demo `collector` has gathered, checked.
+Database demo_of(const Collector& collector, const std::string& name, const ReadOptions& options) {
+  Database db;
+  db.push_back(collector.trajectory());
+  detail::validate(db, options.validation,
+                   [&](std::size_t, detail::Member, Eigen::Index row) -> std::string {
+                     if (row < 0) return name;
+                     return fmt::format("{}, sample {}", name, row);
+                   });
+  return db;
+}
+
+Database read_from(std::istream& in, std::uint64_t size, const std::string& name,
+                   const ReadOptions& options) {
+  check_options(name, options);
+  Collector collector(name, options);
+  read_stream_records(in, size, name, collector);
+  return demo_of(collector, name, options);
+}
+
+// A file opened for reading records, and its size.
+std::uint64_t open_file(std::ifstream& in, const std::string& path, const std::string& name) {
+  in.open(path, std::ios::binary);
+  if (!in) throw IoError(fmt::format("cannot open {}", name));
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  return size;
+}
+
+}  // namespace
+
+bool has_mcap_signature(std::string_view bytes) { return bytes.substr(0, kMagic.size()) == kMagic; }
+
+Database read_mcap(const std::string& bytes, const std::string& name, const ReadOptions& options) {
+  std::istringstream in(bytes);
+  return read_from(in, bytes.size(), name, options);
+}
+
+void read_mcap_file_each(const std::string& path, const std::string& name,
+                         const ReadOptions& options, const DemoSink& sink) {
+  std::ifstream in;
+  const std::uint64_t size = open_file(in, path, name);
+  Database db = read_from(in, size, name, options);
+  sink(0, 1, std::move(db.front()));
+}
+
+void read_recording_folder(const std::string& path, const std::string& name,
+                           const ReadOptions& options, const DemoSink& sink) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  std::vector<std::string> others;  // what the folder holds instead, for the error
+  std::error_code error;
+  for (const fs::directory_entry& entry : fs::directory_iterator(path, error)) {
+    const std::string extension = entry.path().extension().string();
+    if (extension == ".mcap") files.push_back(entry.path());
+    if (extension == ".db3") others.push_back(entry.path().filename().string());
+  }
+  if (error) throw IoError(fmt::format("cannot read the folder {}: {}", name, error.message()));
+  if (files.empty()) {
+    throw DataError(name, others.empty()
+                              ? std::string("a folder without .mcap files, not a trajectory file")
+                              : fmt::format("a ROS 2 recording in SQLite files ({}), which are not "
+                                            "read: convert it to MCAP (ros2 bag convert) and give "
+                                            "that",
+                                            fmt::join(others, ", ")));
+  }
+  // A split recording's files in the order of their numbers (rec_2 before rec_10).
+  const auto number = [](const fs::path& file) {
+    const std::string stem = file.stem().string();
+    const std::size_t digits = stem.find_last_not_of("0123456789") + 1;
+    return std::make_pair(stem.substr(0, digits), stem.size() - digits > 18 ? ~0ULL : std::stoull("0" + stem.substr(digits)));
+  };
+  std::sort(files.begin(), files.end(),
+            [&](const fs::path& a, const fs::path& b) { return number(a) < number(b); });
+  check_options(name, options);
+  Collector collector(name, options);
+  for (const fs::path& file : files) {
+    std::ifstream in;
+    const std::string file_name = name + "/" + detail::escaped(file.filename().string());
+    const std::uint64_t size = open_file(in, file.string(), file_name);
+    read_stream_records(in, size, file_name, collector);
+  }
+  Database db = demo_of(collector, name, options);
+  sink(0, 1, std::move(db.front()));
+}
+
+}  // namespace cdmp::io
