@@ -110,7 +110,8 @@ target_link_libraries(cdmp_core PUBLIC $<BUILD_INTERFACE:cdmp_sanitizers>)
 # cdmp::io, the file formats: core plus HDF5, nlohmann-json and fmt, all private.
 set(CDMP_IO_SOURCES
   src/io/columns.cpp src/io/csv.cpp src/io/dmp_json.cpp src/io/file.cpp src/io/hdf5.cpp
-  src/io/inputs.cpp src/io/mcap.cpp src/io/npy.cpp src/io/robomimic.cpp src/io/trajectory_io.cpp)
+  src/io/inputs.cpp src/io/mcap.cpp src/io/npy.cpp src/io/robomimic.cpp src/io/ros_poses.cpp
+  src/io/trajectory_io.cpp)
 add_library(cdmp_io STATIC ${CDMP_IO_SOURCES})
 add_library(cdmp::io ALIAS cdmp_io)
 set_target_properties(cdmp_io PROPERTIES OUTPUT_NAME cdmp-io EXPORT_NAME io

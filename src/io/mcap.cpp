@@ -9,14 +9,7 @@
 // index at the end is not needed, and a file whose recording was cut short (no footer) is read
 // as far as its last whole record.
 //
-// Messages are CDR (OMG DDS-XTypes 1.3, "Extended CDR" version 1, as ROS 2's rmw writes them): a
-// 4-byte encapsulation header (0x00 0x01: little-endian, 0x00 0x00: big-endian), then the fields
-// in order, each number aligned to its size from the end of that header, a string as a uint32
-// length (its terminating NUL counted) and its bytes. The pose of geometry_msgs/msg/PoseStamped,
-// PoseWithCovarianceStamped, TransformStamped, geometry_msgs/msg/Pose and nav_msgs/msg/Odometry
-// is position x, y, z then orientation x, y, z, w, float64; the time is the message's header
-// stamp (int32 seconds, uint32 nanoseconds), or the recording time (log_time, ns) where the type
-// has no header or every stamp is zero.
+// The messages' poses, the choice of a topic and the demo: src/io/ros_poses.hpp.
 #include <fmt/format.h>
 #include <lz4frame.h>
 #include <zlib.h>
@@ -37,10 +30,10 @@
 #include <vector>
 
 #include "cdmp/detail/printable.hpp"
-#include "cdmp/detail/trajectory_validation.hpp"
 #include "cdmp/error.hpp"
 #include "cdmp/io/trajectory_io.hpp"
 #include "layouts.hpp"
+#include "ros_poses.hpp"
 
 namespace cdmp::io {
 
@@ -56,27 +49,6 @@ constexpr std::uint8_t kDataEnd = 0x0f;
 // The largest record or uncompressed chunk read into memory: far beyond the chunks ros2 bag writes
 // (about 1 MiB), and a bound on what a hostile length can make the reader allocate.
 constexpr std::uint64_t kMaxRecord = std::uint64_t{256} << 20;
-
-// The message types whose pose is read: their names in the schema and where the pose starts.
-enum class PoseType { pose_stamped, pose_with_covariance_stamped, transform_stamped, pose, odometry };
-struct KnownType {
-  const char* name;
-  PoseType type;
-};
-constexpr std::array<KnownType, 5> kPoseTypes = {{
-    {"geometry_msgs/msg/PoseStamped", PoseType::pose_stamped},
-    {"geometry_msgs/msg/PoseWithCovarianceStamped", PoseType::pose_with_covariance_stamped},
-    {"geometry_msgs/msg/TransformStamped", PoseType::transform_stamped},
-    {"geometry_msgs/msg/Pose", PoseType::pose},
-    {"nav_msgs/msg/Odometry", PoseType::odometry},
-}};
-
-const KnownType* pose_type(std::string_view schema) {
-  for (const KnownType& known : kPoseTypes) {
-    if (schema == known.name) return &known;
-  }
-  return nullptr;
-}
 
 // Little-endian fields of a record's content, each read checked against its end.
 class Fields {
@@ -111,81 +83,6 @@ class Fields {
   std::size_t pos_ = 0;
 };
 
-// A CDR-encoded message: numbers aligned to their size from the end of the encapsulation header.
-class Cdr {
- public:
-  Cdr(std::string_view data, const std::string& where) : data_(data), where_(where) {
-    if (data.size() < 4 || data[0] != 0 || (data[1] != 0 && data[1] != 1)) {
-      throw DataError(where, "not a CDR message (its encapsulation is not plain CDR, 00 00 or 00 01)");
-    }
-    little_ = data[1] == 1;
-    pos_ = 4;
-  }
-  std::uint64_t number(std::size_t size) {
-    pos_ = 4 + (pos_ - 4 + size - 1) / size * size;
-    if (pos_ > data_.size() || size > data_.size() - pos_) {
-      throw DataError(where_, "the message ends before its pose");
-    }
-    std::uint64_t out = 0;
-    for (std::size_t k = 0; k < size; ++k) {
-      const auto byte = static_cast<std::uint64_t>(static_cast<unsigned char>(data_[pos_ + k]));
-      out |= byte << (8 * (little_ ? k : size - 1 - k));
-    }
-    pos_ += size;
-    return out;
-  }
-  double float64() {
-    const std::uint64_t bits = number(8);
-    double out = 0.0;
-    std::memcpy(&out, &bits, 8);
-    return out;
-  }
-  void skip_string() {
-    const std::uint64_t size = number(4);
-    if (size > data_.size() - pos_) throw DataError(where_, "the message ends in a string");
-    pos_ += static_cast<std::size_t>(size);
-  }
-
- private:
-  std::string_view data_;
-  const std::string& where_;
-  bool little_ = true;
-  std::size_t pos_ = 0;
-};
-
-struct PoseSample {
-  std::int64_t stamp_ns = 0;  // the header's stamp, or the log time
-  std::int64_t log_ns = 0;
-  std::array<double, 7> pose{};  // x, y, z, qx, qy, qz, qw
-};
-
-PoseSample decode(PoseType type, std::string_view data, std::uint64_t log_time,
-                  const std::string& where) {
-  Cdr cdr(data, where);
-  PoseSample out;
-  out.log_ns = static_cast<std::int64_t>(std::min<std::uint64_t>(
-      log_time, static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())));
-  out.stamp_ns = out.log_ns;
-  if (type != PoseType::pose) {
-    const auto sec = static_cast<std::int32_t>(static_cast<std::uint32_t>(cdr.number(4)));
-    const auto nanosec = static_cast<std::uint32_t>(cdr.number(4));
-    if (nanosec >= 1000000000U) {
-      throw DataError(where, fmt::format("header stamp nanoseconds {} are not below 1e9", nanosec));
-    }
-    out.stamp_ns = std::int64_t{sec} * 1000000000 + std::int64_t{nanosec};
-    cdr.skip_string();  // header.frame_id
-    if (type == PoseType::transform_stamped || type == PoseType::odometry) cdr.skip_string();
-  }
-  for (double& v : out.pose) v = cdr.float64();
-  return out;
-}
-
-struct Channel {
-  std::string topic;
-  std::string schema;
-  std::string encoding;
-};
-
 // What one pass over an MCAP file collects: every channel, and the poses of the channels of a
 // pose type (all of them, or only those of options.topic).
 class Collector {
@@ -217,11 +114,11 @@ class Collector {
     } else if (opcode == kChannel) {
       const auto id = static_cast<std::uint16_t>(in.number(2));
       const auto schema = static_cast<std::uint16_t>(in.number(2));
-      Channel channel;
-      channel.topic = std::string(in.string());
+      ros::Topic channel;
+      channel.name = std::string(in.string());
       channel.encoding = std::string(in.string());
       const auto found = schemas_.find(schema);
-      channel.schema = found == schemas_.end() ? std::string() : found->second;
+      channel.type = found == schemas_.end() ? std::string() : found->second;
       channels_[id] = std::move(channel);
     } else if (opcode == kMessage) {
       const auto id = static_cast<std::uint16_t>(in.number(2));
@@ -235,50 +132,31 @@ class Collector {
   }
 
   // The demo of the topic: options.topic, else the one channel topic of a pose type.
-  Trajectory trajectory() const {
-    const std::string topic = chosen_topic();
-    std::vector<PoseSample> samples;
+  Database demo() const {
+    std::vector<ros::Topic> topics;
+    for (const auto& [id, channel] : channels_) topics.push_back(channel);
+    const std::string topic = ros::choose_topic(topics, options_.topic, name_);
+    std::vector<ros::PoseSample> samples;
     for (const auto& [id, poses] : poses_) {
-      if (channels_.at(id).topic == topic) samples.insert(samples.end(), poses.begin(), poses.end());
+      if (channels_.at(id).name == topic) samples.insert(samples.end(), poses.begin(), poses.end());
     }
-    if (samples.empty()) {
-      throw DataError(name_, fmt::format("topic {} has no messages", detail::printable(topic)));
-    }
-    const bool stamped = std::any_of(samples.begin(), samples.end(),
-                                     [](const PoseSample& s) { return s.stamp_ns != 0; });
-    if (!stamped) {
-      for (PoseSample& s : samples) s.stamp_ns = s.log_ns;
-      if (options_.notes != nullptr) options_.notes->recording_time_topic = topic;
-    }
-    std::stable_sort(samples.begin(), samples.end(), [](const PoseSample& a, const PoseSample& b) {
-      return a.stamp_ns < b.stamp_ns;
-    });
-    Trajectory traj;
-    const auto count = static_cast<Eigen::Index>(samples.size());
-    traj.ts.resize(count);
-    traj.ps.resize(count, 3);
-    traj.qs.reserve(samples.size());
-    for (Eigen::Index j = 0; j < count; ++j) {
-      const PoseSample& s = samples[static_cast<std::size_t>(j)];
-      traj.ts(j) = static_cast<double>(static_cast<long double>(s.stamp_ns) / 1e9L);
-      traj.ps.row(j) << s.pose[0], s.pose[1], s.pose[2];
-      traj.qs.push_back(quat_xyzw(s.pose[3], s.pose[4], s.pose[5], s.pose[6]));
-    }
-    return traj;
+    return ros::demo_of(std::move(samples), topic, name_, options_);
   }
 
  private:
   void message(std::uint16_t id, std::uint64_t log_time, std::string_view data) {
     const auto channel = channels_.find(id);
     if (channel == channels_.end()) return;  // a malformed file; its topic is unknown
-    const Channel& c = channel->second;
-    if (!options_.topic.empty() && c.topic != options_.topic) return;
-    const KnownType* type = pose_type(c.schema);
+    const ros::Topic& c = channel->second;
+    if (!options_.topic.empty() && c.name != options_.topic) return;
+    const ros::PoseType* type = ros::pose_type(c.type);
     if (type == nullptr || c.encoding != "cdr") return;
-    std::vector<PoseSample>& poses = poses_[id];
+    std::vector<ros::PoseSample>& poses = poses_[id];
     const std::string where =
-        fmt::format("{}: topic {}, message {}", name_, detail::printable(c.topic), poses.size());
-    poses.push_back(decode(type->type, data, log_time, where));
+        fmt::format("{}: topic {}, message {}", name_, detail::printable(c.name), poses.size());
+    const auto log_ns = static_cast<std::int64_t>(std::min<std::uint64_t>(
+        log_time, static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())));
+    poses.push_back(ros::decode(*type, data, log_ns, where));
   }
 
   void chunk(Fields& in, const std::string& where) {
@@ -349,68 +227,13 @@ class Collector {
     return out;
   }
 
-  std::string chosen_topic() const {
-    std::vector<std::string> candidates;  // the topics of a pose type, each once
-    std::vector<std::string> all;
-    for (const auto& [id, c] : channels_) {
-      const std::string described = fmt::format("{} ({})", detail::printable(c.topic),
-                                                c.schema.empty() ? "no schema" : detail::printable(c.schema));
-      if (std::find(all.begin(), all.end(), described) == all.end()) all.push_back(described);
-      if (pose_type(c.schema) != nullptr && c.encoding == "cdr" &&
-          std::find(candidates.begin(), candidates.end(), c.topic) == candidates.end()) {
-        candidates.push_back(c.topic);
-      }
-    }
-    const std::string listed = all.empty() ? "none" : fmt::format("{}", fmt::join(all, ", "));
-    if (!options_.topic.empty()) {
-      const auto named = [&](const auto& pair) { return pair.second.topic == options_.topic; };
-      const auto found = std::find_if(channels_.begin(), channels_.end(), named);
-      if (found == channels_.end()) {
-        throw DataError(name_, fmt::format("no topic {}; its topics: {}",
-                                           detail::printable(options_.topic), listed));
-      }
-      if (pose_type(found->second.schema) == nullptr || found->second.encoding != "cdr") {
-        throw DataError(name_, fmt::format("topic {} is {} in {}, not a pose this reader takes "
-                                           "(geometry_msgs/msg/PoseStamped, "
-                                           "PoseWithCovarianceStamped, TransformStamped, Pose, "
-                                           "nav_msgs/msg/Odometry, as CDR)",
-                                           detail::printable(options_.topic),
-                                           detail::printable(found->second.schema),
-                                           detail::printable(found->second.encoding)));
-      }
-      return options_.topic;
-    }
-    if (candidates.size() == 1) return candidates.front();
-    if (candidates.empty()) {
-      throw DataError(name_, fmt::format("no topic of poses (geometry_msgs/msg/PoseStamped, "
-                                         "PoseWithCovarianceStamped, TransformStamped, Pose, "
-                                         "nav_msgs/msg/Odometry); its topics: {}",
-                                         listed));
-    }
-    throw DataError(name_, fmt::format("{} topics of poses ({}): choose one with --topic",
-                                       candidates.size(), fmt::join(candidates, ", ")));
-  }
-
   const std::string& name_;
   const ReadOptions& options_;
   std::map<std::uint16_t, std::string> schemas_;
-  std::map<std::uint16_t, Channel> channels_;
-  std::map<std::uint16_t, std::vector<PoseSample>> poses_;
+  std::map<std::uint16_t, ros::Topic> channels_;
+  std::map<std::uint16_t, std::vector<ros::PoseSample>> poses_;
   std::size_t chunks_ = 0;
 };
-
-void check_options(const std::string& name, const ReadOptions& options) {
-  if (options.rate > 0.0) {
-    throw UsageError(fmt::format("--rate is for files without time stamps; {} is a ROS 2 "
-                                 "recording, whose messages have theirs",
-                                 name));
-  }
-  if (options.time_units_per_second != 1.0) {
-    throw UsageError(fmt::format("--time-unit does not apply to {}: a ROS 2 recording's stamps "
-                                 "are nanoseconds",
-                                 name));
-  }
-}
 
 // The records of an MCAP file read from `in`, one at a time (a chunk whole), into `collector`.
 void read_stream_records(std::istream& in, std::uint64_t size, const std::string& name,
@@ -456,24 +279,12 @@ void read_stream_records(std::istream& in, std::uint64_t size, const std::string
   }
 }
 
-// The demo `collector` has gathered, checked.
-Database demo_of(const Collector& collector, const std::string& name, const ReadOptions& options) {
-  Database db;
-  db.push_back(collector.trajectory());
-  detail::validate(db, options.validation,
-                   [&](std::size_t, detail::Member, Eigen::Index row) -> std::string {
-                     if (row < 0) return name;
-                     return fmt::format("{}, sample {}", name, row);
-                   });
-  return db;
-}
-
 Database read_from(std::istream& in, std::uint64_t size, const std::string& name,
                    const ReadOptions& options) {
-  check_options(name, options);
+  ros::check_options(name, options);
   Collector collector(name, options);
   read_stream_records(in, size, name, collector);
-  return demo_of(collector, name, options);
+  return collector.demo();
 }
 
 // A file opened for reading records, and its size.
@@ -531,7 +342,7 @@ void read_recording_folder(const std::string& path, const std::string& name,
   };
   std::sort(files.begin(), files.end(),
             [&](const fs::path& a, const fs::path& b) { return number(a) < number(b); });
-  check_options(name, options);
+  ros::check_options(name, options);
   Collector collector(name, options);
   for (const fs::path& file : files) {
     std::ifstream in;
@@ -539,7 +350,7 @@ void read_recording_folder(const std::string& path, const std::string& name,
     const std::uint64_t size = open_file(in, file.string(), file_name);
     read_stream_records(in, size, file_name, collector);
   }
-  Database db = demo_of(collector, name, options);
+  Database db = collector.demo();
   sink(0, 1, std::move(db.front()));
 }
 
