@@ -62,13 +62,14 @@ if(CDMP_STATIC_HDF5)
   set(HDF5_LIBRARIES ${CDMP_HDF5_LIBRARIES})
 endif()
 
-# The decompressors of MCAP chunks (zstd, lz4 frames) and the CRC-32 of their data (zlib), linked
-# from their archives (Debian: libzstd-dev, liblz4-dev, zlib1g-dev) so that no tool loads three
-# more shared libraries at every start; their shared libraries where no archive is installed.
-set(CDMP_MCAP_LIBRARIES)
-foreach(lib zstd lz4 z)
+# The libraries of the ROS 2 recordings' readers: the decompressors of MCAP chunks (zstd, lz4
+# frames), the CRC-32 of their data (zlib) and SQLite for the .db3 files, linked from their
+# archives (Debian: libzstd-dev, liblz4-dev, zlib1g-dev, libsqlite3-dev) so that no tool loads
+# four more shared libraries at every start; their shared libraries where no archive is installed.
+set(CDMP_ROSBAG_LIBRARIES)
+foreach(lib zstd lz4 z sqlite3)
   find_library(CDMP_LIB_${lib} NAMES lib${lib}.a ${lib} REQUIRED)
-  list(APPEND CDMP_MCAP_LIBRARIES ${CDMP_LIB_${lib}})
+  list(APPEND CDMP_ROSBAG_LIBRARIES ${CDMP_LIB_${lib}})
 endforeach()
 
 # fmt as headers only: no libfmt.so for the tools to load and bind when they start (issue 18).
@@ -111,7 +112,7 @@ target_link_libraries(cdmp_core PUBLIC $<BUILD_INTERFACE:cdmp_sanitizers>)
 set(CDMP_IO_SOURCES
   src/io/columns.cpp src/io/csv.cpp src/io/dmp_json.cpp src/io/file.cpp src/io/hdf5.cpp
   src/io/inputs.cpp src/io/mcap.cpp src/io/npy.cpp src/io/robomimic.cpp src/io/ros_poses.cpp
-  src/io/trajectory_io.cpp)
+  src/io/rosbag_sqlite.cpp src/io/trajectory_io.cpp)
 add_library(cdmp_io STATIC ${CDMP_IO_SOURCES})
 add_library(cdmp::io ALIAS cdmp_io)
 set_target_properties(cdmp_io PROPERTIES OUTPUT_NAME cdmp-io EXPORT_NAME io
@@ -120,7 +121,7 @@ target_include_directories(cdmp_io PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(cdmp_io PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(cdmp_io
   PUBLIC cdmp_core
-  PRIVATE ${HDF5_LIBRARIES} ${CDMP_MCAP_LIBRARIES} nlohmann_json::nlohmann_json ${CDMP_FMT}
+  PRIVATE ${HDF5_LIBRARIES} ${CDMP_ROSBAG_LIBRARIES} nlohmann_json::nlohmann_json ${CDMP_FMT}
           $<BUILD_INTERFACE:cdmp_warnings>)
 
 # tools/common: CLI11, run_main, the options the tools share, provenance, progress and every
@@ -174,8 +175,8 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/cdmpConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/cdmpConfig.cmake ${PROJECT_BINARY_DIR}/cdmpConfigVersion.cmake
         DESTINATION ${CDMP_CMAKE_DIR})
 list(JOIN HDF5_LIBRARIES " " CDMP_IO_PC_LIBS)
-list(JOIN CDMP_MCAP_LIBRARIES " " CDMP_IO_PC_MCAP)
-string(APPEND CDMP_IO_PC_LIBS " ${CDMP_IO_PC_MCAP}")
+list(JOIN CDMP_ROSBAG_LIBRARIES " " CDMP_IO_PC_ROSBAG)
+string(APPEND CDMP_IO_PC_LIBS " ${CDMP_IO_PC_ROSBAG}")
 string(APPEND CDMP_IO_PC_LIBS " -lfmt")
 # The prefix relative to the pkg-config folder, so that the files hold for any install prefix.
 file(RELATIVE_PATH CDMP_PC_UP /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)

@@ -25,7 +25,7 @@ _cdmp_plot() {
     --norm-tolerance) COMPREPLY=(); return ;;
     --time-unit) COMPREPLY=($(compgen -W "s ms us ns" -- "$cur")); return ;;
     --rate) COMPREPLY=(); return ;;
-    --input-layout) COMPREPLY=($(compgen -W "auto csv hdf5 mcap npy robomimic" -- "$cur")); return ;;
+    --input-layout) COMPREPLY=($(compgen -W "auto csv db3 hdf5 mcap npy robomimic" -- "$cur")); return ;;
     --columns) COMPREPLY=(); return ;;
     --ignore-columns) COMPREPLY=(); return ;;
     --topic) COMPREPLY=(); return ;;

@@ -25,10 +25,10 @@ target_link_libraries(cdmp_python PRIVATE cdmp::core cdmp_warnings)
 # are compiled once more, as target cdmp_io_shared_hdf5, each static HDF5 library replaced by the
 # shared one beside it.
 if(CDMP_STATIC_HDF5)
-  # The shared libraries of HDF5 and of the MCAP reader's zstd, lz4 and zlib
-  # (CDMP_MCAP_LIBRARIES), each beside its archive.
+  # The shared libraries of HDF5 and of the ROS 2 recordings' readers (CDMP_ROSBAG_LIBRARIES),
+  # each beside its archive.
   set(CDMP_PYTHON_HDF5)
-  foreach(lib IN LISTS HDF5_LIBRARIES CDMP_MCAP_LIBRARIES)
+  foreach(lib IN LISTS HDF5_LIBRARIES CDMP_ROSBAG_LIBRARIES)
     string(REGEX REPLACE "[.]a$" ".so" shared "${lib}")
     if(NOT shared STREQUAL lib AND EXISTS "${shared}")
       set(lib "${shared}")

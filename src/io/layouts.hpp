@@ -23,9 +23,11 @@ class InputStream;
 bool has_npy_signature(std::string_view bytes);
 /// Whether `bytes` start with the MCAP signature "\x89MCAP0\r\n" (src/io/mcap.cpp).
 bool has_mcap_signature(std::string_view bytes);
-/// The folder `path` of a ROS 2 recording (ros2 bag record's: metadata.yaml and the .mcap files of
-/// a recording, split or not): its files read as one recording, one demo for `sink`; a folder
-/// without .mcap files is a DataError naming `name` (src/io/mcap.cpp).
+/// Whether `bytes` start with the SQLite signature "SQLite format 3\0" (src/io/rosbag_sqlite.cpp).
+bool has_sqlite_signature(std::string_view bytes);
+/// The folder `path` of a ROS 2 recording (ros2 bag record's: metadata.yaml and the .mcap or .db3
+/// files of a recording, split or not): its files read as one recording, one demo for `sink`; a
+/// folder without such files is a DataError naming `name` (src/io/ros_poses.cpp).
 void read_recording_folder(const std::string& path, const std::string& name,
                            const ReadOptions& options, const DemoSink& sink);
 

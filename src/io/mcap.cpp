@@ -19,7 +19,6 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -131,16 +130,14 @@ class Collector {
     }
   }
 
-  // The demo of the topic: options.topic, else the one channel topic of a pose type.
-  Database demo() const {
-    std::vector<ros::Topic> topics;
-    for (const auto& [id, channel] : channels_) topics.push_back(channel);
-    const std::string topic = ros::choose_topic(topics, options_.topic, name_);
-    std::vector<ros::PoseSample> samples;
-    for (const auto& [id, poses] : poses_) {
-      if (channels_.at(id).name == topic) samples.insert(samples.end(), poses.begin(), poses.end());
+  // What the records read so far hold, added to `out`.
+  void into(ros::Recording& out) {
+    for (auto& [id, channel] : channels_) {
+      out.topics.push_back(channel);
+      std::vector<ros::PoseSample>& poses = poses_[id];
+      std::vector<ros::PoseSample>& all = out.samples[channel.name];
+      all.insert(all.end(), poses.begin(), poses.end());
     }
-    return ros::demo_of(std::move(samples), topic, name_, options_);
   }
 
  private:
@@ -284,7 +281,9 @@ Database read_from(std::istream& in, std::uint64_t size, const std::string& name
   ros::check_options(name, options);
   Collector collector(name, options);
   read_stream_records(in, size, name, collector);
-  return collector.demo();
+  ros::Recording recording;
+  collector.into(recording);
+  return ros::demo_of(recording, name, options);
 }
 
 // A file opened for reading records, and its size.
@@ -314,44 +313,13 @@ void read_mcap_file_each(const std::string& path, const std::string& name,
   sink(0, 1, std::move(db.front()));
 }
 
-void read_recording_folder(const std::string& path, const std::string& name,
-                           const ReadOptions& options, const DemoSink& sink) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> files;
-  std::vector<std::string> others;  // what the folder holds instead, for the error
-  std::error_code error;
-  for (const fs::directory_entry& entry : fs::directory_iterator(path, error)) {
-    const std::string extension = entry.path().extension().string();
-    if (extension == ".mcap") files.push_back(entry.path());
-    if (extension == ".db3") others.push_back(entry.path().filename().string());
-  }
-  if (error) throw IoError(fmt::format("cannot read the folder {}: {}", name, error.message()));
-  if (files.empty()) {
-    throw DataError(name, others.empty()
-                              ? std::string("a folder without .mcap files, not a trajectory file")
-                              : fmt::format("a ROS 2 recording in SQLite files ({}), which are not "
-                                            "read: convert it to MCAP (ros2 bag convert) and give "
-                                            "that",
-                                            fmt::join(others, ", ")));
-  }
-  // A split recording's files in the order of their numbers (rec_2 before rec_10).
-  const auto number = [](const fs::path& file) {
-    const std::string stem = file.stem().string();
-    const std::size_t digits = stem.find_last_not_of("0123456789") + 1;
-    return std::make_pair(stem.substr(0, digits), stem.size() - digits > 18 ? ~0ULL : std::stoull("0" + stem.substr(digits)));
-  };
-  std::sort(files.begin(), files.end(),
-            [&](const fs::path& a, const fs::path& b) { return number(a) < number(b); });
-  ros::check_options(name, options);
+void ros::collect_mcap(const std::string& path, const std::string& name,
+                       const ReadOptions& options, Recording& out) {
+  std::ifstream in;
+  const std::uint64_t size = open_file(in, path, name);
   Collector collector(name, options);
-  for (const fs::path& file : files) {
-    std::ifstream in;
-    const std::string file_name = name + "/" + detail::escaped(file.filename().string());
-    const std::uint64_t size = open_file(in, file.string(), file_name);
-    read_stream_records(in, size, file_name, collector);
-  }
-  Database db = collector.demo();
-  sink(0, 1, std::move(db.front()));
+  read_stream_records(in, size, name, collector);
+  collector.into(out);
 }
 
 }  // namespace cdmp::io

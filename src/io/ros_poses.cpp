@@ -13,12 +13,14 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <utility>
 
 #include "cdmp/detail/printable.hpp"
 #include "cdmp/detail/trajectory_validation.hpp"
 #include "cdmp/error.hpp"
+#include "layouts.hpp"
 
 namespace cdmp::io::ros {
 
@@ -196,4 +198,47 @@ Database demo_of(std::vector<PoseSample> samples, const std::string& topic, cons
   return db;
 }
 
+Database demo_of(Recording& recording, const std::string& name, const ReadOptions& options) {
+  const std::string topic = choose_topic(recording.topics, options.topic, name);
+  return demo_of(std::move(recording.samples[topic]), topic, name, options);
+}
+
 }  // namespace cdmp::io::ros
+
+namespace cdmp::io {
+
+void read_recording_folder(const std::string& path, const std::string& name,
+                           const ReadOptions& options, const DemoSink& sink) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> mcap;
+  std::vector<fs::path> sqlite;
+  std::error_code error;
+  for (const fs::directory_entry& entry : fs::directory_iterator(path, error)) {
+    const std::string extension = entry.path().extension().string();
+    if (extension == ".mcap") mcap.push_back(entry.path());
+    if (extension == ".db3") sqlite.push_back(entry.path());
+  }
+  if (error) throw IoError(fmt::format("cannot read the folder {}: {}", name, error.message()));
+  if (mcap.empty() && sqlite.empty()) {
+    throw DataError(name, "a folder without .mcap or .db3 files, not a trajectory file");
+  }
+  if (!mcap.empty() && !sqlite.empty()) {
+    throw DataError(name, "a folder of both .mcap and .db3 files: give the files of one recording");
+  }
+  std::vector<fs::path>& files = mcap.empty() ? sqlite : mcap;
+  std::sort(files.begin(), files.end());
+  ros::check_options(name, options);
+  ros::Recording recording;
+  for (const fs::path& file : files) {
+    const std::string file_name = name + "/" + detail::escaped(file.filename().string());
+    if (mcap.empty()) {
+      ros::collect_sqlite(file.string(), file_name, options, recording);
+    } else {
+      ros::collect_mcap(file.string(), file_name, options, recording);
+    }
+  }
+  Database db = ros::demo_of(recording, name, options);
+  sink(0, 1, std::move(db.front()));
+}
+
+}  // namespace cdmp::io

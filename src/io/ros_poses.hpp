@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +46,23 @@ struct Topic {
 /// lists the topics) otherwise.
 std::string choose_topic(const std::vector<Topic>& topics, const std::string& wanted,
                          const std::string& name);
+
+/// What a recording's files hold: their topics (as found; a topic may come twice) and the samples
+/// of the topics of a pose type (all, or only options.topic's), by topic name.
+struct Recording {
+  std::vector<Topic> topics;
+  std::map<std::string, std::vector<PoseSample>> samples;
+};
+
+/// The topics and poses of the MCAP file `path` (src/io/mcap.cpp) or of the SQLite file `path`
+/// (src/io/rosbag_sqlite.cpp), named `name` in messages, added to `out`.
+void collect_mcap(const std::string& path, const std::string& name, const ReadOptions& options,
+                  Recording& out);
+void collect_sqlite(const std::string& path, const std::string& name, const ReadOptions& options,
+                    Recording& out);
+
+/// The one demo of `recording`: its topic chosen (choose_topic) and demo_of its samples.
+Database demo_of(Recording& recording, const std::string& name, const ReadOptions& options);
 
 /// UsageError for the options that do not apply to a recording: --rate, --time-unit.
 void check_options(const std::string& name, const ReadOptions& options);

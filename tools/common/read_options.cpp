@@ -73,8 +73,8 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
   layouts.insert(layouts.begin(), {"auto", io::TrajectoryFormat::automatic});
   add_choice_option(app, "--input-layout", args.layout, layouts,
                     "layout of input trajectory files: auto (detected from the content), csv, "
-                    "hdf5 (cdmp's), mcap (ROS 2 recordings), npy (NumPy arrays T x W or M x T x "
-                    "W) or robomimic (HDF5 datasets, data/demo_N/obs/robot0_eef_pos and "
+                    "db3 and mcap (ROS 2 recordings), hdf5 (cdmp's), npy (NumPy arrays T x W or M "
+                    "x T x W) or robomimic (HDF5 datasets, data/demo_N/obs/robot0_eef_pos and "
                     "robot0_eef_quat)")
       ->type_name("LAYOUT");
   app.add_option("--columns", args.column_texts,
@@ -95,7 +95,8 @@ void add_read_options(CLI::App& app, ReadArgs& args, const std::string& quat_ord
       ->allow_extra_args(false)
       ->each([&args](const std::string& text) { io::add_ignored_columns(args.columns, text); });
   app.add_option("--topic", args.topic,
-                 "the topic whose poses a ROS 2 recording (an MCAP file) gives (e.g. /ee_pose); "
+                 "the topic whose poses a ROS 2 recording (an MCAP or .db3 file, or its folder) "
+                 "gives (e.g. /ee_pose); "
                  "without it, its one topic of geometry_msgs/msg/PoseStamped, "
                  "PoseWithCovarianceStamped, TransformStamped, Pose or nav_msgs/msg/Odometry")
       ->type_name("TOPIC");

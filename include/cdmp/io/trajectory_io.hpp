@@ -24,8 +24,8 @@ namespace cdmp::io {
 
 /// The layouts of trajectory files (man/cdmp-formats.5): cdmp's CSV and HDF5, which it reads and
 /// writes, and the foreign layouts it reads: robomimic HDF5 datasets, NumPy .npy arrays and ROS 2
-/// recordings in MCAP files.
-enum class TrajectoryFormat { automatic, csv, hdf5, robomimic, npy, mcap };
+/// recordings in MCAP and SQLite (.db3) files.
+enum class TrajectoryFormat { automatic, csv, hdf5, robomimic, npy, mcap, db3 };
 
 /// Order of generic quaternion columns q0,q1,q2,q3 in CSV input. Columns named qw,qx,qy,qz need
 /// no order. `unstated` (the default) makes generic columns an error: the order is never guessed.
@@ -140,6 +140,9 @@ Database read_robomimic(const std::string& bytes, const std::string& name,
 /// options.topic, or of its one topic of geometry_msgs/msg/PoseStamped, PoseWithCovarianceStamped,
 /// TransformStamped, Pose or nav_msgs/msg/Odometry, at their header stamps (man/cdmp-formats.5).
 Database read_mcap(const std::string& bytes, const std::string& name, const ReadOptions& options);
+/// read_mcap for a ROS 2 recording in an SQLite file (.db3, ros2 bag record's storage before Iron).
+Database read_rosbag_sqlite(const std::string& bytes, const std::string& name,
+                            const ReadOptions& options);
 /// The default rate of robomimic datasets, which store no time stamps.
 inline constexpr double kRobomimicRate = 20.0;
 /// A watch over libhdf5 while it reads a file: libhdf5 1.10 loops forever in its global heap on
@@ -253,6 +256,9 @@ Database read_hdf5_file(const std::string& path, const std::string& name,
 /// held), its one demo handed to `sink`.
 void read_mcap_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink);
+/// read_rosbag_sqlite of the file `path`, opened read-only by SQLite.
+void read_rosbag_sqlite_file_each(const std::string& path, const std::string& name,
+                                  const ReadOptions& options, const DemoSink& sink);
 /// read_hdf5_file, each demo handed to `sink` as it is read (for_each_trajectory).
 void read_hdf5_file_each(const std::string& path, const std::string& name,
                          const ReadOptions& options, const DemoSink& sink);

@@ -1,5 +1,6 @@
-# ROS 2 recordings in MCAP files (man/cdmp-formats.5, ROS 2 RECORDINGS). The files are written
-# here byte by byte as the MCAP specification and CDR lay them out (no ROS is installed): a
+# ROS 2 recordings in MCAP and SQLite files (man/cdmp-formats.5, ROS 2 RECORDINGS). The MCAP files
+# are written here byte by byte as the MCAP specification and CDR lay them out (no ROS is
+# installed), the SQLite ones by Python's sqlite3 with rosbag2's tables and the same CDR: a
 # geometry_msgs/msg/PoseStamped topic beside a topic of another type, in chunks stored, zstd- and
 # lz4-compressed (the zstd and lz4 programs), messages out of order across chunks. Each must read
 # as the CSV of the same poses with the same nanosecond stamps; TransformStamped, Odometry and
@@ -125,9 +126,35 @@ for part, js in (("rec_2", range(T // 2)), ("rec_10", range(T // 2, T))):
     records += [message(1, j, stamps[j], stamped(stamps[j], "base", pose(j))) for j in js]
     with open(f"rec/{part}.mcap", "wb") as f:
         f.write(MAGIC + HEADER + chunk(records, "zstd") + END)
-os.makedirs("sqlite", exist_ok=True)
-open("sqlite/metadata.yaml", "w").write("rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n")
-open("sqlite/sqlite_0.db3", "wb").write(b"SQLite format 3\0")
+# rosbag2's sqlite3 storage (Humble): the same topics, the messages in another order; a split
+# recording's folder of two; an SQLite file that is not a recording.
+import sqlite3
+def db3(path, js):
+    db = sqlite3.connect(path)
+    db.executescript("""
+      CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);
+      CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL,
+                          serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);
+      CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL,
+                            timestamp INTEGER NOT NULL, data BLOB NOT NULL);
+      INSERT INTO schema VALUES (3, 'humble');
+      INSERT INTO topics VALUES (1, '/joint_states', 'sensor_msgs/msg/JointState', 'cdr', '');
+      INSERT INTO topics VALUES (2, '/ee_pose', 'geometry_msgs/msg/PoseStamped', 'cdr', '');""")
+    for j in js:
+        db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (1, ?, ?)", (stamps[j], joint(j)))
+        db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (2, ?, ?)",
+                   (stamps[j] + 5000, stamped(stamps[j], "base", pose(j))))
+    db.commit()
+    db.close()
+db3("humble.db3", list(range(T // 2, T)) + list(range(T // 2)))
+os.makedirs("humble", exist_ok=True)
+open("humble/metadata.yaml", "w").write("rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n")
+db3("humble/humble_0.db3", range(T // 2))
+db3("humble/humble_1.db3", range(T // 2, T))
+other = sqlite3.connect("other.db3")
+other.execute("CREATE TABLE t(x)")
+other.commit()
+other.close()
 
 # Two pose topics; a damaged chunk (one byte of its data changed); a cut recording.
 records = [schema(1, "geometry_msgs/msg/PoseStamped"), channel(1, 1, "/a"), channel(2, 1, "/b")]
@@ -166,11 +193,24 @@ expect_status 0 fit rec -o rec.json
 cmp rec.json csv.json || fail "a split recording's folder reads another demo"
 expect_status 0 cdmp-fit -N 20 --no-provenance rec/ -o rec-named.json
 grep -q '"name": "rec"' rec-named.json || fail "a folder given as rec/ does not name its demo rec"
-expect_status 1 fit sqlite -o /dev/null
-expect_err_match "^cdmp-fit: error: sqlite: a ROS 2 recording in SQLite files \(sqlite_0\.db3\), which are not read: convert it to MCAP"
+# SQLite: the file, its folder, and through a pipe (a copy, read by SQLite from that file).
+expect_status 0 fit humble.db3 -o humble.json
+cmp humble.json csv.json || fail "an SQLite recording reads other poses or times than its CSV"
+expect_status 0 fit humble -o humble-folder.json
+cmp humble-folder.json csv.json || fail "a split SQLite recording's folder reads another demo"
+expect_status 0 fit - -o humble-stdin.json < <(cat humble.db3)
+cmp humble-stdin.json csv.json || fail "an SQLite recording through a pipe reads another demo"
+chmod a-w humble.db3
+expect_status 0 fit humble.db3 -o humble-ro.json
+chmod u+w humble.db3
+cmp humble-ro.json csv.json || fail "a read-only SQLite recording does not read"
+expect_status 1 fit --topic /joint_states humble.db3 -o /dev/null
+expect_err_match "^cdmp-fit: error: humble\.db3: topic /joint_states is sensor_msgs/msg/JointState in cdr, not a pose"
+expect_status 1 fit other.db3 -o /dev/null
+expect_err_match "^cdmp-fit: error: other\.db3: an SQLite file, but not a ROS 2 recording \(no table topics"
 mkdir -p nothing
 expect_status 1 fit nothing -o /dev/null
-expect_err_match "^cdmp-fit: error: nothing: a folder without \.mcap files, not a trajectory file$"
+expect_err_match "^cdmp-fit: error: nothing: a folder without \.mcap or \.db3 files, not a trajectory file$"
 expect_status 1 fit two.mcap -o /dev/null
 expect_err_match "^cdmp-fit: error: two\.mcap: 2 topics of poses \(/a, /b\): choose one with --topic$"
 expect_status 0 fit --topic /b two.mcap -o b.json
@@ -185,4 +225,4 @@ expect_status 1 fit cut.mcap -o /dev/null
 expect_err_match "^cdmp-fit: error: cut\.mcap, byte [0-9]+: record 0x06 of [0-9]+ bytes runs past the end of the file$"
 expect_status 2 fit --rate 50 stored.mcap -o /dev/null
 expect_err_match "^cdmp-fit: error: --rate is for files without time stamps; stored\.mcap is a ROS 2 recording"
-echo "mcap: ok"
+echo "ros2_recordings: ok"
