@@ -88,8 +88,8 @@ class Collector {
  public:
   Collector(const std::string& name, const ReadOptions& options) : name_(name), options_(options) {}
 
-  // The records of `bytes`, a top-level data section or a chunk's records (`chunk`: its number).
-  // Returns false at the footer (or the end of the data section).
+  // The records of `bytes`, a chunk's. Returns false at a footer or the end of a data section
+  // (neither belongs in a chunk: its other records are skipped then).
   bool records(std::string_view bytes, const std::string& where) {
     Fields in(bytes, where);
     std::size_t left = bytes.size();
@@ -98,14 +98,16 @@ class Collector {
       const std::uint64_t length = in.number(8);
       left -= 9;
       if (length > left) throw DataError(where, fmt::format("record 0x{:02x} runs past the end", opcode));
-      record(opcode, in.bytes(length), where);
+      record(opcode, in.bytes(length), where, false);
       left -= static_cast<std::size_t>(length);
       if (opcode == kFooter || opcode == kDataEnd) return false;
     }
     return true;
   }
 
-  void record(std::uint8_t opcode, std::string_view content, const std::string& where) {
+  // One record; `top`: in the data section, not in a chunk, whose records hold no chunk (the
+  // specification's rule, which bounds the recursion a hostile file could ask for).
+  void record(std::uint8_t opcode, std::string_view content, const std::string& where, bool top) {
     Fields in(content, where);
     if (opcode == kSchema) {
       const auto id = static_cast<std::uint16_t>(in.number(2));
@@ -125,7 +127,7 @@ class Collector {
       const std::uint64_t log_time = in.number(8);
       in.number(8);  // publish_time
       message(id, log_time, in.rest());
-    } else if (opcode == kChunk) {
+    } else if (opcode == kChunk && top) {
       chunk(in, where);
     }
   }
@@ -269,7 +271,7 @@ void read_stream_records(std::istream& in, std::uint64_t size, const std::string
       if (!in.read(content.data(), static_cast<std::streamsize>(length))) {
         throw DataError(where, "a record cut short");
       }
-      collector.record(opcode, content, where);
+      collector.record(opcode, content, where, true);
     }
     offset += length;
     if (opcode == kFooter || opcode == kDataEnd) return;

@@ -126,6 +126,19 @@ for part, js in (("rec_2", range(T // 2)), ("rec_10", range(T // 2, T))):
     records += [message(1, j, stamps[j], stamped(stamps[j], "base", pose(j))) for j in js]
     with open(f"rec/{part}.mcap", "wb") as f:
         f.write(MAGIC + HEADER + chunk(records, "zstd") + END)
+# A hostile nesting: 100000 chunks, each inside the one before (chunks hold no chunks: the inner
+# ones are skipped, not followed down the stack), the innermost holding a PoseStamped topic.
+inner = b"".join([schema(1, "geometry_msgs/msg/PoseStamped"), channel(1, 1, "/deep")] +
+                 [message(1, j, stamps[j], stamped(stamps[j], "base", pose(j))) for j in range(T)])
+heads = []
+content_tail = len(inner)  # the bytes inside the chunk being wrapped
+for level in range(100000):
+    chunk_fixed = struct.pack("<QQQI", 0, 0, content_tail, 0) + s("") + struct.pack("<Q", content_tail)
+    heads.append(bytes([0x06]) + struct.pack("<Q", len(chunk_fixed) + content_tail) + chunk_fixed)
+    content_tail += len(heads[-1])
+with open("nested.mcap", "wb") as f:
+    f.write(MAGIC + HEADER + b"".join(reversed(heads)) + inner + END)
+
 # rosbag2's sqlite3 storage (Humble): the same topics, the messages in another order; a split
 # recording's folder of two; an SQLite file that is not a recording.
 import sqlite3
@@ -211,6 +224,8 @@ expect_err_match "^cdmp-fit: error: other\.db3: an SQLite file, but not a ROS 2 
 mkdir -p nothing
 expect_status 1 fit nothing -o /dev/null
 expect_err_match "^cdmp-fit: error: nothing: a folder without \.mcap or \.db3 files, not a trajectory file$"
+expect_status 1 fit nested.mcap -o /dev/null
+expect_err_match "^cdmp-fit: error: nested\.mcap: no topic of poses \(.*\); its topics: none$"
 expect_status 1 fit two.mcap -o /dev/null
 expect_err_match "^cdmp-fit: error: two\.mcap: 2 topics of poses \(/a, /b\): choose one with --topic$"
 expect_status 0 fit --topic /b two.mcap -o b.json
