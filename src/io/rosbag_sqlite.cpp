@@ -56,6 +56,7 @@ class Database3 {
     const int status = sqlite3_open_v2(immutable_uri(path).c_str(), &db_,
                                        SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
     if (status != SQLITE_OK) fail("cannot open it");
+    distrust();
   }
   // A file's bytes in memory (a copy, which SQLite frees).
   Database3(std::string_view bytes, const std::string& name) : name_(name) {
@@ -71,6 +72,7 @@ class Database3 {
         SQLITE_OK) {
       fail("cannot open it");
     }
+    distrust();
   }
   ~Database3() {
     sqlite3_finalize(statement_);
@@ -115,6 +117,12 @@ class Database3 {
   }
 
  private:
+  // A recording is untrusted input: no function of its schema runs with side effects, nothing
+  // can change the file (SQLite's defensive mode).
+  void distrust() {
+    sqlite3_db_config(db_, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+    sqlite3_db_config(db_, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+  }
   [[noreturn]] void fail(const char* what) const {
     throw DataError(name_, fmt::format("{} as SQLite: {}", what,
                                        db_ == nullptr ? "out of memory" : sqlite3_errmsg(db_)));
@@ -134,6 +142,13 @@ namespace {
 // `out`.
 void collect(Database3& db, const std::string& name, const ReadOptions& options,
              ros::Recording& out) {
+  // Tables, not views: a view's rows may be endless (a recursive query), a table's are stored.
+  if (!db.prepare("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
+                  "('topics', 'messages')") ||
+      !db.step() || db.integer(0) != 2) {
+    throw DataError(name, "an SQLite file, but not a ROS 2 recording (it needs the tables topics "
+                          "and messages)");
+  }
   if (!db.prepare("SELECT name, type, serialization_format FROM topics")) {
     throw DataError(name, "an SQLite file, but not a ROS 2 recording (no table topics with name, "
                           "type and serialization_format)");

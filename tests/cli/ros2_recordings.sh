@@ -168,6 +168,15 @@ other = sqlite3.connect("other.db3")
 other.execute("CREATE TABLE t(x)")
 other.commit()
 other.close()
+# Views for tables, the messages endless (a recursive query): refused, not read forever.
+endless = sqlite3.connect("endless.db3")
+endless.executescript("""
+  CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT, type TEXT, serialization_format TEXT);
+  INSERT INTO topics VALUES (1, '/p', 'geometry_msgs/msg/Pose', 'cdr');
+  CREATE VIEW messages AS WITH RECURSIVE n(k) AS (SELECT 1 UNION ALL SELECT k + 1 FROM n)
+    SELECT 1 AS topic_id, k AS timestamp, zeroblob(60) AS data FROM n;""")
+endless.commit()
+endless.close()
 
 # Two pose topics; a damaged chunk (one byte of its data changed); a cut recording.
 records = [schema(1, "geometry_msgs/msg/PoseStamped"), channel(1, 1, "/a"), channel(2, 1, "/b")]
@@ -220,7 +229,9 @@ cmp humble-ro.json csv.json || fail "a read-only SQLite recording does not read"
 expect_status 1 fit --topic /joint_states humble.db3 -o /dev/null
 expect_err_match "^cdmp-fit: error: humble\.db3: topic /joint_states is sensor_msgs/msg/JointState in cdr, not a pose"
 expect_status 1 fit other.db3 -o /dev/null
-expect_err_match "^cdmp-fit: error: other\.db3: an SQLite file, but not a ROS 2 recording \(no table topics"
+expect_err_match "^cdmp-fit: error: other\.db3: an SQLite file, but not a ROS 2 recording \(it needs the tables topics and messages\)$"
+expect_status 1 timeout 20 cdmp-fit endless.db3 -o /dev/null
+expect_err_match "^cdmp-fit: error: endless\.db3: an SQLite file, but not a ROS 2 recording \(it needs the tables topics and messages\)$"
 mkdir -p nothing
 expect_status 1 fit nothing -o /dev/null
 expect_err_match "^cdmp-fit: error: nothing: a folder without \.mcap or \.db3 files, not a trajectory file$"
