@@ -79,6 +79,7 @@ def read(
     columns: str | None = None,
     ignore_columns: str | None = None,
     input_layout: str = "auto",
+    topic: str = "",
 ) -> list[Trajectory]: ...
 def write(
     path: Path,

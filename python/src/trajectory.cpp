@@ -122,12 +122,13 @@ Database read_files(const py::object& path, const std::optional<std::string>& qu
                     double norm_tolerance, const std::optional<std::string>& time_unit,
                     const std::optional<double>& rate, const std::optional<std::string>& columns,
                     const std::optional<std::string>& ignore_columns,
-                    const std::string& input_layout) {
+                    const std::string& input_layout, const std::string& topic) {
   const std::string file = path_text(path);
   io::ReadOptions options = read_options(quat_order, norm_tolerance, time_unit, rate);
   if (columns) io::add_column_mapping(options.columns, *columns);
   if (ignore_columns) io::add_ignored_columns(options.columns, *ignore_columns);
   options.layout = layout_named(input_layout);
+  options.topic = topic;
   py::gil_scoped_release release;
   return io::read_trajectories(file, options);
 }
@@ -208,16 +209,18 @@ over 10 s) are an error. Raises DataError (a ValueError) naming the array and th
   m.def("read", &read_files, "path"_a, py::kw_only(), "quat_order"_a = py::none(),
         "norm_tolerance"_a = ValidationOptions{}.norm_tolerance, "time_unit"_a = py::none(),
         "rate"_a = py::none(), "columns"_a = py::none(), "ignore_columns"_a = py::none(),
-        "input_layout"_a = "auto",
+        "input_layout"_a = "auto", "topic"_a = "",
         R"(The demonstrations of a trajectory file, as a list of Trajectory.
 
-Every layout the tools read (CSV, HDF5; detected from the content, never the name); "-" reads
-stdin. The options are those of cdmp-fit: quat_order ("wxyz" or "xyzw") for generic quaternion
+Every layout the tools read (CSV, HDF5, NumPy, ROS 2 recordings; detected from the content, never
+the name; a ROS 2 recording's folder too); "-" reads stdin. The options are those of cdmp-fit: quat_order ("wxyz" or "xyzw") for generic quaternion
 columns q0..q3 (named columns qw..qz need none); norm_tolerance: quaternions within it of unit
 norm are normalized, beyond it an error; time_unit ("s", "ms", "us", "ns") of the stamps; rate
 (Hz) of a file without time stamps (a CSV without a t column, a .npy array, robomimic);
-columns: "NAME=CDMP,..." and presets ("ros-pose"), as --columns; ignore_columns: "NAME,..." or
-"all"; input_layout: "auto" (detected: CSV, HDF5, robomimic HDF5, NumPy .npy) or a layout's name.
+columns: "NAME=CDMP,..." and presets ("ros-pose", "ros-transform"), as --columns (a .npy array's
+columns are named 0, 1, ...); ignore_columns: "NAME,..." or "all"; input_layout: "auto"
+(detected: CSV, HDF5, robomimic HDF5, NumPy .npy, MCAP, SQLite .db3) or a layout's name; topic:
+the topic of a ROS 2 recording whose poses are read, as --topic ("": its one pose topic).
 Raises OSError (IoError) when the file cannot be read and
 ValueError (DataError) naming the file and the line or object of bad data.)");
 

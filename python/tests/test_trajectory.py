@@ -134,3 +134,38 @@ def test_read_maps_columns_and_forces_layouts(tmp_path):
         cdmp.read(own, input_layout="excel")
     with pytest.raises(ValueError):
         cdmp.read(own, input_layout="hdf5")
+
+
+def test_read_ros2_recording_topic(tmp_path):
+    # A ROS 2 recording (rosbag2's SQLite storage) of two PoseStamped topics: the topic keyword
+    # chooses one (--topic); without it the reader refuses to guess.
+    import sqlite3
+    import struct
+
+    def pose_stamped(ns, x):
+        frame = b"base\0"
+        body = struct.pack("<iI", ns // 10**9, ns % 10**9) + struct.pack("<I", len(frame)) + frame
+        body += b"\0" * (-len(body) % 8)
+        return b"\x00\x01\x00\x00" + body + struct.pack("<7d", x, 0.2, 0.3, 0, 0, 0, 1)
+
+    path = tmp_path / "rec.db3"
+    db = sqlite3.connect(path)
+    db.executescript("""
+      CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT, type TEXT, serialization_format TEXT);
+      CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, timestamp INTEGER,
+                            data BLOB);
+      INSERT INTO topics VALUES (1, '/a', 'geometry_msgs/msg/PoseStamped', 'cdr');
+      INSERT INTO topics VALUES (2, '/b', 'geometry_msgs/msg/PoseStamped', 'cdr');""")
+    for j in range(5):
+        ns = 1_700_000_000_000_000_000 + 10**7 * j
+        db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (1, ?, ?)",
+                   (ns, pose_stamped(ns, 0.1 * j)))
+        db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (2, ?, ?)",
+                   (ns, pose_stamped(ns, -0.1 * j)))
+    db.commit()
+    db.close()
+    with pytest.raises(cdmp.DataError, match="choose one with --topic"):
+        cdmp.read(path)
+    b = cdmp.read(path, topic="/b")[0]
+    assert np.array_equal(b.p[:, 0], [-0.1 * j for j in range(5)])
+    assert b.t[1] - b.t[0] == pytest.approx(0.01, abs=1e-6)
