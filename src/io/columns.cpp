@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <utility>
 
 #include "cdmp/detail/printable.hpp"
@@ -63,15 +64,19 @@ std::vector<std::pair<std::string, std::string>> ros_pose_fields(const std::stri
   return out;
 }
 
+// The presets' names, in the order of presets(): what every tool's --columns help lists, at each
+// start, without building the tables (their strings were 6 % of `cdmp-fit --version`).
+constexpr std::array<const char*, 2> kPresetNames = {"ros-pose", "ros-transform"};
+
 const std::vector<Preset>& presets() {
   static const std::vector<Preset> kPresets = [] {
     std::vector<Preset> out = {
-        {"ros-pose",
+        {kPresetNames[0],
          ros_pose_fields("pose.position.", "pose.orientation."),
          {"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "pose.position.x",
           "pose.position.y", "pose.position.z", "pose.orientation.x", "pose.orientation.y",
           "pose.orientation.z", "pose.orientation.w"}},
-        {"ros-transform",
+        {kPresetNames[1],
          ros_pose_fields("transform.translation.", "transform.rotation."),
          {"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "child_frame_id",
           "transform.translation.x", "transform.translation.y", "transform.translation.z",
@@ -133,9 +138,7 @@ std::string preset_names() { return fmt::format("{}", fmt::join(column_presets()
 }  // namespace
 
 std::vector<std::string> column_presets() {
-  std::vector<std::string> names;
-  for (const Preset& preset : presets()) names.emplace_back(preset.name);
-  return names;
+  return std::vector<std::string>(kPresetNames.begin(), kPresetNames.end());
 }
 
 void add_column_mapping(ColumnMap& map, const std::string& text) {
