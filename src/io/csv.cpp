@@ -958,8 +958,8 @@ std::int64_t table_integer(double value, std::int64_t low, std::int64_t high,
   constexpr double kLimit = 9223372036854775808.0;
   if (!(std::abs(value) < kLimit) || value != std::trunc(value) ||
       static_cast<std::int64_t>(value) < low || static_cast<std::int64_t>(value) > high) {
-    throw DataError(where, fmt::format("column {}: {} is not an integer in [{}, {}]", column,
-                                       value, low, high));
+    throw DataError(where, fmt::format("column {}: {} is not an integer in [{}, {}]", column, value,
+                                       low, high));
   }
   return static_cast<std::int64_t>(value);
 }
@@ -972,8 +972,9 @@ Database read_numeric_table(const NumericTable& table, const std::string& name,
   for (const std::string& column : table.names) header.push_back(Field{column});
   const Layout layout = parse_header(header, name, options);
   if (layout.demo_field >= 0) {
-    throw DataError(name, "a column read as 'demo': the demos of an array are its first "
-                          "dimension, not a column");
+    throw DataError(name,
+                    "a column read as 'demo': the demos of an array are its first "
+                    "dimension, not a column");
   }
   const std::size_t width = static_cast<std::size_t>(layout.width);
   Database db;
@@ -1000,11 +1001,11 @@ Database read_numeric_table(const NumericTable& table, const std::string& name,
       }
       for (int d = layout.query_slot; d < layout.width && j > 0; ++d) {
         if (row[d] != rows.values[static_cast<std::size_t>(d)]) {
-          throw DataError(table.place(m, static_cast<std::ptrdiff_t>(j)),
-                          fmt::format("query s{} is {}, {} at sample 0 of the same demo; a query "
-                                      "is constant within a demo",
-                                      d - layout.query_slot, row[d],
-                                      rows.values[static_cast<std::size_t>(d)]));
+          throw DataError(
+              table.place(m, static_cast<std::ptrdiff_t>(j)),
+              fmt::format("query s{} is {}, {} at sample 0 of the same demo; a query "
+                          "is constant within a demo",
+                          d - layout.query_slot, row[d], rows.values[static_cast<std::size_t>(d)]));
         }
       }
       rows.lines.push_back(j);

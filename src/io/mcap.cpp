@@ -16,9 +16,7 @@
 #include <zstd.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdint>
-#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -74,7 +72,8 @@ class Fields {
  private:
   void need(std::uint64_t size) const {
     if (size > bytes_.size() - pos_) {
-      throw DataError(where_, fmt::format("a record ends {} bytes early", size - (bytes_.size() - pos_)));
+      throw DataError(where_,
+                      fmt::format("a record ends {} bytes early", size - (bytes_.size() - pos_)));
     }
   }
   std::string_view bytes_;
@@ -88,21 +87,21 @@ class Collector {
  public:
   Collector(const std::string& name, const ReadOptions& options) : name_(name), options_(options) {}
 
-  // The records of `bytes`, a chunk's. Returns false at a footer or the end of a data section
-  // (neither belongs in a chunk: its other records are skipped then).
-  bool records(std::string_view bytes, const std::string& where) {
+  // The records of `bytes`, a chunk's, up to a footer or the end of a data section (neither
+  // belongs in a chunk: what follows one is skipped).
+  void records(std::string_view bytes, const std::string& where) {
     Fields in(bytes, where);
     std::size_t left = bytes.size();
     while (left > 0) {
       const auto opcode = static_cast<std::uint8_t>(in.number(1));
       const std::uint64_t length = in.number(8);
       left -= 9;
-      if (length > left) throw DataError(where, fmt::format("record 0x{:02x} runs past the end", opcode));
+      if (length > left)
+        throw DataError(where, fmt::format("record 0x{:02x} runs past the end", opcode));
       record(opcode, in.bytes(length), where, false);
       left -= static_cast<std::size_t>(length);
-      if (opcode == kFooter || opcode == kDataEnd) return false;
+      if (opcode == kFooter || opcode == kDataEnd) return;
     }
-    return true;
   }
 
   // One record; `top`: in the data section, not in a chunk, whose records hold no chunk (the
@@ -176,10 +175,13 @@ class Collector {
       plain.assign(stored);
     } else if (compression == "zstd") {
       plain.resize(static_cast<std::size_t>(size));
-      const std::size_t got = ZSTD_decompress(plain.data(), plain.size(), stored.data(), stored.size());
+      const std::size_t got =
+          ZSTD_decompress(plain.data(), plain.size(), stored.data(), stored.size());
       if (ZSTD_isError(got) || got != size) {
-        throw DataError(place, fmt::format("its zstd data do not give its {} bytes{}", size,
-                                           ZSTD_isError(got) ? fmt::format(" ({})", ZSTD_getErrorName(got)) : ""));
+        throw DataError(
+            place,
+            fmt::format("its zstd data do not give its {} bytes{}", size,
+                        ZSTD_isError(got) ? fmt::format(" ({})", ZSTD_getErrorName(got)) : ""));
       }
     } else if (compression == "lz4") {
       plain = lz4_frame(stored, size, place);
@@ -193,12 +195,14 @@ class Collector {
     if (crc != 0) {
       const uLong sum = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(plain.data()),
                               static_cast<uInt>(plain.size()));
-      if (static_cast<std::uint32_t>(sum) != crc) throw DataError(place, "its CRC-32 does not match its data (a damaged file)");
+      if (static_cast<std::uint32_t>(sum) != crc)
+        throw DataError(place, "its CRC-32 does not match its data (a damaged file)");
     }
     records(plain, place);
   }
 
-  static std::string lz4_frame(std::string_view stored, std::uint64_t size, const std::string& place) {
+  static std::string lz4_frame(std::string_view stored, std::uint64_t size,
+                               const std::string& place) {
     LZ4F_dctx* context = nullptr;
     if (LZ4F_isError(LZ4F_createDecompressionContext(&context, LZ4F_VERSION))) {
       throw DataError(place, "cannot set up an lz4 decompression");
@@ -210,10 +214,12 @@ class Collector {
     while (status != 0 && used < stored.size()) {
       std::size_t space = out.size() - done;
       std::size_t input = stored.size() - used;
-      status = LZ4F_decompress(context, out.data() + done, &space, stored.data() + used, &input, nullptr);
+      status = LZ4F_decompress(context, out.data() + done, &space, stored.data() + used, &input,
+                               nullptr);
       if (LZ4F_isError(status)) {
         LZ4F_freeDecompressionContext(context);
-        throw DataError(place, fmt::format("its lz4 data are damaged ({})", LZ4F_getErrorName(status)));
+        throw DataError(place,
+                        fmt::format("its lz4 data are damaged ({})", LZ4F_getErrorName(status)));
       }
       done += space;
       used += input;
@@ -247,7 +253,8 @@ void read_stream_records(std::istream& in, std::uint64_t size, const std::string
     char head[9];
     in.read(head, 9);
     if (in.gcount() == 0) return;  // a recording cut short after a whole record
-    if (in.gcount() < 9) throw DataError(name, fmt::format("a record cut short at byte {}", offset));
+    if (in.gcount() < 9)
+      throw DataError(name, fmt::format("a record cut short at byte {}", offset));
     const std::string where = fmt::format("{}, byte {}", name, offset);
     Fields fields(std::string_view(head, 9), where);
     const auto opcode = static_cast<std::uint8_t>(fields.number(1));
@@ -258,7 +265,8 @@ void read_stream_records(std::istream& in, std::uint64_t size, const std::string
                                          "file",
                                          opcode, length));
     }
-    const bool wanted = opcode == kSchema || opcode == kChannel || opcode == kMessage || opcode == kChunk;
+    const bool wanted =
+        opcode == kSchema || opcode == kChannel || opcode == kMessage || opcode == kChunk;
     if (!wanted) {
       in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
     } else {
@@ -315,8 +323,8 @@ void read_mcap_file_each(const std::string& path, const std::string& name,
   sink(0, 1, std::move(db.front()));
 }
 
-void ros::collect_mcap(const std::string& path, const std::string& name,
-                       const ReadOptions& options, Recording& out) {
+void ros::collect_mcap(const std::string& path, const std::string& name, const ReadOptions& options,
+                       Recording& out) {
   std::ifstream in;
   const std::uint64_t size = open_file(in, path, name);
   Collector collector(name, options);

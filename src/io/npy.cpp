@@ -2,9 +2,9 @@
 // (M x T x W) for M demos, float32 or float64 of either byte order, C or Fortran order. W = 7: each
 // row a position x, y, z then a quaternion in the order ReadOptions::quat_order states, no time
 // stamps (ReadOptions::rate); any W: columns 0 .. W - 1 named by ReadOptions::columns, read as a
-// CSV with that header is (read_numeric_table). The header is parsed here (the .npy format, version 1.0 to
-// 3.0, as numpy's documentation of numpy.lib.format defines it), strictly: anything else is a
-// DataError naming the file.
+// CSV with that header is (read_numeric_table). The header is parsed here (the .npy format,
+// version 1.0 to 3.0, as numpy's documentation of numpy.lib.format defines it), strictly: anything
+// else is a DataError naming the file.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -56,8 +56,8 @@ struct NpyField {
 };
 
 struct NpyHeader {
-  std::size_t item = 0;  // bytes of one number, or of one record of a structured array
-  NpyScalar type;        // of every number of a plain array
+  std::size_t item = 0;          // bytes of one number, or of one record of a structured array
+  NpyScalar type;                // of every number of a plain array
   std::vector<NpyField> fields;  // of a structured array's records; empty for a plain array
   bool fortran = false;
   std::vector<std::size_t> shape;
@@ -134,10 +134,11 @@ class Literal {
 // byte order '|' only for single bytes, '=' the host's).
 NpyScalar read_scalar(std::string_view descr, const Literal& literal) {
   const auto refuse = [&] {
-    literal.fail(fmt::format("dtype '{}' is not a number this reader takes (float32 or float64, "
-                             "an integer, or datetime64 / timedelta64 in ns: '<f8', '<f4', "
-                             "'<i8', '<M8[ns]', ...)",
-                             detail::printable(descr)));
+    literal.fail(
+        fmt::format("dtype '{}' is not a number this reader takes (float32 or float64, "
+                    "an integer, or datetime64 / timedelta64 in ns: '<f8', '<f4', "
+                    "'<i8', '<M8[ns]', ...)",
+                    detail::printable(descr)));
   };
   if (descr.size() < 3) refuse();
   const char order = descr[0];
@@ -146,9 +147,10 @@ NpyScalar read_scalar(std::string_view descr, const Literal& literal) {
   std::string_view size = descr.substr(2);
   if (out.kind == 'M' || out.kind == 'm') {
     if (size != "8[ns]") {
-      literal.fail(fmt::format("dtype '{}': a datetime64 or timedelta64 is read in nanoseconds "
-                               "only (save it as .astype('datetime64[ns]'))",
-                               detail::printable(descr)));
+      literal.fail(
+          fmt::format("dtype '{}': a datetime64 or timedelta64 is read in nanoseconds "
+                      "only (save it as .astype('datetime64[ns]'))",
+                      detail::printable(descr)));
     }
     size = "8";
   }
@@ -158,7 +160,8 @@ NpyScalar read_scalar(std::string_view descr, const Literal& literal) {
                      : out.kind == 'i' || out.kind == 'u'
                          ? out.size == 1 || out.size == 2 || out.size == 4 || out.size == 8
                          : (out.kind == 'M' || out.kind == 'm') && out.size == 8;
-  const bool ordered = order == '<' || order == '>' || order == '=' || (order == '|' && out.size == 1);
+  const bool ordered =
+      order == '<' || order == '>' || order == '=' || (order == '|' && out.size == 1);
   if (!sized || !ordered) refuse();
   out.big_endian = order == '>' || (order == '=' && host_is_big_endian());
   return out;
@@ -167,9 +170,10 @@ NpyScalar read_scalar(std::string_view descr, const Literal& literal) {
 void read_descr(std::string_view descr, NpyHeader& header, const Literal& literal) {
   header.type = read_scalar(descr, literal);
   if (header.type.kind != 'f') {
-    literal.fail(fmt::format("dtype '{}' is not float32 or float64 ('<f4', '>f4', '<f8', '>f8'): "
-                             "a plain array holds poses",
-                             detail::printable(descr)));
+    literal.fail(
+        fmt::format("dtype '{}' is not float32 or float64 ('<f4', '>f4', '<f8', '>f8'): "
+                    "a plain array holds poses",
+                    detail::printable(descr)));
   }
   header.item = header.type.size;
 }
@@ -184,9 +188,10 @@ void read_fields(Literal& literal, NpyHeader& header) {
     literal.expect(',');
     const std::string_view descr = literal.string();
     if (literal.accept(',')) {
-      literal.fail(fmt::format("field '{}' holds an array of numbers in each record: save one "
-                               "field per number",
-                               detail::printable(name)));
+      literal.fail(
+          fmt::format("field '{}' holds an array of numbers in each record: save one "
+                      "field per number",
+                      detail::printable(name)));
     }
     literal.expect(')');
     if (name.empty() && descr.size() >= 3 && descr[0] == '|' && descr[1] == 'V') {
@@ -331,8 +336,8 @@ void check_shape(const NpyHeader& header, std::size_t data_bytes, const std::str
 bool column_number(std::string_view text, std::size_t width) {
   std::size_t value = 0;
   const auto [stop, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  return !text.empty() && ec == std::errc() && stop == text.data() + text.size() &&
-         value < width && (text.size() == 1 || text[0] != '0');
+  return !text.empty() && ec == std::errc() && stop == text.data() + text.size() && value < width &&
+         (text.size() == 1 || text[0] != '0');
 }
 
 // The names of an array's columns (man/cdmp-formats.5, NUMPY ARRAYS): a (.. x 7) array without
@@ -352,10 +357,11 @@ std::vector<std::string> column_names(const NpyHeader& header, const std::string
       names.push_back(field.name);
     }
     if (!timed && options.rate <= 0.0) {
-      throw UsageError(fmt::format("{}: no field of the .npy array is the time (t, or one "
-                                   "mapped by --columns to t, t.ns, or t.sec with t.nanosec): "
-                                   "map one, or pass --rate HZ",
-                                   name));
+      throw UsageError(
+          fmt::format("{}: no field of the .npy array is the time (t, or one "
+                      "mapped by --columns to t, t.ns, or t.sec with t.nanosec): "
+                      "map one, or pass --rate HZ",
+                      name));
     }
     return names;
   }
@@ -388,10 +394,11 @@ std::vector<std::string> column_names(const NpyHeader& header, const std::string
                                       fmt::join(header.shape, " x ")));
   }
   if (!timed && options.rate <= 0.0) {
-    throw UsageError(fmt::format("{}: no column of the .npy array is mapped to the time (t, "
-                                 "t.ns, or t.sec with t.nanosec): map one with --columns, or "
-                                 "pass --rate HZ",
-                                 name));
+    throw UsageError(
+        fmt::format("{}: no column of the .npy array is mapped to the time (t, "
+                    "t.ns, or t.sec with t.nanosec): map one with --columns, or "
+                    "pass --rate HZ",
+                    name));
   }
   std::vector<std::string> names(width);
   for (std::size_t k = 0; k < width; ++k) names[k] = std::to_string(k);
@@ -406,10 +413,24 @@ std::uint64_t bits_at(const char* at, const NpyScalar& type) {
   if (type.big_endian != host_is_big_endian()) std::reverse(raw, raw + type.size);
   std::uint64_t out = 0;
   switch (type.size) {
-    case 1: out = raw[0]; break;
-    case 2: { std::uint16_t v; std::memcpy(&v, raw, 2); out = v; break; }
-    case 4: { std::uint32_t v; std::memcpy(&v, raw, 4); out = v; break; }
-    default: std::memcpy(&out, raw, 8); break;
+    case 1:
+      out = raw[0];
+      break;
+    case 2: {
+      std::uint16_t v;
+      std::memcpy(&v, raw, 2);
+      out = v;
+      break;
+    }
+    case 4: {
+      std::uint32_t v;
+      std::memcpy(&v, raw, 4);
+      out = v;
+      break;
+    }
+    default:
+      std::memcpy(&out, raw, 8);
+      break;
   }
   return out;
 }
@@ -419,7 +440,8 @@ std::optional<std::int64_t> integer_at(const char* at, const NpyScalar& type) {
   if (type.kind == 'f') return std::nullopt;
   const std::uint64_t bits = bits_at(at, type);
   if (type.kind == 'u') {
-    if (bits > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) return std::nullopt;
+    if (bits > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      return std::nullopt;
     return static_cast<std::int64_t>(bits);
   }
   const unsigned shift = 64 - 8 * static_cast<unsigned>(type.size);  // sign extension
@@ -524,8 +546,8 @@ Database read_npy(const std::string& bytes, const std::string& name, const ReadO
   // array, or field k of a record.
   const auto at = [&](std::size_t m, std::size_t j, std::size_t k) -> const char* {
     const std::size_t column = structured ? 0 : k;
-    const std::size_t index = header.fortran ? m + demos * (j + samples * column)
-                                             : (m * samples + j) * width + column;
+    const std::size_t index =
+        header.fortran ? m + demos * (j + samples * column) : (m * samples + j) * width + column;
     return data + index * header.item + (structured ? header.fields[k].offset : 0);
   };
   const auto type = [&](std::size_t k) -> const NpyScalar& {
@@ -537,7 +559,9 @@ Database read_npy(const std::string& bytes, const std::string& name, const ReadO
   table.integer = [&](std::size_t m, std::size_t j, std::size_t k) {
     return integer_at(at(m, j, k), type(k));
   };
-  table.demo_name = [one](std::size_t m) { return one ? std::string() : fmt::format("demo_{}", m); };
+  table.demo_name = [one](std::size_t m) {
+    return one ? std::string() : fmt::format("demo_{}", m);
+  };
   table.place = [&](std::size_t m, std::ptrdiff_t j) {
     const std::string part = one ? "" : fmt::format(", demo {}", m);
     if (j < 0) return name + part;

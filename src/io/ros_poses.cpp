@@ -46,7 +46,8 @@ class Cdr {
  public:
   Cdr(std::string_view data, const std::string& where) : data_(data), where_(where) {
     if (data.size() < 4 || data[0] != 0 || (data[1] != 0 && data[1] != 1)) {
-      throw DataError(where, "not a CDR message (its encapsulation is not plain CDR, 00 00 or 00 01)");
+      throw DataError(where,
+                      "not a CDR message (its encapsulation is not plain CDR, 00 00 or 00 01)");
     }
     little_ = data[1] == 1;
   }
@@ -82,7 +83,9 @@ class Cdr {
   std::size_t pos_ = 4;
 };
 
-bool readable(const Topic& topic) { return pose_type(topic.type) != nullptr && topic.encoding == "cdr"; }
+bool readable(const Topic& topic) {
+  return pose_type(topic.type) != nullptr && topic.encoding == "cdr";
+}
 
 }  // namespace
 
@@ -93,7 +96,8 @@ const PoseType* pose_type(std::string_view type) {
   return nullptr;
 }
 
-PoseSample decode(PoseType type, std::string_view cdr, std::int64_t log_ns, const std::string& where) {
+PoseSample decode(PoseType type, std::string_view cdr, std::int64_t log_ns,
+                  const std::string& where) {
   Cdr in(cdr, where);
   PoseSample out;
   out.log_ns = log_ns;
@@ -121,7 +125,8 @@ std::string choose_topic(const std::vector<Topic>& topics, const std::string& wa
         fmt::format("{} ({})", detail::printable(t.name),
                     t.type.empty() ? "no type" : detail::printable(t.type));
     if (std::find(all.begin(), all.end(), described) == all.end()) all.push_back(described);
-    if (readable(t) && std::find(candidates.begin(), candidates.end(), t.name) == candidates.end()) {
+    if (readable(t) &&
+        std::find(candidates.begin(), candidates.end(), t.name) == candidates.end()) {
       candidates.push_back(t.name);
     }
   }
@@ -130,20 +135,22 @@ std::string choose_topic(const std::vector<Topic>& topics, const std::string& wa
     const auto found = std::find_if(topics.begin(), topics.end(),
                                     [&](const Topic& t) { return t.name == wanted; });
     if (found == topics.end()) {
-      throw DataError(name, fmt::format("no topic {}; its topics: {}", detail::printable(wanted),
-                                        listed));
+      throw DataError(
+          name, fmt::format("no topic {}; its topics: {}", detail::printable(wanted), listed));
     }
     if (!readable(*found)) {
-      throw DataError(name, fmt::format("topic {} is {} in {}, not a pose this reader takes ({}, as "
-                                        "CDR)",
-                                        detail::printable(wanted), detail::printable(found->type),
-                                        detail::printable(found->encoding), kPoseTypesText));
+      throw DataError(name,
+                      fmt::format("topic {} is {} in {}, not a pose this reader takes ({}, as "
+                                  "CDR)",
+                                  detail::printable(wanted), detail::printable(found->type),
+                                  detail::printable(found->encoding), kPoseTypesText));
     }
     return wanted;
   }
   if (candidates.size() == 1) return candidates.front();
   if (candidates.empty()) {
-    throw DataError(name, fmt::format("no topic of poses ({}); its topics: {}", kPoseTypesText, listed));
+    throw DataError(name,
+                    fmt::format("no topic of poses ({}); its topics: {}", kPoseTypesText, listed));
   }
   throw DataError(name, fmt::format("{} topics of poses ({}): choose one with --topic",
                                     candidates.size(), fmt::join(candidates, ", ")));
@@ -151,14 +158,16 @@ std::string choose_topic(const std::vector<Topic>& topics, const std::string& wa
 
 void check_options(const std::string& name, const ReadOptions& options) {
   if (options.rate > 0.0) {
-    throw UsageError(fmt::format("--rate is for files without time stamps; {} is a ROS 2 "
-                                 "recording, whose messages have theirs",
-                                 name));
+    throw UsageError(
+        fmt::format("--rate is for files without time stamps; {} is a ROS 2 "
+                    "recording, whose messages have theirs",
+                    name));
   }
   if (options.time_units_per_second != 1.0) {
-    throw UsageError(fmt::format("--time-unit does not apply to {}: a ROS 2 recording's stamps "
-                                 "are nanoseconds",
-                                 name));
+    throw UsageError(
+        fmt::format("--time-unit does not apply to {}: a ROS 2 recording's stamps "
+                    "are nanoseconds",
+                    name));
   }
 }
 

@@ -16,7 +16,13 @@
 namespace cdmp::io::ros {
 
 /// The message types whose pose is read.
-enum class PoseType { pose_stamped, pose_with_covariance_stamped, transform_stamped, pose, odometry };
+enum class PoseType {
+  pose_stamped,
+  pose_with_covariance_stamped,
+  transform_stamped,
+  pose,
+  odometry
+};
 
 /// The type named `type` (its name in a recording: "geometry_msgs/msg/PoseStamped", ...), or null.
 const PoseType* pose_type(std::string_view type);
@@ -32,7 +38,8 @@ struct PoseSample {
 /// The pose of a message of `type` from its CDR bytes (OMG DDS-XTypes 1.3, extended CDR version 1,
 /// as ROS 2 serializes it), recorded at `log_ns`; DataError naming `where` when they are short or
 /// not CDR.
-PoseSample decode(PoseType type, std::string_view cdr, std::int64_t log_ns, const std::string& where);
+PoseSample decode(PoseType type, std::string_view cdr, std::int64_t log_ns,
+                  const std::string& where);
 
 /// A topic of a recording: its name, its type and the serialization of its messages ("cdr").
 struct Topic {

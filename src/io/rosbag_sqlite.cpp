@@ -105,15 +105,18 @@ class Database3 {
   }
   std::string text(int column) const {
     const unsigned char* value = sqlite3_column_text(statement_, column);
-    return value == nullptr ? std::string()
-                            : std::string(reinterpret_cast<const char*>(value),
-                                          static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)));
+    return value == nullptr
+               ? std::string()
+               : std::string(reinterpret_cast<const char*>(value),
+                             static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)));
   }
   std::int64_t integer(int column) const { return sqlite3_column_int64(statement_, column); }
   std::string_view blob(int column) const {
     const void* value = sqlite3_column_blob(statement_, column);
     const int size = sqlite3_column_bytes(statement_, column);
-    return value == nullptr ? std::string_view() : std::string_view(static_cast<const char*>(value), static_cast<std::size_t>(size));
+    return value == nullptr
+               ? std::string_view()
+               : std::string_view(static_cast<const char*>(value), static_cast<std::size_t>(size));
   }
 
  private:
@@ -134,7 +137,9 @@ class Database3 {
 
 }  // namespace
 
-bool has_sqlite_signature(std::string_view bytes) { return bytes.substr(0, kSignature.size()) == kSignature; }
+bool has_sqlite_signature(std::string_view bytes) {
+  return bytes.substr(0, kSignature.size()) == kSignature;
+}
 
 namespace {
 
@@ -146,12 +151,14 @@ void collect(Database3& db, const std::string& name, const ReadOptions& options,
   if (!db.prepare("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
                   "('topics', 'messages')") ||
       !db.step() || db.integer(0) != 2) {
-    throw DataError(name, "an SQLite file, but not a ROS 2 recording (it needs the tables topics "
-                          "and messages)");
+    throw DataError(name,
+                    "an SQLite file, but not a ROS 2 recording (it needs the tables topics "
+                    "and messages)");
   }
   if (!db.prepare("SELECT name, type, serialization_format FROM topics")) {
-    throw DataError(name, "an SQLite file, but not a ROS 2 recording (no table topics with name, "
-                          "type and serialization_format)");
+    throw DataError(name,
+                    "an SQLite file, but not a ROS 2 recording (no table topics with name, "
+                    "type and serialization_format)");
   }
   std::vector<ros::Topic> topics;
   while (db.step()) topics.push_back(ros::Topic{db.text(0), db.text(1), db.text(2)});
@@ -162,8 +169,9 @@ void collect(Database3& db, const std::string& name, const ReadOptions& options,
     if (!options.topic.empty() && topic.name != options.topic) continue;
     if (!db.prepare("SELECT timestamp, data FROM messages WHERE topic_id IN (SELECT id FROM "
                     "topics WHERE name = ?1)")) {
-      throw DataError(name, "an SQLite file, but not a ROS 2 recording (no table messages with "
-                            "topic_id, timestamp and data)");
+      throw DataError(name,
+                      "an SQLite file, but not a ROS 2 recording (no table messages with "
+                      "topic_id, timestamp and data)");
     }
     db.bind(1, topic.name);
     std::vector<ros::PoseSample>& samples = out.samples[topic.name];

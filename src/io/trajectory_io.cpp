@@ -289,9 +289,10 @@ void read_stream(const std::string& path, const std::string& name, const ReadOpt
     const std::uint64_t expected = npy_file_bytes(in.peek(npy_header_bytes(in.peek(12))), name);
     const std::uint64_t max_mib = stream_max_mib();
     if (expected > (max_mib << 20)) {
-      throw IoError(fmt::format("{}: its .npy header declares {} bytes, more than the {} MiB a "
-                                "stream is read to (CDMP_SPOOL_MAX_MIB)",
-                                name, expected, max_mib));
+      throw IoError(
+          fmt::format("{}: its .npy header declares {} bytes, more than the {} MiB a "
+                      "stream is read to (CDMP_SPOOL_MAX_MIB)",
+                      name, expected, max_mib));
     }
     std::string bytes;
     bytes.reserve(static_cast<std::size_t>(expected));

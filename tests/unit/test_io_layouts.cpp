@@ -136,13 +136,13 @@ TEST_CASE(".npy arrays of other widths: columns by number, as --columns maps the
   std::vector<double> rows;
   for (int j = 0; j < 3; ++j) {
     const double* pose = &kRows[static_cast<std::size_t>(7 * j)];
-    for (double v : {0.04, 2e9 + 1e7 * j, pose[6], pose[3], pose[4], pose[5], pose[0], pose[1],
-                     pose[2]}) {
+    for (double v :
+         {0.04, 2e9 + 1e7 * j, pose[6], pose[3], pose[4], pose[5], pose[0], pose[1], pose[2]}) {
       rows.push_back(v);
     }
   }
-  const std::string bytes =
-      npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 9), }", raw<double>(rows, false));
+  const std::string bytes = npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 9), }",
+                                      raw<double>(rows, false));
   ReadOptions options;
   cdmp::io::add_column_mapping(options.columns, "1=t.ns,2=qw,3=qx,4=qy,5=qz,6=px,7=py,8=pz");
   SECTION("mapped and skipped") {
